@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because FindHDF5 needs it even for the C++ API.
+project(jetsph VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# -ffp-contract=off keeps results identical across compilers that would fuse differently;
+# no -ffast-math: bit-identical runs and NaN detection depend on strict IEEE semantics.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -ffp-contract=off")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(SQLite3 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+add_subdirectory(solver)
+
+enable_testing()
+add_subdirectory(tests)

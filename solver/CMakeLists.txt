@@ -1,0 +1,12 @@
+add_library(jetsph_core STATIC
+  cell_grid.cpp neighbours.cpp scene.cpp surface.cpp homogenise.cpp solver.cpp output.cpp run.cpp
+  effects/registry.cpp effects/viscosity.cpp
+  kinds/kind.cpp kinds/registry.cpp kinds/tank.cpp kinds/channel.cpp)
+target_include_directories(jetsph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(jetsph_core PUBLIC JETSPH_VERSION="${PROJECT_VERSION}")
+target_compile_options(jetsph_core PRIVATE -Wall -Wextra)
+target_link_libraries(jetsph_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
+  fmt::fmt nlohmann_json::nlohmann_json)
+
+add_executable(jetsph main.cpp)
+target_link_libraries(jetsph PRIVATE jetsph_core CLI11::CLI11)

@@ -1,0 +1,37 @@
+// An effect is one piece of optional physics. It declares the stages of the step it hooks
+// (a bitmask, as LAMMPS's fixes do with setmask), owns the per-particle fields it needs, and
+// may limit the time step. It is built only when the scene names it: an absent effect has no
+// object, no field, no loop and no entry in the timing report.
+// One virtual call per stage; the pair loops inside an effect are plain code.
+#pragma once
+#include <limits>
+#include <string>
+
+#include "../neighbours.hpp"
+#include "../state.hpp"
+
+namespace jetsph {
+
+enum Stage : unsigned {
+  kEmit = 1u << 0,        // add particles, set inlet velocities
+  kPrepare = 1u << 1,     // geometry an effect needs before forces (curvature, P_L)
+  kAccelerate = 1u << 2,  // add to State::fluid.a
+  kRemove = 1u << 3,      // delete particles
+};
+
+class Effect {
+ public:
+  virtual ~Effect() = default;
+  virtual std::string name() const = 0;  // key in stage_seconds and metrics "effects"
+  virtual unsigned stages() const = 0;
+
+  virtual void emit(State&) {}
+  virtual void prepare(State&, const Neighbours&) {}
+  virtual void accelerate(State&, const Neighbours&) {}
+  virtual void remove(State&) {}
+
+  // Largest dt this effect allows now; infinity when it sets no limit.
+  virtual double time_step_limit(const State&) const { return std::numeric_limits<double>::infinity(); }
+};
+
+}  // namespace jetsph

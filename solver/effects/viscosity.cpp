@@ -1,0 +1,42 @@
+#include "viscosity.hpp"
+
+#include <limits>
+
+namespace jetsph {
+
+void Viscosity::accelerate(State& s, const Neighbours& nb) {
+  const auto& x = s.fluid.x;
+  const auto& v = s.fluid.v;
+  const auto& rho = s.fluid.rho;
+  auto& a = s.fluid.a;
+  const auto& F = nb.fluid();
+  const auto& Wl = nb.wall();
+  const double two_mu_m = 2.0 * s.mu * s.m;  // (mu_i + mu_j) m, one fluid
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    Vec3 sum = Vec3::Zero();
+    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+      const std::uint32_t j = F.index[k];
+      const Vec3 xij = s.box.minimum_image(x[i] - x[j]);
+      const double r2 = xij.squaredNorm();
+      const double r = std::sqrt(r2);
+      const double xgradW = r * s.kernel.dWdr(r);  // x_ij . grad_i W_ij
+      sum += (xgradW / (rho[j] * (r2 + eta2_))) * (v[i] - v[j]);
+    }
+    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+      const std::uint32_t w = Wl.index[k];
+      const Vec3 xiw = s.box.minimum_image(x[i] - s.walls.x[w]);
+      const double r2 = xiw.squaredNorm();
+      const double r = std::sqrt(r2);
+      sum += (r * s.kernel.dWdr(r) / (s.rho0 * (r2 + eta2_))) * (v[i] - s.walls.v[w]);
+    }
+    a[i] += (two_mu_m / rho[i]) * sum;
+  }
+}
+
+double Viscosity::time_step_limit(const State& s) const {
+  const double nu = s.mu / s.rho0;
+  return nu > 0 ? 0.125 * s.d0 * s.d0 / nu : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace jetsph

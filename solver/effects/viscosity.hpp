@@ -1,0 +1,24 @@
+// Viscosity by momentum diffusion, paper eq. (1), in Morris's form (Morris et al. 1997):
+//   a_i += sum_j m (mu_i + mu_j) (v_i - v_j) (x_ij . grad_i W_ij) / (rho_i rho_j (r_ij^2 + eta^2))
+// with eta^2 = 0.01 h^2 keeping r -> 0 finite. The pair term is antisymmetric in i, j, so fluid
+// pairs conserve linear momentum to round-off. Wall particles enter with rho0, mu and their own
+// (zero) velocity: no-slip walls.
+// Explicit stability: dt <= 0.125 d0^2 / nu (Morris et al. 1997, eq. 23).
+#pragma once
+#include "effect.hpp"
+
+namespace jetsph {
+
+class Viscosity final : public Effect {
+ public:
+  explicit Viscosity(const State& s) : eta2_(0.01 * s.kernel.h * s.kernel.h) {}
+  std::string name() const override { return "viscosity"; }
+  unsigned stages() const override { return kAccelerate; }
+  void accelerate(State& s, const Neighbours& nb) override;
+  double time_step_limit(const State& s) const override;
+
+ private:
+  double eta2_;
+};
+
+}  // namespace jetsph

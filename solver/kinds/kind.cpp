@@ -1,0 +1,20 @@
+#include "kind.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+namespace jetsph {
+
+long particles_across(const Scene& scene, const std::string& key, double d0, long at_least) {
+  const double length = scene.real(key);
+  const long n = std::lround(length / d0);
+  if (n < at_least)
+    scene.fail(key, fmt::format("is only {} particle diameters (particles.diameter = {}); at least {} are "
+                                "needed: make it larger or the particles smaller",
+                                length / d0, d0, at_least));
+  return n;
+}
+
+int wall_layers(const State& s) { return static_cast<int>(std::ceil(s.kernel.support / s.d0 - 1e-9)); }
+
+}  // namespace jetsph

@@ -1,0 +1,35 @@
+// A scene kind builds the initial particles and walls of one experiment, owns the forcing
+// that is part of its definition (the channel's body force), and adds its own observables to
+// series.csv and metrics.json.
+#pragma once
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "../effects/effect.hpp"
+#include "../scene.hpp"
+#include "../state.hpp"
+
+namespace jetsph {
+
+class Kind {
+ public:
+  virtual ~Kind() = default;
+  // Particles, walls, box. Rejects geometry the particle diameter cannot resolve.
+  virtual void build(const Scene& scene, State& s) = 0;
+  // Effects that are part of the kind itself (not named under [effects]); built after those.
+  virtual std::vector<std::unique_ptr<Effect>> own_effects(const Scene&, const State&) { return {}; }
+  // Expected speed scale, for the time-step limits `jetsph check` prints.
+  virtual double velocity_scale(const Scene&) const { return 0.0; }
+  virtual std::vector<std::string> series_columns() const { return {}; }
+  virtual std::vector<double> observe(const State&) { return {}; }
+  virtual void metrics(const State&, nlohmann::json&) const {}
+};
+
+// Helpers shared by kinds.
+inline double cell_centre(long i, double d0) { return (static_cast<double>(i) + 0.5) * d0; }
+long particles_across(const Scene& scene, const std::string& key, double d0, long at_least);
+int wall_layers(const State& s);  // enough layers that a wall particle's support is full
+
+}  // namespace jetsph

@@ -1,0 +1,33 @@
+// jetsph: the solver executable. `jetsph run SCENE --out DIR`, `jetsph check SCENE`.
+// Exit codes: 0 finished, 2 bad input, 3 numerical failure.
+#include <CLI/CLI.hpp>
+
+#include "run.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"jetsph: 3D incompressible SPH for liquid-jet breakup"};
+  app.require_subcommand(1);
+  jetsph::RunOptions o;
+
+  auto* run = app.add_subcommand("run", "run a scene to its end time");
+  run->add_option("scene", o.scene, "scene file (TOML)")->required()->check(CLI::ExistingFile);
+  run->add_option("--out", o.out, "output folder (metrics.json, series.csv, log.txt)")->required();
+  run->add_option("--set", o.overrides, "override a scene key: --set fluid.kinematic_viscosity=1e-6")
+      ->take_all()->allow_extra_args(false);
+  run->add_option("--threads", o.threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+  run->add_option("--max-steps", o.max_steps, "stop after N steps")->check(CLI::NonNegativeNumber);
+  run->add_flag("--quiet", [&](std::int64_t) { o.echo = false; }, "progress only to log.txt");
+
+  auto* check = app.add_subcommand("check", "validate a scene, print it resolved, its particle counts and dt limits");
+  check->add_option("scene", o.scene, "scene file (TOML)")->required()->check(CLI::ExistingFile);
+  check->add_option("--set", o.overrides, "override a scene key")->take_all()->allow_extra_args(false);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : jetsph::kBadInput;
+  }
+  if (*run) return jetsph::run_scene(o);
+  return jetsph::check_scene(o);
+}

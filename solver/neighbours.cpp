@@ -1,0 +1,90 @@
+#include "neighbours.hpp"
+
+#include <algorithm>
+
+namespace jetsph {
+
+Neighbours::Neighbours(const State& s, double skin) : skin_(skin), radius_(s.kernel.support + skin) {
+  fluid_grid_.configure(s.box, radius_);
+  wall_grid_.configure(s.box, radius_);
+}
+
+void Neighbours::build(State& s) {
+  auto& x = s.fluid.x;
+  for (auto& xi : x) s.box.wrap(xi);
+  fluid_grid_.build(x);
+  if (walls_gridded_ != s.walls.size()) {
+    wall_grid_.build(s.walls.x);
+    walls_gridded_ = s.walls.size();
+  }
+  fill(s, fluid_grid_, x, true, fluid_);
+  fill(s, wall_grid_, s.walls.x, false, wall_);
+  x_ref_ = x;
+  ++builds_;
+}
+
+bool Neighbours::valid_for(const State& s) const {
+  const auto& x = s.fluid.x;
+  if (x.size() != x_ref_.size() || walls_gridded_ != s.walls.size()) return false;
+  const double limit2 = 0.25 * skin_ * skin_;
+  double worst = 0;
+#pragma omp parallel for schedule(static) reduction(max : worst)
+  for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, (x[i] - x_ref_[i]).squaredNorm());
+  return worst <= limit2;
+}
+
+void Neighbours::fill(const State& s, const CellGrid& grid, const std::vector<Vec3>& xj,
+                      bool same_set, NeighbourList& out) const {
+  const auto& x = s.fluid.x;
+  const std::size_t n = x.size();
+  const double r2max = radius_ * radius_;
+  const auto& sorted = grid.sorted();
+  out.offset.assign(n + 1, 0);
+
+  // Two passes (count, then fill) keep the result independent of the thread count.
+  auto visit = [&](std::size_t i, auto&& emit) {
+    const auto c = grid.cell_of(x[i]);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto [b, e] = grid.cell_range({c[0] + dx, c[1] + dy, c[2] + dz});
+          for (std::uint32_t k = b; k < e; ++k) {
+            const std::uint32_t j = sorted[k];
+            if (same_set && j == i) continue;
+            if (s.box.minimum_image(x[i] - xj[j]).squaredNorm() < r2max) emit(j);
+          }
+        }
+  };
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t count = 0;
+    visit(i, [&](std::uint32_t) { ++count; });
+    out.offset[i + 1] = count;
+  }
+  for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
+  out.index.resize(out.offset[n]);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t at = out.offset[i];
+    visit(i, [&](std::uint32_t j) { out.index[at++] = j; });
+    std::sort(out.index.begin() + out.offset[i], out.index.begin() + out.offset[i + 1]);
+  }
+}
+
+NeighbourList brute_force_neighbours(const State& s, const std::vector<Vec3>& xj, bool same_set,
+                                     double radius) {
+  NeighbourList out;
+  const auto& x = s.fluid.x;
+  out.offset.assign(x.size() + 1, 0);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    for (std::size_t j = 0; j < xj.size(); ++j) {
+      if (same_set && j == i) continue;
+      if (s.box.minimum_image(x[i] - xj[j]).squaredNorm() < radius * radius)
+        out.index.push_back(static_cast<std::uint32_t>(j));
+    }
+    out.offset[i + 1] = static_cast<std::uint32_t>(out.index.size());
+  }
+  return out;
+}
+
+}  // namespace jetsph

@@ -1,0 +1,58 @@
+// Neighbour lists of every fluid particle: other fluid particles and wall particles within
+// radius = kernel support + skin, from a cell-linked list (CellGrid). The lists stay valid while
+// no fluid particle has moved more than skin/2 since they were built (Verlet lists), so the
+// homogenisation iterations of a step reuse them; valid_for() tells when to rebuild.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "cell_grid.hpp"
+#include "state.hpp"
+
+namespace jetsph {
+
+struct NeighbourList {  // compressed rows: neighbours of i are index[offset[i] .. offset[i+1])
+  std::vector<std::uint32_t> offset;
+  std::vector<std::uint32_t> index;
+  std::size_t pairs() const { return index.size(); }
+};
+
+// Skin of the Verlet lists, in particle diameters: lists are rebuilt once a particle moved skin/2.
+constexpr double kSkinRatio = 0.3;
+
+class Neighbours {
+ public:
+  Neighbours() = default;
+  Neighbours(const State& s, double skin);
+
+  // Rebuild now (wraps periodic positions first). Walls are gridded once, they never move.
+  void build(State& s);
+  // True while the lists still contain every pair closer than the kernel support.
+  bool valid_for(const State& s) const;
+  void ensure(State& s) {
+    if (!valid_for(s)) build(s);
+  }
+
+  const NeighbourList& fluid() const { return fluid_; }  // fluid-fluid, i excluded
+  const NeighbourList& wall() const { return wall_; }    // fluid-wall
+  double radius() const { return radius_; }
+  std::int64_t builds() const { return builds_; }
+
+ private:
+  void fill(const State& s, const CellGrid& grid, const std::vector<Vec3>& xj, bool same_set,
+            NeighbourList& out) const;
+
+  double skin_ = 0;
+  double radius_ = 0;
+  CellGrid fluid_grid_, wall_grid_;
+  NeighbourList fluid_, wall_;
+  std::vector<Vec3> x_ref_;
+  std::size_t walls_gridded_ = static_cast<std::size_t>(-1);
+  std::int64_t builds_ = 0;
+};
+
+// Brute-force reference, O(N^2): for tests only.
+NeighbourList brute_force_neighbours(const State& s, const std::vector<Vec3>& xj, bool same_set,
+                                     double radius);
+
+}  // namespace jetsph

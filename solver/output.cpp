@@ -1,0 +1,66 @@
+#include "output.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+#include <iostream>
+
+#include "errors.hpp"
+
+namespace jetsph {
+
+Log::Log(const std::string& path, bool echo) : out_(path, std::ios::app), echo_(echo) {
+  if (!out_) throw InputError(fmt::format("{}: cannot write the log file", path));
+}
+void Log::line(const std::string& text) {
+  out_ << text << '\n';
+  out_.flush();
+  if (echo_) std::cout << text << std::endl;
+}
+void Log::quiet(const std::string& text) {
+  out_ << text << '\n';
+  out_.flush();
+}
+
+SeriesWriter::SeriesWriter(const std::string& path, const std::vector<std::string>& columns)
+    : out_(path), columns_(columns.size()) {
+  if (!out_) throw InputError(fmt::format("{}: cannot write", path));
+  for (std::size_t c = 0; c < columns.size(); ++c) out_ << (c ? "," : "") << columns[c];
+  out_ << '\n';
+}
+void SeriesWriter::row(const std::vector<double>& values) {
+  for (std::size_t c = 0; c < values.size() && c < columns_; ++c) out_ << (c ? "," : "") << fmt::format("{}", values[c]);
+  out_ << '\n';
+  out_.flush();
+}
+
+void write_json_atomically(const std::string& path, const nlohmann::json& j) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw InputError(fmt::format("{}: cannot write", tmp));
+    out << j.dump(2) << '\n';
+    out.flush();
+    if (!out) throw InputError(fmt::format("{}: write failed (disk full?)", tmp));
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::string state_checksum(const State& s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto feed = [&](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < bytes; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ULL;
+    }
+  };
+  const auto& f = s.fluid;
+  feed(f.id.data(), f.id.size() * sizeof(std::int64_t));
+  for (const auto& x : f.x) feed(x.data(), 3 * sizeof(double));
+  for (const auto& v : f.v) feed(v.data(), 3 * sizeof(double));
+  feed(f.rho.data(), f.rho.size() * sizeof(double));
+  return fmt::format("{:016x}", h);
+}
+
+}  // namespace jetsph

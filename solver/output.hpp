@@ -1,0 +1,39 @@
+// Files a run writes into its --out folder: log.txt (human), series.csv (one row per
+// observation), metrics.json (final scalars). metrics.json is written atomically (temporary
+// name, then rename) so a reader never sees half a file.
+#pragma once
+#include <cstdint>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "state.hpp"
+
+namespace jetsph {
+
+class Log {
+ public:
+  explicit Log(const std::string& path, bool echo = true);
+  void line(const std::string& text);  // to log.txt, and to stdout when echo
+  void quiet(const std::string& text); // to log.txt only
+ private:
+  std::ofstream out_;
+  bool echo_;
+};
+
+class SeriesWriter {
+ public:
+  SeriesWriter(const std::string& path, const std::vector<std::string>& columns);
+  void row(const std::vector<double>& values);
+ private:
+  std::ofstream out_;
+  std::size_t columns_;
+};
+
+void write_json_atomically(const std::string& path, const nlohmann::json& j);
+
+// FNV-1a 64 over the bytes of the fluid arrays (id, x, v, rho): equal iff bit-identical.
+std::string state_checksum(const State& s);
+
+}  // namespace jetsph

@@ -1,0 +1,143 @@
+#include "solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "surface.hpp"
+
+namespace jetsph {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
+
+State initial_state(const Scene& scene) {
+  State s;
+  s.d0 = scene.real("particles.diameter");
+  s.kernel = CubicSpline(scene.real("particles.smoothing_ratio") * s.d0);
+  s.rho0 = scene.real("fluid.density");
+  s.mu = s.rho0 * scene.real("fluid.kinematic_viscosity");
+  s.m = lattice_mass(s.kernel, s.d0, s.rho0);
+  return s;
+}
+
+Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effect>> effects)
+    : s_(std::move(state)),
+      effects_(std::move(effects)),
+      nb_(s_, kSkinRatio * s_.d0),
+      homogeniser_(scene.real("incompressibility.tolerance"),
+                   static_cast<int>(scene.integer("incompressibility.max_iterations"))),
+      cfl_(scene.real("time.cfl")),
+      max_dt_(scene.real("time.max_dt")) {
+  t_emit_ = timer_.slot("emit");
+  t_neighbours_ = timer_.slot("neighbours");
+  t_surface_ = timer_.slot("surface");
+  t_prepare_ = timer_.slot("prepare");
+  t_accelerate_ = timer_.slot("accelerate");
+  for (const auto& e : effects_) effect_slot_.push_back(timer_.slot(e->name()));
+  t_timestep_ = timer_.slot("timestep");
+  t_predict_ = timer_.slot("predict");
+  t_homogenise_ = timer_.slot("homogenise");
+  t_correct_ = timer_.slot("correct");
+  t_remove_ = timer_.slot("remove");
+}
+
+void Solver::initialise() {
+  nb_.build(s_);
+  detect_surface(s_, nb_);
+  compute_density(s_, nb_);
+}
+
+void Solver::run_stage(std::size_t slot, unsigned stage) {
+  timer_.time(slot, [&] {
+    for (std::size_t e = 0; e < effects_.size(); ++e) {
+      Effect& eff = *effects_[e];
+      if (!(eff.stages() & stage)) continue;
+      // Effects' own time is reported under their names; the stage keeps the rest.
+      timer_.time(effect_slot_[e], [&] {
+        if (stage == kEmit) eff.emit(s_);
+        else if (stage == kPrepare) eff.prepare(s_, nb_);
+        else if (stage == kAccelerate) eff.accelerate(s_, nb_);
+        else if (stage == kRemove) eff.remove(s_);
+      });
+    }
+  });
+}
+
+StepReport Solver::step(double t_stop) {
+  StepReport report;
+  auto& f = s_.fluid;
+  run_stage(t_emit_, kEmit);
+  timer_.time(t_neighbours_, [&] { nb_.ensure(s_); });
+  timer_.time(t_surface_, [&] { report.surface_particles = detect_surface(s_, nb_); });
+  run_stage(t_prepare_, kPrepare);
+  timer_.time(t_accelerate_, [&] { std::fill(f.a.begin(), f.a.end(), Vec3::Zero()); });
+  run_stage(t_accelerate_, kAccelerate);
+  double dt = 0;
+  timer_.time(t_timestep_, [&] { dt = choose_dt(t_stop); });
+  timer_.time(t_predict_, [&] {
+    x_old_.resize(f.size());
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      x_old_[i] = f.x[i];
+      f.v[i] += dt * f.a[i];
+      f.x[i] += dt * f.v[i];
+    }
+  });
+  timer_.time(t_homogenise_, [&] { report.homogenise = homogeniser_.run(s_, nb_); });
+  timer_.time(t_correct_, [&] {
+    const double inv_dt = 1.0 / dt;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < f.size(); ++i) f.v[i] = inv_dt * s_.box.minimum_image(f.x[i] - x_old_[i]);
+  });
+  run_stage(t_remove_, kRemove);
+  s_.dt = dt;
+  s_.t += dt;
+  ++s_.step;
+  return report;
+}
+
+TimeStepLimits Solver::limits() const {
+  TimeStepLimits l;
+  double vmax2 = 0, amax2 = 0;
+  const auto& f = s_.fluid;
+#pragma omp parallel for schedule(static) reduction(max : vmax2, amax2)
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    vmax2 = std::max(vmax2, f.v[i].squaredNorm());
+    amax2 = std::max(amax2, f.a[i].squaredNorm());
+  }
+  l.cfl = vmax2 > 0 ? cfl_ * s_.d0 / std::sqrt(vmax2) : kInf;
+  // A particle starting from rest must not move more than cfl d0 in one step either.
+  l.force = amax2 > 0 ? cfl_ * std::sqrt(s_.d0 / std::sqrt(amax2)) : kInf;
+  l.effects = kInf;
+  for (const auto& e : effects_) l.effects = std::min(l.effects, e->time_step_limit(s_));
+  l.max_dt = max_dt_;
+  return l;
+}
+
+double Solver::choose_dt(double t_stop) {
+  const TimeStepLimits l = limits();
+  double dt = l.max_dt;
+  binding_ = "max_dt";
+  auto take = [&](double limit, const char* name) {
+    if (limit < dt) {
+      dt = limit;
+      binding_ = name;
+    }
+  };
+  take(l.cfl, "cfl");
+  take(l.force, "force");
+  for (const auto& e : effects_) take(e->time_step_limit(s_), e->name() == "viscosity" ? "viscous" : "effect");
+  const double remaining = t_stop - s_.t;
+  // Land exactly on output times; avoid a sliver step just before one.
+  if (remaining <= dt * 1.000001) {
+    dt = remaining;
+    binding_ = "output";
+  } else if (remaining < 2 * dt) {
+    dt = 0.5 * remaining;
+  }
+  return dt;
+}
+
+}  // namespace jetsph

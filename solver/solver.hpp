@@ -1,0 +1,69 @@
+// The incompressible SPH step of the paper, as named stages (see README, "The step"):
+//   emit -> neighbours -> surface -> prepare -> accelerate -> timestep -> predict
+//   -> homogenise -> correct -> remove
+// predict: v* = v + dt a, x* = x + dt v*;  homogenise: positions corrected until every
+// non-surface density is within the tolerance (paper §2.1);  correct: v = (x - x_old) / dt.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "effects/effect.hpp"
+#include "homogenise.hpp"
+#include "neighbours.hpp"
+#include "scene.hpp"
+#include "stage_timer.hpp"
+#include "state.hpp"
+
+namespace jetsph {
+
+struct TimeStepLimits {  // each limit on dt, seconds; infinity when it does not apply
+  double cfl = 0, force = 0, effects = 0, max_dt = 0;
+  std::string binding;   // which limit set the last dt
+};
+
+struct StepReport {
+  HomogeniseResult homogenise;
+  std::size_t surface_particles = 0;
+};
+
+class Solver {
+ public:
+  // Takes the state built by a scene kind; effects are those the scene named plus the kind's own.
+  Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effect>> effects);
+
+  // One step, never past t_stop (output and end times).
+  StepReport step(double t_stop);
+
+  State& state() { return s_; }
+  const State& state() const { return s_; }
+  const std::vector<std::unique_ptr<Effect>>& effects() const { return effects_; }
+  const Neighbours& neighbours() const { return nb_; }
+  const StageTimer& timer() const { return timer_; }
+  TimeStepLimits limits() const;  // at the current state
+  const std::string& binding_limit() const { return binding_; }
+
+  // Densities and surface flags of the initial state (for the first observation).
+  void initialise();
+
+ private:
+  double choose_dt(double t_stop);
+  void run_stage(std::size_t slot, unsigned stage);
+
+  State s_;
+  std::vector<std::unique_ptr<Effect>> effects_;
+  Neighbours nb_;
+  Homogeniser homogeniser_;
+  StageTimer timer_;
+  double cfl_, max_dt_;
+  std::string binding_;
+  std::vector<Vec3> x_old_;
+  std::vector<std::size_t> effect_slot_;
+  std::size_t t_emit_, t_neighbours_, t_surface_, t_prepare_, t_accelerate_, t_timestep_, t_predict_,
+      t_homogenise_, t_correct_, t_remove_;
+};
+
+// State from a scene: kernel, mass, viscosity; particles from the kind.
+State initial_state(const Scene& scene);
+
+}  // namespace jetsph
