@@ -5,6 +5,7 @@
 
 namespace jetsph {
 
+
 namespace {
 // C_i of the step: two-sided inside, compression only near the surface, zero on it.
 inline double constraint(const FluidParticles& f, std::size_t i, double rho0) {
@@ -37,13 +38,92 @@ double compute_density(State& s, const Neighbours& nb) {
   return worst;
 }
 
+namespace {
+// Sum over fixed blocks, each summed in order: the same bits for any thread count.
+double dot(const std::vector<double>& a, const std::vector<double>& b) {
+  constexpr std::size_t kBlocks = 64;
+  const std::size_t n = a.size(), per = (n + kBlocks - 1) / kBlocks;
+  double part[kBlocks] = {};
+#pragma omp parallel for schedule(static)
+  for (std::size_t blk = 0; blk < kBlocks; ++blk)
+    for (std::size_t i = blk * per; i < std::min(n, (blk + 1) * per); ++i) part[blk] += a[i] * b[i];
+  double sum = 0;
+  for (double p : part) sum += p;
+  return sum;
+}
+
+double max_abs(const std::vector<double>& a) {
+  double worst = 0;  // max is exact: any thread count gives the same value
+#pragma omp parallel for schedule(static) reduction(max : worst)
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(a[i]));
+  return worst;
+}
+}  // namespace
+
+// y = J^T lambda: y_i = c [sum_j (lambda_i + lambda_j) grad_i W_ij + sum_w lambda_i grad_i W_iw]
+void Homogeniser::apply_JT(const State& s, const Neighbours& nb, const std::vector<double>& lambda,
+                           std::vector<Vec3>& y) const {
+  const auto& f = s.fluid;
+  const auto& F = nb.fluid();
+  const auto& Wl = nb.wall();
+  const double c = s.m / s.rho0;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    Vec3 d = Vec3::Zero();
+    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+      const std::uint32_t j = F.index[k];
+      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
+      d += (lambda[i] + lambda[j]) * s.kernel.gradW(xij, xij.norm());
+    }
+    if (lambda[i] != 0.0)
+      for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+        const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
+        d += lambda[i] * s.kernel.gradW(xiw, xiw.norm());
+      }
+    y[i] = c * d;
+  }
+}
+
+// Ap = (J J^T + eps) p on the active rows: (J y)_i = c [sum_j grad_i W_ij . (y_i - y_j) + sum_w grad_i W_iw . y_i]
+void Homogeniser::apply_A(const State& s, const Neighbours& nb, const std::vector<double>& p, std::vector<double>& Ap) {
+  apply_JT(s, nb, p, y_);
+  const auto& f = s.fluid;
+  const auto& F = nb.fluid();
+  const auto& Wl = nb.wall();
+  const double c = s.m / s.rho0;
+  const double eps = 1e-6 / (s.d0 * s.d0);  // keeps an empty constraint gradient finite
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (!active_[i]) {
+      Ap[i] = 0;
+      continue;
+    }
+    double sum = 0;
+    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+      const std::uint32_t j = F.index[k];
+      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
+      sum += s.kernel.gradW(xij, xij.norm()).dot(y_[i] - y_[j]);
+    }
+    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+      const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
+      sum += s.kernel.gradW(xiw, xiw.norm()).dot(y_[i]);
+    }
+    Ap[i] = c * sum + eps * p[i];
+  }
+}
+
 HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
   auto& f = s.fluid;
   const std::size_t n = f.size();
-  lambda_.resize(n);
-  dx_.resize(n);
-  const double c = s.m / s.rho0;                 // grad C_i = (m/rho0) grad W
-  const double eps = 1e-6 / (s.d0 * s.d0);       // guards an empty constraint gradient
+  for (auto* v : {&C_, &diag_, &lambda_, &r_, &z_, &p_, &Ap_}) v->resize(n);
+  active_.resize(n);
+  y_.resize(n);
+  const double c = s.m / s.rho0;
+  const double eps = 1e-6 / (s.d0 * s.d0);  // keeps an empty constraint gradient finite
+  // CG stops once the linearised constraints after the step, C + A lambda = -r, are all within
+  // half the tolerance (the next density check measures the true ones), or after kMaxLinear.
+  constexpr int kMaxLinear = 50;
+  const double linear_target = 0.5 * tolerance_;
   HomogeniseResult result;
   for (;;) {
     nb.ensure(s);
@@ -55,42 +135,55 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
     if (result.iterations >= max_iterations_) return result;
     const auto& F = nb.fluid();
     const auto& Wl = nb.wall();
+    // Right-hand side -C and the PBF diagonal |grad_i C_i|^2 + sum_j |grad_j C_i|^2.
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      if (f.surface[i]) {
-        lambda_[i] = 0;
-        continue;
-      }
+      C_[i] = constraint(f, i, s.rho0);
+      active_[i] = !f.surface[i] && (!f.near_surface[i] || C_[i] > 0);
       Vec3 grad_i = Vec3::Zero();
       double sum2 = 0;
-      for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
-        const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[F.index[k]]);
-        const Vec3 g = c * s.kernel.gradW(xij, xij.norm());
-        grad_i += g;
-        sum2 += g.squaredNorm();
+      if (active_[i]) {
+        for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+          const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[F.index[k]]);
+          const Vec3 g = c * s.kernel.gradW(xij, xij.norm());
+          grad_i += g;
+          sum2 += g.squaredNorm();
+        }
+        for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+          const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
+          grad_i += c * s.kernel.gradW(xiw, xiw.norm());
+        }
       }
-      for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
-        const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-        grad_i += c * s.kernel.gradW(xiw, xiw.norm());
-      }
-      lambda_[i] = -constraint(f, i, s.rho0) / (grad_i.squaredNorm() + sum2 + eps);
+      diag_[i] = grad_i.squaredNorm() + sum2 + eps;
+      lambda_[i] = 0;
+      r_[i] = active_[i] ? -C_[i] : 0.0;
+      z_[i] = r_[i] / diag_[i];
+      p_[i] = z_[i];
     }
+    // Preconditioned conjugate gradients from lambda = 0.
+    double rz = dot(r_, z_);
+    for (int k = 0; k < kMaxLinear && rz > 0; ++k) {
+      apply_A(s, nb, p_, Ap_);
+      ++result.linear_iterations;
+      const double pAp = dot(p_, Ap_);
+      if (!(pAp > 0)) break;
+      const double alpha = rz / pAp;
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      Vec3 d = Vec3::Zero();
-      for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
-        const std::uint32_t j = F.index[k];
-        const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-        d += (lambda_[i] + lambda_[j]) * s.kernel.gradW(xij, xij.norm());
+      for (std::size_t i = 0; i < n; ++i) {
+        lambda_[i] += alpha * p_[i];
+        r_[i] -= alpha * Ap_[i];
+        z_[i] = r_[i] / diag_[i];
       }
-      for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
-        const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-        d += lambda_[i] * s.kernel.gradW(xiw, xiw.norm());
-      }
-      dx_[i] = c * d;
+      if (max_abs(r_) <= linear_target) break;
+      const double rz_new = dot(r_, z_);
+      const double beta = rz_new / rz;
+      rz = rz_new;
+#pragma omp parallel for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) p_[i] = z_[i] + beta * p_[i];
     }
+    apply_JT(s, nb, lambda_, y_);
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) f.x[i] += kRelaxation * dx_[i];
+    for (std::size_t i = 0; i < n; ++i) f.x[i] += y_[i];
     ++result.iterations;
   }
 }

@@ -2,20 +2,20 @@
 // their positions are corrected until every non-surface fluid particle has
 //   |rho_i - rho0| / rho0 <= tolerance          (the paper: 1 %),
 // and the velocity is then taken from the corrected displacement (Solver, stage "correct").
-// Each correction is one Jacobi sweep of the constraint projection of Position Based Fluids
-// (Macklin & Mueller 2013, eqs. 1-12), without its artificial-pressure term:
-//   C_i = rho_i/rho0 - 1,   lambda_i = -C_i / (sum_k |grad_k C_i|^2 + eps),
-//   dx_i = (m/rho0) sum_j (lambda_i + lambda_j) grad_i W_ij,
-// where surface particles carry rho0 (paper §2.3), so C = lambda = 0 there, and wall particles
-// count in the density sums with lambda = 0 and never move.
-// Near-surface particles (a surface particle inside the support) read too low a density for the
-// paper's own reason, the missing air; correcting that deficit would squeeze the surface layers
-// together (an artificial tension that sinks a tank's surface by several diameters). So there
-// C_i = max(rho_i/rho0 - 1, 0): the tolerance bounds their compression; interior particles are
-// held to +-tolerance both ways, as in the paper.
-// The sweeps are Jacobi and under-relaxed (x += omega dx, omega = 0.3): with ~57 neighbours the
-// undamped sweep overshoots and diverges even on a perturbed periodic lattice (omega = 0.5 does
-// too), omega = 0.3 takes 8 % to 1 % in about ten sweeps.
+// Each correction is one Gauss-Newton step on the constraints C_i(x) = rho_i/rho0 - 1:
+//   solve (J J^T + eps) lambda = -C,   then x += J^T lambda,
+// with J = dC/dx, so that (J^T lambda)_i = (m/rho0) sum_j (lambda_i + lambda_j) grad_i W_ij is the
+// correction of Position Based Fluids (Macklin & Mueller 2013, eqs. 8-12) and its
+// lambda_i = -C_i / (sum_k |grad_k C_i|^2 + eps) is one Jacobi sweep of the same system. Here the
+// system is solved by conjugate gradients with that diagonal as preconditioner: plain or relaxed
+// Jacobi sweeps overshoot (undamped they diverge on a perturbed lattice) and remove long-wave
+// errors only at ~1/k (a deep tank, a 0.1 % tolerance), CG does it in a few tens of products.
+// Surface particles carry rho0 (paper §2.3), so C = 0 there and they have no row; wall
+// particles count in the density sums and never move.
+// Near-surface particles (a surface particle inside the support, or a centre shift > 0.1 d0)
+// read too low a density for the paper's own reason, the missing air; correcting that deficit
+// squeezes the surface layers together. So there C_i = max(rho_i/rho0 - 1, 0): the tolerance
+// bounds their compression. Interior particles are held to +-tolerance both ways, as in the paper.
 //   rho_i = m (W(0) + sum_j W_ij + sum_w W_iw)   (summation density, fluid and wall)
 #pragma once
 #include <vector>
@@ -26,7 +26,8 @@
 namespace jetsph {
 
 struct HomogeniseResult {
-  int iterations = 0;      // corrections applied this step
+  int iterations = 0;      // Gauss-Newton corrections applied this step
+  int linear_iterations = 0;  // conjugate-gradient products, summed over the corrections
   double max_error = 0;    // max |rho/rho0 - 1| over non-surface fluid particles at the end
   bool converged = false;
 };
@@ -43,11 +44,14 @@ class Homogeniser {
   double tolerance() const { return tolerance_; }
 
  private:
+  void apply_JT(const State& s, const Neighbours& nb, const std::vector<double>& lambda, std::vector<Vec3>& y) const;
+  void apply_A(const State& s, const Neighbours& nb, const std::vector<double>& p, std::vector<double>& Ap);
+
   double tolerance_;
   int max_iterations_;
-  static constexpr double kRelaxation = 0.3;
-  std::vector<double> lambda_;
-  std::vector<Vec3> dx_;
+  std::vector<std::uint8_t> active_;  // row i is in the system (C_i != 0 possible)
+  std::vector<double> C_, diag_, lambda_, r_, z_, p_, Ap_;
+  std::vector<Vec3> y_;
 };
 
 // Mass per particle so that a particle inside a full cubic lattice of spacing d0 has rho0.

@@ -17,8 +17,9 @@ void Neighbours::build(State& s) {
     wall_grid_.build(s.walls.x);
     walls_gridded_ = s.walls.size();
   }
-  fill(s, fluid_grid_, x, true, fluid_);
-  fill(s, wall_grid_, s.walls.x, false, wall_);
+  fill(s, x, fluid_grid_, x, true, fluid_);
+  fill(s, x, wall_grid_, s.walls.x, false, wall_);
+  if (want_wall_fluid_) fill(s, s.walls.x, fluid_grid_, x, false, wall_fluid_);
   x_ref_ = x;
   ++builds_;
 }
@@ -33,9 +34,8 @@ bool Neighbours::valid_for(const State& s) const {
   return worst <= limit2;
 }
 
-void Neighbours::fill(const State& s, const CellGrid& grid, const std::vector<Vec3>& xj,
-                      bool same_set, NeighbourList& out) const {
-  const auto& x = s.fluid.x;
+void Neighbours::fill(const State& s, const std::vector<Vec3>& x, const CellGrid& grid,
+                      const std::vector<Vec3>& xj, bool same_set, NeighbourList& out) const {
   const std::size_t n = x.size();
   const double r2max = radius_ * radius_;
   const auto& sorted = grid.sorted();

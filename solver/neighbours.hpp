@@ -35,17 +35,21 @@ class Neighbours {
 
   const NeighbourList& fluid() const { return fluid_; }  // fluid-fluid, i excluded
   const NeighbourList& wall() const { return wall_; }    // fluid-wall
+  // Wall-fluid lists (fluid neighbours of every wall particle), built only once requested.
+  void request_wall_fluid() { want_wall_fluid_ = true; }
+  const NeighbourList& wall_fluid() const { return wall_fluid_; }
   double radius() const { return radius_; }
   std::int64_t builds() const { return builds_; }
 
  private:
-  void fill(const State& s, const CellGrid& grid, const std::vector<Vec3>& xj, bool same_set,
-            NeighbourList& out) const;
+  void fill(const State& s, const std::vector<Vec3>& xi, const CellGrid& grid, const std::vector<Vec3>& xj,
+            bool same_set, NeighbourList& out) const;
 
   double skin_ = 0;
   double radius_ = 0;
   CellGrid fluid_grid_, wall_grid_;
-  NeighbourList fluid_, wall_;
+  NeighbourList fluid_, wall_, wall_fluid_;
+  bool want_wall_fluid_ = false;
   std::vector<Vec3> x_ref_;
   std::size_t walls_gridded_ = static_cast<std::size_t>(-1);
   std::int64_t builds_ = 0;

@@ -274,7 +274,7 @@ Scene Scene::parse(const std::string& text, const std::string& name,
       if (spec.check) {
         const std::string why = spec.check(*value);
         if (!why.empty())
-          throw InputError(fmt::format("{}: key '{}' = {}: must be {}", name, key, node_text(node), why));
+          throw InputError(fmt::format("{}: key '{}' = {}: must be {}", name, key, format_value(*value), why));
       }
       s.values_[key] = *value;
     }

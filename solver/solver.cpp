@@ -30,6 +30,8 @@ Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effe
                    static_cast<int>(scene.integer("incompressibility.max_iterations"))),
       cfl_(scene.real("time.cfl")),
       max_dt_(scene.real("time.max_dt")) {
+  for (const auto& e : effects_)
+    if (e->needs_wall_fluid_lists()) nb_.request_wall_fluid();
   t_emit_ = timer_.slot("emit");
   t_neighbours_ = timer_.slot("neighbours");
   t_surface_ = timer_.slot("surface");

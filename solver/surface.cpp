@@ -36,7 +36,7 @@ std::size_t detect_surface(State& s, const Neighbours& nb) {
       if (len > threshold) {
         f.surface[i] = 1;
         f.n[i] = -shift / len;
-      } else if (kNearSurfaceShiftThreshold > 0 && len > near_threshold) {
+      } else if (len > near_threshold) {
         f.near_surface[i] = 1;
       }
     }

@@ -17,7 +17,7 @@
 namespace jetsph {
 
 constexpr double kSurfaceShiftThreshold = 0.25;  // in particle diameters, paper §2.3
-inline double kNearSurfaceShiftThreshold = 0.1;  // in particle diameters
+constexpr double kNearSurfaceShiftThreshold = 0.1;  // in particle diameters
 
 // Sets State::fluid.surface, near_surface and n; returns the number of surface particles.
 std::size_t detect_surface(State& s, const Neighbours& nb);

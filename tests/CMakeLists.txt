@@ -1,1 +1,20 @@
+include(GoogleTest)
 
+# Unit tests: seconds. Physics tests: analytic references, a minute or two. CLI: the executable.
+add_executable(unit_tests
+  unit/test_kernel.cpp unit/test_neighbours.cpp unit/test_viscosity.cpp unit/test_homogenise.cpp
+  unit/test_scene.cpp)
+target_link_libraries(unit_tests PRIVATE jetsph_core GTest::gtest_main)
+gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
+
+add_executable(physics_tests physics/test_tank.cpp physics/test_channel.cpp)
+target_link_libraries(physics_tests PRIVATE jetsph_core GTest::gtest_main)
+target_compile_definitions(physics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
+gtest_discover_tests(physics_tests PROPERTIES LABELS physics TIMEOUT 900)
+
+add_executable(cli_tests cli/test_cli.cpp)
+target_link_libraries(cli_tests PRIVATE jetsph_core GTest::gtest_main)
+target_compile_definitions(cli_tests PRIVATE JETSPH_BIN="$<TARGET_FILE:jetsph>"
+  JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
+add_dependencies(cli_tests jetsph)
+gtest_discover_tests(cli_tests PROPERTIES LABELS cli TIMEOUT 600)

@@ -30,6 +30,9 @@ class Effect {
   virtual void accelerate(State&, const Neighbours&) {}
   virtual void remove(State&) {}
 
+  // True if the effect reads Neighbours::wall_fluid() (wall particles' fluid neighbours).
+  virtual bool needs_wall_fluid_lists() const { return false; }
+
   // Largest dt this effect allows now; infinity when it sets no limit.
   virtual double time_step_limit(const State&) const { return std::numeric_limits<double>::infinity(); }
 };

@@ -12,6 +12,20 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
   const auto& F = nb.fluid();
   const auto& Wl = nb.wall();
   const double two_mu_m = 2.0 * s.mu * s.m;  // (mu_i + mu_j) m, one fluid
+  const auto& WF = nb.wall_fluid();
+  vw_.resize(s.walls.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t w = 0; w < s.walls.size(); ++w) {
+    double sumW = 0;
+    Vec3 sumWv = Vec3::Zero();
+    for (std::uint32_t k = WF.offset[w]; k < WF.offset[w + 1]; ++k) {
+      const std::uint32_t j = WF.index[k];
+      const double W = s.kernel.W(s.box.minimum_image(s.walls.x[w] - x[j]).norm());
+      sumW += W;
+      sumWv += W * v[j];
+    }
+    vw_[w] = sumW > 0 ? Vec3(2.0 * s.walls.v[w] - sumWv / sumW) : s.walls.v[w];
+  }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < x.size(); ++i) {
     Vec3 sum = Vec3::Zero();
@@ -28,7 +42,7 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
       const Vec3 xiw = s.box.minimum_image(x[i] - s.walls.x[w]);
       const double r2 = xiw.squaredNorm();
       const double r = std::sqrt(r2);
-      sum += (r * s.kernel.dWdr(r) / (s.rho0 * (r2 + eta2_))) * (v[i] - s.walls.v[w]);
+      sum += (r * s.kernel.dWdr(r) / (s.rho0 * (r2 + eta2_))) * (v[i] - vw_[w]);
     }
     a[i] += (two_mu_m / rho[i]) * sum;
   }

@@ -1,8 +1,11 @@
 // Viscosity by momentum diffusion, paper eq. (1), in Morris's form (Morris et al. 1997):
 //   a_i += sum_j m (mu_i + mu_j) (v_i - v_j) (x_ij . grad_i W_ij) / (rho_i rho_j (r_ij^2 + eta^2))
 // with eta^2 = 0.01 h^2 keeping r -> 0 finite. The pair term is antisymmetric in i, j, so fluid
-// pairs conserve linear momentum to round-off. Wall particles enter with rho0, mu and their own
-// (zero) velocity: no-slip walls.
+// pairs conserve linear momentum to round-off. Wall particles enter with rho0, mu and the
+// velocity of Adami, Hu & Adams (2012, eq. 23), v_w = 2 v_wall - sum_f v_f W_wf / sum_f W_wf,
+// which mirrors the fluid velocity through the wall so that no-slip holds on the wall surface
+// (half a spacing outside the fluid), not at the first layer of wall particles; with v_w = v_wall
+// a channel's effective gap is about one spacing too wide (u_max +22 % at 10 particles across).
 // Explicit stability: dt <= 0.125 d0^2 / nu (Morris et al. 1997, eq. 23).
 #pragma once
 #include "effect.hpp"
@@ -16,9 +19,11 @@ class Viscosity final : public Effect {
   unsigned stages() const override { return kAccelerate; }
   void accelerate(State& s, const Neighbours& nb) override;
   double time_step_limit(const State& s) const override;
+  bool needs_wall_fluid_lists() const override { return true; }
 
  private:
   double eta2_;
+  std::vector<Vec3> vw_;  // wall velocities seen by the fluid, this step
 };
 
 }  // namespace jetsph

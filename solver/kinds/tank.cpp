@@ -1,6 +1,8 @@
 #include "tank.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace jetsph {
 
@@ -19,7 +21,9 @@ void Tank::build(const Scene& scene, State& s) {
   const long nz = particles_across(scene, "tank.height", d0, 4);
   const long nw = wall_layers(s);
   const long top = nz + 2 * nw;
-  height_ = static_cast<double>(nz) * d0;
+  nx_ = nx;
+  ny_ = ny;
+  top_initial_ = cell_centre(nz - 1, d0);
   for (long k = -nw; k < top; ++k)
     for (long j = -nw; j < ny + nw; ++j)
       for (long i = -nw; i < nx + nw; ++i) {
@@ -38,12 +42,23 @@ namespace {
 struct Surface {
   double mean = 0, std = 0;
 };
-Surface free_surface(const State& s) {
+// The free surface as the top particle of every column of 2 x 2 lattice cells: it does not depend
+// on which particles the centre-shift test flags at that moment, and columns one cell wide can be
+// empty at the top once the particles leave the initial lattice.
+constexpr double kColumn = 2.0;  // column width in particle diameters
+Surface free_surface(const State& s, long nx_cells, long ny_cells) {
+  const long nx = std::max(1L, nx_cells / 2), ny = std::max(1L, ny_cells / 2);
+  std::vector<double> top(static_cast<std::size_t>(nx * ny), -std::numeric_limits<double>::infinity());
+  for (const auto& x : s.fluid.x) {
+    const long i = std::clamp(static_cast<long>(std::floor(x.x() / (kColumn * s.d0))), 0L, nx - 1);
+    const long j = std::clamp(static_cast<long>(std::floor(x.y() / (kColumn * s.d0))), 0L, ny - 1);
+    auto& t = top[static_cast<std::size_t>(j * nx + i)];
+    t = std::max(t, x.z());
+  }
   double sum = 0, sum2 = 0;
   long count = 0;
-  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
-    if (!s.fluid.surface[i] || s.fluid.n[i].z() < std::sqrt(0.5)) continue;
-    const double z = s.fluid.x[i].z();
+  for (double z : top) {
+    if (!std::isfinite(z)) continue;
     sum += z;
     sum2 += z * z;
     ++count;
@@ -55,15 +70,15 @@ Surface free_surface(const State& s) {
 }  // namespace
 
 std::vector<double> Tank::observe(const State& s) {
-  const auto surf = free_surface(s);
+  const auto surf = free_surface(s, nx_, ny_);
   return {surf.mean, surf.std / s.d0};
 }
 
 void Tank::metrics(const State& s, nlohmann::json& out) const {
-  const auto surf = free_surface(s);
+  const auto surf = free_surface(s, nx_, ny_);
   out["surface_flatness"] = surf.std / s.d0;
   out["surface_height"] = surf.mean;
-  out["liquid_height_initial"] = height_;
+  out["surface_settling"] = (top_initial_ - surf.mean) / s.d0;  // in particle diameters
 }
 
 }  // namespace jetsph

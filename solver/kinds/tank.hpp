@@ -1,8 +1,9 @@
 // Kind "tank": an open box of wall particles, width (x) by depth (y), filled with liquid to
 // `height` (z) and at rest: hydrostatic equilibrium. Needs [effects.gravity]. The walls rise
 // two kernel supports above the liquid.
-// Metric surface_flatness: standard deviation of the height of the free-surface particles
-// (outward normal within 45 degrees of +z), in particle diameters.
+// Metrics: surface_flatness, the standard deviation of the free-surface height in particle
+// diameters, the surface being the top particle of each column of 2 x 2 lattice cells; surface_settling, how far
+// (in diameters) the surface sank from the initial top layer.
 #pragma once
 #include "kind.hpp"
 
@@ -18,7 +19,8 @@ class Tank final : public Kind {
   void metrics(const State& s, nlohmann::json& out) const override;
 
  private:
-  double height_ = 0;
+  long nx_ = 0, ny_ = 0;
+  double top_initial_ = 0;
 };
 
 }  // namespace jetsph

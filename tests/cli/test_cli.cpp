@@ -1,0 +1,138 @@
+// The jetsph executable: exit codes, bad input named and nothing written but the log, effects
+// built only when named, bit-identical reruns, --max-steps, check.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kBin = JETSPH_BIN;
+const std::string kTank = std::string(JETSPH_SCENES) + "/tank.toml";
+
+fs::path fresh(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("jetsph-cli-" + name);
+  fs::remove_all(p);
+  return p;
+}
+int run(const std::string& args, const fs::path& capture = {}) {
+  std::string cmd = kBin + " " + args;
+  cmd += capture.empty() ? " > /dev/null 2>&1" : " > " + capture.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WEXITSTATUS(status);
+}
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+nlohmann::json metrics(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "metrics.json")); }
+fs::path write_scene(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("jetsph-cli-" + name + ".toml");
+  std::ofstream(p) << text;
+  return p;
+}
+const std::string kShort = " --set scene.end_time=0.02 --quiet";
+}  // namespace
+
+TEST(Cli, BadInputExitsTwoNamingTheKeyAndWritesOnlyTheLog) {
+  struct Case {
+    std::string name, scene, args, expect;
+  };
+  const std::string base = slurp(kTank);
+  const std::vector<Case> cases = {
+      {"syntax", base + "\n[oops\n", "", "syntax error"},
+      {"unknown-key", base + "\n[time]\ncfll = 0.2\n", "", "time.cfll"},
+      {"unknown-effect", base + "\n[effects.surface_tensoin]\n", "", "effects.surface_tensoin"},
+      {"negative-viscosity", base, "--set fluid.kinematic_viscosity=-1e-6", "'fluid.kinematic_viscosity' = -1e-06"},
+      {"too-coarse", base, "--set particles.diameter=2e-3", "tank.width"},
+      {"unknown-kind", base, "--set scene.kind=volcano", "scene.kind"},
+      {"bad-override", base, "--set time.cfl", "KEY=VALUE"},
+  };
+  for (const auto& c : cases) {
+    const fs::path scene = write_scene(c.name, c.scene);
+    const fs::path out = fresh("bad-" + c.name);
+    EXPECT_EQ(run("run " + scene.string() + " --out " + out.string() + " " + c.args), 2) << c.name;
+    const std::string log = slurp(out / "log.txt");
+    EXPECT_NE(log.find(c.expect), std::string::npos) << c.name << ": " << log;
+    EXPECT_NE(log.find(scene.string()), std::string::npos) << c.name << ": the file is named: " << log;
+    EXPECT_FALSE(fs::exists(out / "metrics.json")) << c.name;
+    EXPECT_FALSE(fs::exists(out / "series.csv")) << c.name;
+    EXPECT_EQ(run("check " + scene.string() + " " + c.args), 2) << c.name;
+  }
+  EXPECT_EQ(run("run /nonexistent.toml --out " + fresh("missing").string()), 2);
+}
+
+TEST(Cli, CheckPrintsCountsAndLimits) {
+  const fs::path capture = fresh("check.txt");
+  ASSERT_EQ(run("check " + kTank + " --set tank.width=6e-3", capture), 0);
+  const std::string text = slurp(capture);
+  EXPECT_NE(text.find("tank.width = 0.006"), std::string::npos) << text;
+  EXPECT_NE(text.find("fluid particles: 1200"), std::string::npos) << text;  // 12 x 10 x 10
+  EXPECT_NE(text.find("wall particles:"), std::string::npos) << text;
+  EXPECT_NE(text.find("time-step limits"), std::string::npos) << text;
+}
+
+TEST(Cli, EffectsAreBuiltOnlyWhenNamed) {
+  const std::string no_viscosity = slurp(kTank);
+  const auto at = no_viscosity.find("[effects.viscosity]");
+  ASSERT_NE(at, std::string::npos);
+  const fs::path scene = write_scene("inviscid", std::string(no_viscosity).erase(at, std::string("[effects.viscosity]").size()));
+  const fs::path a = fresh("inviscid"), b = fresh("viscous");
+  ASSERT_EQ(run("run " + scene.string() + " --out " + a.string() + kShort), 0);
+  ASSERT_EQ(run("run " + kTank + " --out " + b.string() + kShort), 0);
+  const auto ma = metrics(a), mb = metrics(b);
+  EXPECT_EQ(ma["effects"], nlohmann::json::array({"gravity"}));
+  EXPECT_FALSE(ma["stage_seconds"].contains("viscosity"));
+  EXPECT_TRUE(ma["stage_seconds"].contains("gravity"));
+  EXPECT_EQ(mb["effects"], nlohmann::json::array({"gravity", "viscosity"}));
+  EXPECT_TRUE(mb["stage_seconds"].contains("viscosity"));
+  for (const char* key : {"scene_kind", "steps", "simulated_time", "wall_seconds", "particles_max",
+                          "particle_steps_per_second", "density_error_max", "homogenise_iterations_mean",
+                          "max_speed_final", "surface_flatness", "state_checksum"})
+    EXPECT_TRUE(mb.contains(key)) << key;
+}
+
+TEST(Cli, RerunsAreBitIdenticalAndIndependentOfThreads) {
+  const fs::path a = fresh("det-a"), b = fresh("det-b"), c = fresh("det-c");
+  ASSERT_EQ(run("run " + kTank + " --out " + a.string() + " --threads 2" + kShort), 0);
+  ASSERT_EQ(run("run " + kTank + " --out " + b.string() + " --threads 2" + kShort), 0);
+  ASSERT_EQ(run("run " + kTank + " --out " + c.string() + " --threads 1" + kShort), 0);
+  const auto ma = metrics(a), mb = metrics(b), mc = metrics(c);
+  EXPECT_GT(ma["steps"].get<int>(), 5);
+  EXPECT_EQ(ma["state_checksum"], mb["state_checksum"]);
+  EXPECT_EQ(ma["state_checksum"], mc["state_checksum"]);  // no thread-order-dependent sums in the step
+  EXPECT_EQ(slurp(a / "series.csv"), slurp(b / "series.csv"));
+  // A different scene gives a different state: the checksum is not a constant.
+  const fs::path d = fresh("det-d");
+  ASSERT_EQ(run("run " + kTank + " --out " + d.string() + kShort + " --set time.cfl=0.1"), 0);
+  EXPECT_NE(ma["state_checksum"], metrics(d)["state_checksum"]);
+}
+
+TEST(Cli, MaxStepsStopsEarlyAndStillWritesMetrics) {
+  const fs::path out = fresh("max-steps");
+  ASSERT_EQ(run("run " + kTank + " --out " + out.string() + " --max-steps 7 --quiet"), 0);
+  const auto m = metrics(out);
+  EXPECT_EQ(m["steps"].get<int>(), 7);
+  EXPECT_EQ(m["stop_reason"], "max_steps");
+  EXPECT_FALSE(m["finished"].get<bool>());
+}
+
+TEST(Cli, NonConvergenceIsANumericalFailure) {
+  // One homogenisation sweep per step cannot hold a falling liquid inside 0.1 %: exit 3 with a
+  // diagnostic naming the step.
+  const fs::path out = fresh("diverge");
+  EXPECT_EQ(run("run " + kTank + " --out " + out.string() +
+                " --set incompressibility.max_iterations=1 --set incompressibility.tolerance=0.001 --quiet"),
+            3);
+  const auto m = metrics(out);
+  EXPECT_EQ(m["stop_reason"], "numerical_failure");
+  EXPECT_TRUE(m["failure"].contains("step"));
+  EXPECT_NE(slurp(out / "log.txt").find("NUMERICAL FAILURE"), std::string::npos);
+}

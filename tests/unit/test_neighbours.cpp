@@ -1,0 +1,82 @@
+// The cell-linked list must find exactly the pairs a brute-force search finds: on random and
+// lattice sets, with empty cells, particles exactly on cell borders, periodic images, walls.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "errors.hpp"
+
+#include "lattice.hpp"
+#include "neighbours.hpp"
+
+using namespace jetsph;
+
+namespace {
+void expect_same(const NeighbourList& a, const NeighbourList& b, const char* what) {
+  ASSERT_EQ(a.offset.size(), b.offset.size()) << what;
+  for (std::size_t i = 0; i + 1 < a.offset.size(); ++i) {
+    std::vector<std::uint32_t> x(a.index.begin() + a.offset[i], a.index.begin() + a.offset[i + 1]);
+    std::vector<std::uint32_t> y(b.index.begin() + b.offset[i], b.index.begin() + b.offset[i + 1]);
+    std::sort(x.begin(), x.end());
+    std::sort(y.begin(), y.end());
+    ASSERT_EQ(x, y) << what << ": particle " << i;
+  }
+}
+
+void check_against_brute_force(State& s, const char* what) {
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  expect_same(nb.fluid(), brute_force_neighbours(s, s.fluid.x, true, nb.radius()), what);
+  expect_same(nb.wall(), brute_force_neighbours(s, s.walls.x, false, nb.radius()), what);
+  EXPECT_GT(nb.fluid().pairs(), 0u) << what;
+}
+}  // namespace
+
+TEST(Neighbours, RandomSetWithEmptyCellsAndWalls) {
+  State s = test::empty_state();
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(0, 12e-3);
+  for (int i = 0; i < 600; ++i) s.fluid.add(Vec3(u(gen), u(gen), 0.3 * u(gen)), Vec3::Zero(), i);
+  for (int i = 0; i < 300; ++i) s.walls.add(Vec3(u(gen), u(gen), -1e-3 - 0.1 * u(gen)));
+  // A far cluster: empty cells in between.
+  for (int i = 0; i < 20; ++i) s.fluid.add(Vec3(0.1 + 1e-4 * i, 0.1, 0.1), Vec3::Zero(), 1000 + i);
+  check_against_brute_force(s, "random");
+}
+
+TEST(Neighbours, LatticeOnCellBorders) {
+  State s = test::empty_state();
+  Neighbours probe(s, kSkinRatio * s.d0);
+  const double c = 0.5 * probe.radius();  // every second particle exactly on a cell border
+  for (int i = -6; i < 7; ++i)
+    for (int j = -6; j < 7; ++j)
+      for (int k = -6; k < 7; ++k) s.fluid.add(c * Vec3(i, j, k), Vec3::Zero(), s.next_id++);
+  for (int i = -6; i < 7; ++i)
+    for (int j = -6; j < 7; ++j) s.walls.add(c * Vec3(i, j, -7));
+  check_against_brute_force(s, "borders");
+}
+
+TEST(Neighbours, PeriodicLatticeAndJitter) {
+  for (double jitter : {0.0, 0.4}) {
+    State s = test::lattice(9, true, jitter);
+    for (auto& x : s.fluid.x) s.box.wrap(x);
+    check_against_brute_force(s, jitter > 0 ? "periodic jittered" : "periodic lattice");
+  }
+}
+
+TEST(Neighbours, RebuildWhenParticlesLeaveTheSkin) {
+  State s = test::lattice(6, false);
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  s.fluid.x[0].x() += 0.1 * s.d0;  // inside skin/2 = 0.15 d0
+  EXPECT_TRUE(nb.valid_for(s));
+  s.fluid.x[0].x() += 0.1 * s.d0;
+  EXPECT_FALSE(nb.valid_for(s));
+  nb.ensure(s);
+  expect_same(nb.fluid(), brute_force_neighbours(s, s.fluid.x, true, nb.radius()), "after move");
+}
+
+TEST(Neighbours, ShortPeriodIsAnInputError) {
+  State s = test::lattice(5, true);  // 5 d0 < 3 neighbour radii
+  EXPECT_THROW(Neighbours nb(s, kSkinRatio * s.d0), InputError);
+}
