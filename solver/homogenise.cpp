@@ -160,7 +160,8 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
       z_[i] = r_[i] / diag_[i];
       p_[i] = z_[i];
     }
-    // Preconditioned conjugate gradients from lambda = 0.
+    // Preconditioned conjugate gradients from lambda = 0. (A warm start from the previous step's
+    // lambda was measured: no fewer products on a tank at rest, and 3x its residual speed.)
     double rz = dot(r_, z_);
     for (int k = 0; k < kMaxLinear && rz > 0; ++k) {
       apply_A(s, nb, p_, Ap_);

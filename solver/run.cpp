@@ -1,6 +1,7 @@
 #include "run.hpp"
 
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
@@ -54,6 +55,7 @@ struct Totals {
   std::int64_t particle_steps = 0;
   double density_error_max = 0;
   std::int64_t iterations = 0;
+  std::int64_t linear_iterations = 0;
   std::int64_t unconverged_steps = 0;
   std::size_t particles_max = 0;
 };
@@ -172,6 +174,7 @@ int run_scene(const RunOptions& o) {
     tot.particle_steps += static_cast<std::int64_t>(s.fluid.size());
     tot.particles_max = std::max(tot.particles_max, s.fluid.size());
     tot.iterations += last.homogenise.iterations;
+    tot.linear_iterations += last.homogenise.linear_iterations;
     if (last.homogenise.converged) {
       consecutive_unconverged = 0;
       tot.density_error_max = std::max(tot.density_error_max, last.homogenise.max_error);
@@ -238,12 +241,19 @@ int run_scene(const RunOptions& o) {
   m["stage_seconds"] = stages;
   m["density_error_max"] = tot.density_error_max;
   m["homogenise_iterations_mean"] = s.step > 0 ? static_cast<double>(tot.iterations) / static_cast<double>(s.step) : 0.0;
+  m["homogenise_linear_iterations_mean"] =
+      s.step > 0 ? static_cast<double>(tot.linear_iterations) / static_cast<double>(s.step) : 0.0;
   m["homogenise_unconverged_steps"] = tot.unconverged_steps;
   m["neighbour_builds"] = solver.neighbours().builds();
   double vmax = 0;
   for (const auto& v : s.fluid.v) vmax = std::max(vmax, v.norm());
   m["max_speed_final"] = vmax;
   m["state_checksum"] = state_checksum(s);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double peak = static_cast<double>(usage.ru_maxrss) * 1024.0;  // Linux: kilobytes
+  m["memory_peak_bytes"] = peak;
+  m["bytes_per_particle"] = peak / static_cast<double>(tot.particles_max + s.walls.size());
   kind.metrics(s, m);
   if (!failure.is_null()) m["failure"] = failure;
   write_json_atomically(dir + "metrics.json", m);
