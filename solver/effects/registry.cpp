@@ -2,13 +2,14 @@
 
 #include <algorithm>
 
+#include "surface_tension.hpp"
 #include "uniform_acceleration.hpp"
 #include "viscosity.hpp"
 
 namespace jetsph {
 
 const std::vector<std::string>& effect_names() {
-  static const std::vector<std::string> names = {"gravity", "viscosity"};
+  static const std::vector<std::string> names = {"gravity", "viscosity", "surface_tension"};
   return names;
 }
 
@@ -21,6 +22,9 @@ std::vector<KeySpec> effect_schema(const std::string& name) {
   if (name == "gravity")
     return {{"effects.gravity.acceleration", Type::Vector3, Value{std::vector<double>{0, 0, -9.8}},
              finite_vector(), "g [m/s^2]"}};
+  if (name == "surface_tension")
+    return {{"effects.surface_tension.capillary_factor", Type::Real, Value{0.5}, in_range(0.0, 1.0, true),
+             "C in dt <= C sqrt(rho0 d0^3 / (2 pi gamma))"}};
   return {};  // viscosity: no keys of its own (uses fluid.kinematic_viscosity)
 }
 
@@ -31,6 +35,12 @@ std::vector<std::unique_ptr<Effect>> make_effects(const Scene& scene, const Stat
       out.push_back(std::make_unique<UniformAcceleration>("gravity", scene.vec3("effects.gravity.acceleration")));
     else if (name == "viscosity")
       out.push_back(std::make_unique<Viscosity>(s));
+    else if (name == "surface_tension") {
+      if (!(scene.real("fluid.surface_tension") > 0))
+        scene.fail("fluid.surface_tension", "must be > 0 when [effects.surface_tension] is on (gamma [N/m], water: 0.0728)");
+      out.push_back(std::make_unique<SurfaceTension>(s, scene.real("fluid.surface_tension"),
+                                                     scene.real("effects.surface_tension.capillary_factor")));
+    }
   }
   return out;
 }

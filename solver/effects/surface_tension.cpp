@@ -1,0 +1,116 @@
+#include "surface_tension.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace jetsph {
+
+SurfaceTension::SurfaceTension(const State&, double gamma, double capillary_factor)
+    : gamma_(gamma), capillary_factor_(capillary_factor) {}
+
+namespace {
+// Any unit vector orthogonal to n.
+Vec3 tangent_of(const Vec3& n) {
+  const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  return n.cross(helper).normalized();
+}
+}  // namespace
+
+void SurfaceTension::prepare(State& s, const Neighbours& nb) {
+  const auto& f = s.fluid;
+  const auto& F = nb.fluid();
+  const std::size_t n = f.size();
+  n_smooth_.resize(n);
+  kappa_.resize(n);
+  PL_.resize(n);
+  const double h = s.kernel.h;
+  const double kappa_max = 2.0 / s.d0;
+
+  // 1. Smoothed normals.
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!f.surface[i] || f.n[i].squaredNorm() == 0.0) {
+      n_smooth_[i] = Vec3::Zero();
+      continue;
+    }
+    Vec3 sum = s.kernel.W(0.0) * f.n[i];
+    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+      const std::uint32_t j = F.index[k];
+      if (f.surface[j]) sum += s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm()) * f.n[j];
+    }
+    const double len = sum.norm();
+    n_smooth_[i] = len > 0 ? Vec3(sum / len) : Vec3::Zero();
+  }
+
+  // 2-3. Two-plane curvature.
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    kappa_[i] = 0;
+    const Vec3& ni = n_smooth_[i];
+    if (ni.squaredNorm() == 0.0) continue;
+    const Vec3 t1 = tangent_of(ni);
+    const Vec3 t2 = ni.cross(t1);
+    double total = 0;
+    for (const Vec3* tk : {&t1, &t2}) {
+      const Vec3 plane_normal = ni.cross(*tk);  // the plane contains n_i and t_k
+      double num = 0, den = 0;
+      for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+        const std::uint32_t j = F.index[k];
+        const Vec3& nj = n_smooth_[j];
+        if (nj.squaredNorm() == 0.0) continue;
+        const Vec3 xji = s.box.minimum_image(f.x[j] - f.x[i]);
+        const double r = std::abs(xji.dot(plane_normal));
+        if (r > h || xji.squaredNorm() > s.kernel.support * s.kernel.support) continue;
+        const double H = std::cos(std::numbers::pi * r / (2 * h));  // eq. 2
+        const double sj = xji.dot(*tk), zj = xji.dot(ni);
+        double a = nj.dot(*tk), b = nj.dot(ni);
+        const double len = std::hypot(a, b);
+        if (len == 0.0) continue;
+        a /= len;
+        b /= len;
+        const double D = sj * b - zj * a;
+        num += H * a * D;
+        den += H * D * D;
+      }
+      if (den > 0) {
+        // The centres of the surface particles lie half a diameter inside the liquid surface:
+        // the curvature of the parallel surface d0/2 further out is kappa / (1 + kappa d0/2).
+        const double kc = std::clamp(num / den, -kappa_max, kappa_max);
+        total += kc / (1.0 + 0.5 * s.d0 * kc);
+      }
+    }
+    kappa_[i] = total;  // 1/R1 + 1/R2
+  }
+
+  // P_L = gamma (1/R1 + 1/R2), averaged over neighbouring surface particles.
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    PL_[i] = 0;
+    if (n_smooth_[i].squaredNorm() == 0.0) continue;
+    double sumW = s.kernel.W(0.0), sum = sumW * kappa_[i];
+    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+      const std::uint32_t j = F.index[k];
+      if (n_smooth_[j].squaredNorm() == 0.0) continue;
+      const double W = s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm());
+      sumW += W;
+      sum += W * kappa_[j];
+    }
+    PL_[i] = gamma_ * sum / sumW;
+  }
+}
+
+void SurfaceTension::accelerate(State& s, const Neighbours&) {
+  auto& a = s.fluid.a;
+  const double scale = 1.0 / (s.rho0 * s.d0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (PL_[i] != 0.0) a[i] -= (PL_[i] * scale) * n_smooth_[i];
+}
+
+double SurfaceTension::time_step_limit(const State& s) const {
+  return capillary_factor_ * std::sqrt(s.rho0 * s.d0 * s.d0 * s.d0 / (2 * std::numbers::pi * gamma_));
+}
+
+}  // namespace jetsph
