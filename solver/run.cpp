@@ -122,6 +122,10 @@ int run_scene(const RunOptions& o) {
   log.line(fmt::format("fluid particles {}, wall particles {}, d0 {} m, h {} m, effects: {}", s.fluid.size(),
                        s.walls.size(), s.d0, s.kernel.h, effect_list.empty() ? "none" : effect_list));
 
+  if (scene.has_effect("surface_tension"))
+    log.line("warning: [effects.surface_tension] is not validated in motion yet: its Laplace pressure is (within "
+             "10 % on spheres and cylinders), but drops at water's viscosity go unstable within a few hundred "
+             "steps (README, Known weaknesses; issue 3)");
   std::vector<std::string> columns = {"t", "step", "dt", "kinetic_energy", "max_speed", "density_error",
                                       "iterations", "fluid_particles", "surface_particles"};
   for (const auto& c : kind.series_columns()) columns.push_back(c);
@@ -147,7 +151,7 @@ int run_scene(const RunOptions& o) {
     std::vector<double> row = {s.t, static_cast<double>(s.step), s.dt, ke, vmax, last.homogenise.max_error,
                                static_cast<double>(last.homogenise.iterations),
                                static_cast<double>(s.fluid.size()), static_cast<double>(last.surface_particles)};
-    for (double x : kind.observe(s)) row.push_back(x);
+    for (double x : kind.observe(s, solver.effects())) row.push_back(x);
     series.row(row);
     return vmax;
   };
@@ -254,7 +258,9 @@ int run_scene(const RunOptions& o) {
   const double peak = static_cast<double>(usage.ru_maxrss) * 1024.0;  // Linux: kilobytes
   m["memory_peak_bytes"] = peak;
   m["bytes_per_particle"] = peak / static_cast<double>(tot.particles_max + s.walls.size());
-  kind.metrics(s, m);
+  std::vector<std::string> kind_log;
+  kind.metrics(s, solver.effects(), m, kind_log);
+  for (const auto& line : kind_log) log.line(line);
   if (!failure.is_null()) m["failure"] = failure;
   write_json_atomically(dir + "metrics.json", m);
 

@@ -49,6 +49,8 @@ void Solver::initialise() {
   nb_.build(s_);
   detect_surface(s_, nb_);
   compute_density(s_, nb_);
+  for (auto& e : effects_)
+    if (e->stages() & kPrepare) e->prepare(s_, nb_);  // fields of the first observation
 }
 
 void Solver::run_stage(std::size_t slot, unsigned stage) {

@@ -18,8 +18,8 @@
 //     P_L,i = gamma (kappa_1 + kappa_2)  (eq. 3: 1/R1 + 1/R2), then averaged over neighbouring
 //     surface particles with weights W_ij.
 //  4. Force: P_L is the pressure jump across the patch of surface (area ~ d0^2) a surface particle
-//     stands for: a_i += -P_L,i n_i / (rho0 d0). Homogenisation turns the push into interior
-//     pressure.
+//     stands for, the traction F_j = -P_L,j n_j d0^2, spread over the support of j (see
+//     accelerate()). Homogenisation turns the push into interior pressure.
 // Capillary time-step limit: dt <= C sqrt(rho0 d0^3 / (2 pi gamma)) (Brackbill et al. 1992),
 // C = effects.surface_tension.capillary_factor.
 #pragma once
@@ -45,6 +45,7 @@ class SurfaceTension final : public Effect {
   double gamma_, capillary_factor_;
   std::vector<Vec3> n_smooth_;
   std::vector<double> kappa_, PL_;
+  std::vector<Vec3> Fj_;  // traction of each surface particle / (m N_j)
 };
 
 }  // namespace jetsph

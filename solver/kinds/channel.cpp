@@ -61,13 +61,13 @@ double Channel::profile_error(const State& s) const {
   return den > 0 ? std::sqrt(num / den) : 0.0;
 }
 
-std::vector<double> Channel::observe(const State& s) {
+std::vector<double> Channel::observe(const State& s, const EffectList&) {
   double umax = 0;
   for (const auto& v : s.fluid.v) umax = std::max(umax, v.x());
   return {umax, profile_error(s)};
 }
 
-void Channel::metrics(const State& s, nlohmann::json& out) const {
+void Channel::metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>&) const {
   double umax = 0;
   for (const auto& v : s.fluid.v) umax = std::max(umax, v.x());
   out["velocity_profile_error"] = profile_error(s);

@@ -13,6 +13,8 @@
 
 namespace jetsph {
 
+using EffectList = std::vector<std::unique_ptr<Effect>>;
+
 class Kind {
  public:
   virtual ~Kind() = default;
@@ -23,8 +25,10 @@ class Kind {
   // Expected speed scale, for the time-step limits `jetsph check` prints.
   virtual double velocity_scale(const Scene&) const { return 0.0; }
   virtual std::vector<std::string> series_columns() const { return {}; }
-  virtual std::vector<double> observe(const State&) { return {}; }
-  virtual void metrics(const State&, nlohmann::json&) const {}
+  // One row of the kind's columns; called at t = 0 and every observe_interval.
+  virtual std::vector<double> observe(const State&, const EffectList&) { return {}; }
+  // Kind metrics at the end; log receives the lines that explain them (fit windows, references).
+  virtual void metrics(const State&, const EffectList&, nlohmann::json&, std::vector<std::string>& log) const {}
 };
 
 // Helpers shared by kinds.

@@ -1,24 +1,27 @@
 #include "registry.hpp"
 
 #include "channel.hpp"
+#include "drop.hpp"
 #include "tank.hpp"
 
 namespace jetsph {
 
 const std::vector<std::string>& kind_names() {
-  static const std::vector<std::string> names = {"tank", "channel"};
+  static const std::vector<std::string> names = {"tank", "channel", "drop"};
   return names;
 }
 
 std::vector<KeySpec> kind_schema(const std::string& kind) {
   if (kind == "tank") return Tank::schema();
   if (kind == "channel") return Channel::schema();
+  if (kind == "drop") return Drop::schema();
   return {};
 }
 
 std::unique_ptr<Kind> make_kind(const std::string& kind) {
   if (kind == "tank") return std::make_unique<Tank>();
   if (kind == "channel") return std::make_unique<Channel>();
+  if (kind == "drop") return std::make_unique<Drop>();
   return nullptr;
 }
 

@@ -69,12 +69,12 @@ Surface free_surface(const State& s, long nx_cells, long ny_cells) {
 }
 }  // namespace
 
-std::vector<double> Tank::observe(const State& s) {
+std::vector<double> Tank::observe(const State& s, const EffectList&) {
   const auto surf = free_surface(s, nx_, ny_);
   return {surf.mean, surf.std / s.d0};
 }
 
-void Tank::metrics(const State& s, nlohmann::json& out) const {
+void Tank::metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>&) const {
   const auto surf = free_surface(s, nx_, ny_);
   out["surface_flatness"] = surf.std / s.d0;
   out["surface_height"] = surf.mean;

@@ -1,0 +1,36 @@
+#include "clusters.hpp"
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+
+namespace jetsph {
+
+Clusters find_clusters(const State& s, const Neighbours& nb, double link) {
+  const std::size_t n = s.fluid.size();
+  std::vector<std::uint32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto root = [&](std::uint32_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  const auto& F = nb.fluid();
+  const double link2 = link * link;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+      const std::uint32_t j = F.index[k];
+      if (j < i && s.box.minimum_image(s.fluid.x[i] - s.fluid.x[j]).squaredNorm() < link2) {
+        const std::uint32_t a = root(static_cast<std::uint32_t>(i)), b = root(j);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+    }
+  Clusters c;
+  c.label.resize(n);
+  std::map<std::uint32_t, std::size_t> count;
+  for (std::size_t i = 0; i < n; ++i) ++count[c.label[i] = root(static_cast<std::uint32_t>(i))];
+  for (const auto& [label, size] : count) c.sizes.push_back(size);
+  std::sort(c.sizes.rbegin(), c.sizes.rend());
+  return c;
+}
+
+}  // namespace jetsph

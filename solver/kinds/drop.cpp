@@ -1,0 +1,130 @@
+#include "drop.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <numbers>
+
+#include "../effects/surface_tension.hpp"
+#include "../series_analysis.hpp"
+
+namespace jetsph {
+
+double legendre(long l, double x) {
+  double p0 = 1, p1 = x;
+  if (l == 0) return p0;
+  for (long k = 2; k <= l; ++k) {
+    const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / static_cast<double>(k);
+    p0 = p1;
+    p1 = p2;
+  }
+  return p1;
+}
+
+std::vector<KeySpec> Drop::schema() {
+  return {{"drop.radius", Type::Real, std::nullopt, positive(), "R [m]"},
+          {"drop.mode", Type::Integer, Value{std::int64_t{2}}, in_range(2, 8), "Legendre mode l"},
+          {"drop.amplitude", Type::Real, Value{0.0}, in_range(-0.5, 0.5), "relative amplitude of P_l"}};
+}
+
+void Drop::build(const Scene& scene, State& s) {
+  if (!scene.has_effect("surface_tension"))
+    scene.fail("scene.kind", "a drop needs [effects.surface_tension]: without it nothing holds it together");
+  R_ = scene.real("drop.radius");
+  mode_ = scene.integer("drop.mode");
+  amplitude_ = scene.real("drop.amplitude");
+  gamma_ = scene.real("fluid.surface_tension");
+  rho_ = scene.real("fluid.density");
+  nu_ = scene.real("fluid.kinematic_viscosity");
+  const double d0 = s.d0;
+  const long n = particles_across(scene, "drop.radius", d0, 2);
+  // Volume of the deformed shape, (2 pi / 3) integral r^3 sin theta dtheta, by Simpson's rule.
+  auto shape = [&](double c) { return 1.0 + amplitude_ * legendre(mode_, c); };
+  double integral = 0;
+  const int steps = 2000;
+  for (int k = 0; k <= steps; ++k) {
+    const double c = -1.0 + 2.0 * k / steps;
+    const double w = (k == 0 || k == steps) ? 1 : (k % 2 ? 4 : 2);
+    integral += w * std::pow(shape(c), 3);
+  }
+  integral *= (2.0 / steps) / 3.0;  // integral over cos theta of r^3 / R^3
+  const double scale = std::cbrt(2.0 / integral);  // sphere: integral = 2
+  const long reach = static_cast<long>(std::ceil(n * (1 + std::abs(amplitude_)) * scale)) + 1;
+  for (long k = -reach; k < reach; ++k)
+    for (long j = -reach; j < reach; ++j)
+      for (long i = -reach; i < reach; ++i) {
+        const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
+        const double r = x.norm();
+        if (r < R_ * scale * shape(r > 0 ? x.z() / r : 0.0)) s.fluid.add(x, Vec3::Zero(), s.next_id++);
+      }
+}
+
+double Drop::velocity_scale(const Scene& scene) const {
+  return std::sqrt(scene.real("fluid.surface_tension") / (scene.real("fluid.density") * scene.real("drop.radius")));
+}
+
+double Drop::rayleigh_period() const {
+  const double l = static_cast<double>(mode_);
+  const double omega2 = l * (l - 1) * (l + 2) * gamma_ / (rho_ * R_ * R_ * R_);
+  return 2 * std::numbers::pi / std::sqrt(omega2);
+}
+
+std::vector<double> Drop::observe(const State& s, const EffectList& effects) {
+  const Moments m = moments(s.fluid.x);
+  const double ez = 2 * std::sqrt(5 * m.covariance(2, 2)), ex = 2 * std::sqrt(5 * m.covariance(0, 0));
+  volume_ = m.volume();
+  double sum = 0, sum2 = 0;
+  long count = 0;
+  for (const auto& e : effects)
+    if (const auto* st = dynamic_cast<const SurfaceTension*>(e.get()))
+      for (std::size_t i = 0; i < s.fluid.size(); ++i)
+        if (st->laplace_pressure()[i] != 0.0) {
+          sum += st->laplace_pressure()[i];
+          sum2 += st->laplace_pressure()[i] * st->laplace_pressure()[i];
+          ++count;
+        }
+  const double mean = count ? sum / count : 0.0;
+  if (first_) {
+    volume0_ = volume_;
+    pl_mean0_ = mean;
+    pl_std0_ = count ? std::sqrt(std::max(0.0, sum2 / count - mean * mean)) : 0.0;
+    first_ = false;
+  }
+  for (const auto& v : s.fluid.v) max_speed_ = std::max(max_speed_, v.norm());
+  t_.push_back(s.t);
+  extent_.push_back(ez);
+  return {ez, ex, volume_, mean};
+}
+
+void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const {
+  out["laplace_pressure_mean"] = pl_mean0_;
+  out["laplace_pressure_std"] = pl_std0_;
+  out["laplace_pressure_reference"] = 2 * gamma_ / R_;
+  out["volume_change"] = volume0_ > 0 ? volume_ / volume0_ - 1 : 0.0;
+  out["rayleigh_period"] = rayleigh_period();
+  out["lamb_decay_rate"] = (mode_ - 1) * (2 * mode_ + 1) * nu_ / (R_ * R_);
+  out["max_speed_run"] = max_speed_;
+  if (amplitude_ == 0.0) out["max_spurious_speed"] = max_speed_;
+  // Period: mean spacing of successive extrema of the extent, times two.
+  const auto ext = extrema(t_, extent_);
+  if (ext.size() >= 3) {
+    std::vector<double> times, log_amp;
+    for (std::size_t k = 0; k + 1 < ext.size(); ++k) {
+      times.push_back(0.5 * (ext[k].t + ext[k + 1].t));
+      log_amp.push_back(std::log(std::abs(ext[k + 1].value - ext[k].value) / 2));
+    }
+    const double period = 2 * (ext.back().t - ext.front().t) / static_cast<double>(ext.size() - 1);
+    const LineFit decay = fit_line(times, log_amp);
+    out["oscillation_period"] = period;
+    out["amplitude_decay_rate"] = -decay.slope;
+    out["amplitude_decay_per_period"] = 1 - std::exp(decay.slope * period);
+    log.push_back(fmt::format("drop: {} extrema of the extent, period {:.6g} s (Rayleigh {:.6g} s, {:+.2f} %), "
+                              "amplitude decay rate {:.4g} 1/s (Lamb {:.4g} 1/s)",
+                              ext.size(), period, rayleigh_period(), 100 * (period / rayleigh_period() - 1),
+                              -decay.slope, (mode_ - 1) * (2 * mode_ + 1) * nu_ / (R_ * R_)));
+  } else if (amplitude_ != 0.0) {
+    log.push_back(fmt::format("drop: only {} extrema of the extent: run longer than one period ({:.4g} s) "
+                              "for oscillation_period", ext.size(), rayleigh_period()));
+  }
+}
+
+}  // namespace jetsph

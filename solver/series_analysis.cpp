@@ -1,0 +1,61 @@
+#include "series_analysis.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace jetsph {
+
+std::vector<Extremum> extrema(const std::vector<double>& t, const std::vector<double>& y) {
+  std::vector<Extremum> out;
+  for (std::size_t k = 1; k + 1 < y.size(); ++k) {
+    const bool is_max = y[k] > y[k - 1] && y[k] >= y[k + 1];
+    const bool is_min = y[k] < y[k - 1] && y[k] <= y[k + 1];
+    if (!is_max && !is_min) continue;
+    // Parabola through (t[k-1], y[k-1]), (t[k], y[k]), (t[k+1], y[k+1]) (uniform spacing assumed).
+    const double dt = 0.5 * (t[k + 1] - t[k - 1]);
+    const double c = y[k - 1] - 2 * y[k] + y[k + 1];
+    const double shift = c != 0 ? 0.5 * (y[k - 1] - y[k + 1]) / c : 0.0;
+    out.push_back({t[k] + shift * dt, y[k] - 0.25 * (y[k - 1] - y[k + 1]) * shift, is_max});
+  }
+  return out;
+}
+
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
+  LineFit f;
+  f.points = x.size();
+  if (x.size() < 2) return f;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sx += x[i];
+    sy += y[i];
+    sxx += x[i] * x[i];
+    sxy += x[i] * y[i];
+  }
+  const double n = static_cast<double>(x.size());
+  const double den = n * sxx - sx * sx;
+  if (den == 0) return f;
+  f.slope = (n * sxy - sx * sy) / den;
+  f.intercept = (sy - f.slope * sx) / n;
+  return f;
+}
+
+Moments moments(const std::vector<Vec3>& x) {
+  Moments m;
+  if (x.empty()) return m;
+  for (const auto& xi : x) m.centre += xi;
+  m.centre /= static_cast<double>(x.size());
+  for (const auto& xi : x) {
+    const Vec3 d = xi - m.centre;
+    m.covariance += d * d.transpose();
+  }
+  m.covariance /= static_cast<double>(x.size());
+  return m;
+}
+
+double Moments::volume() const {
+  return 4.0 / 3.0 * std::numbers::pi * std::sqrt(std::max(0.0, (5.0 * covariance).determinant()));
+}
+
+}  // namespace jetsph

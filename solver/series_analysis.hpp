@@ -1,0 +1,32 @@
+// Small tools for the kinds' metrics: extrema of a sampled signal, a least-squares line, and the
+// ellipsoid of equal second moments of a particle set (volume and semi-axes: for a uniform
+// ellipsoid with semi-axes a_k, the covariance has eigenvalues a_k^2 / 5).
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+#include "state.hpp"
+
+namespace jetsph {
+
+struct Extremum {
+  double t, value;
+  bool maximum;
+};
+// Local extrema of y(t), refined by a parabola through the three samples around each.
+std::vector<Extremum> extrema(const std::vector<double>& t, const std::vector<double>& y);
+
+struct LineFit {
+  double slope = 0, intercept = 0;
+  std::size_t points = 0;
+};
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
+
+struct Moments {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  double volume() const;  // of the ellipsoid with these second moments
+};
+Moments moments(const std::vector<Vec3>& x);
+
+}  // namespace jetsph
