@@ -189,6 +189,75 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
   }
 }
 
+int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
+  auto& f = s.fluid;
+  const std::size_t n = f.size();
+  for (auto* v : {&C_, &diag_, &lambda_, &r_, &z_, &p_, &Ap_}) v->resize(n);
+  active_.resize(n);
+  y_.resize(n);
+  const double c = s.m / s.rho0;
+  const double eps = 1e-6 / (s.d0 * s.d0);
+  const auto& F = nb.fluid();
+  const auto& Wl = nb.wall();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    double D = 0, sum2 = 0;
+    Vec3 grad_i = Vec3::Zero();
+    {
+      for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+        const std::uint32_t j = F.index[k];
+        const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
+        const Vec3 g = c * s.kernel.gradW(xij, xij.norm());
+        D += g.dot(f.v[i] - f.v[j]);
+        grad_i += g;
+        sum2 += g.squaredNorm();
+      }
+      for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+        const std::uint32_t w = Wl.index[k];
+        const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[w]);
+        const Vec3 g = c * s.kernel.gradW(xiw, xiw.norm());
+        D += g.dot(f.v[i] - s.walls.v[w]);
+        grad_i += g;
+      }
+    }
+    C_[i] = D;
+    // Every row, surface ones included: a truncated support biases the density, not its rate.
+    active_[i] = F.offset[i + 1] > F.offset[i] || Wl.offset[i + 1] > Wl.offset[i];
+    diag_[i] = grad_i.squaredNorm() + sum2 + eps;
+    lambda_[i] = 0;
+    r_[i] = active_[i] ? -D : 0.0;
+    z_[i] = r_[i] / diag_[i];
+    p_[i] = z_[i];
+  }
+  const double target = 0.1 * tolerance_ / dt;
+  if (max_abs(r_) <= target) return 0;
+  int products = 0;
+  double rz = dot(r_, z_);
+  for (int k = 0; k < 50 && rz > 0; ++k) {
+    apply_A(s, nb, p_, Ap_);
+    ++products;
+    const double pAp = dot(p_, Ap_);
+    if (!(pAp > 0)) break;
+    const double alpha = rz / pAp;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      lambda_[i] += alpha * p_[i];
+      r_[i] -= alpha * Ap_[i];
+      z_[i] = r_[i] / diag_[i];
+    }
+    if (max_abs(r_) <= target) break;
+    const double rz_new = dot(r_, z_);
+    const double beta = rz_new / rz;
+    rz = rz_new;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) p_[i] = z_[i] + beta * p_[i];
+  }
+  apply_JT(s, nb, lambda_, y_);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) f.v[i] += y_[i];
+  return products;
+}
+
 double lattice_mass(const CubicSpline& kernel, double d0, double rho0) {
   const int reach = static_cast<int>(std::ceil(kernel.support / d0));
   double sum = 0;

@@ -41,6 +41,13 @@ class Homogeniser {
   Homogeniser(double tolerance, int max_iterations) : tolerance_(tolerance), max_iterations_(max_iterations) {}
   // Moves State::fluid.x; rebuilds the neighbour lists when particles leave the skin.
   HomogeniseResult run(State& s, Neighbours& nb);
+  // Velocity projection (the divergence-free solver of DFSPH, Bender & Koschier 2015): removes the
+  // density rate D_i = J_i v = d(rho_i/rho0)/dt with the same system, (J J^T) mu = -D,
+  // v += J^T mu, until dt max|D| <= tolerance / 10. The position correction acts only once an
+  // error passes the tolerance; within that dead band a force moves particles freely and leaves
+  // velocity noise of about sqrt(2 a delta). This step takes the compressive part out of it.
+  // Returns the CG products used.
+  int project_velocity(State& s, const Neighbours& nb, double dt);
   double tolerance() const { return tolerance_; }
 
  private:

@@ -178,6 +178,8 @@ const std::vector<KeySpec>& common_schema() {
        in_range(1, 100000), "cap on homogenisation iterations per step"},
       {"incompressibility.max_failed_steps", Type::Integer, Value{std::int64_t{3}},
        in_range(1, 1000000), "consecutive unconverged steps that end the run (exit 3)"},
+      {"incompressibility.project_velocity", Type::Boolean, Value{true}, nullptr,
+       "after the position correction, also remove the velocity's density rate (DFSPH)"},
       {"time.cfl", Type::Real, Value{0.2}, in_range(0.0, 1.0, true),
        "dt <= cfl d0 / |v|max (and cfl sqrt(d0/|a|max)); above 1 particles jump a diameter"},
       {"time.max_dt", Type::Real, Value{1.0}, positive(), "upper bound on dt [s]"},

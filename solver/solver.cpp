@@ -29,7 +29,8 @@ Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effe
       homogeniser_(scene.real("incompressibility.tolerance"),
                    static_cast<int>(scene.integer("incompressibility.max_iterations"))),
       cfl_(scene.real("time.cfl")),
-      max_dt_(scene.real("time.max_dt")) {
+      max_dt_(scene.real("time.max_dt")),
+      project_velocity_(scene.boolean("incompressibility.project_velocity")) {
   for (const auto& e : effects_)
     if (e->needs_wall_fluid_lists()) nb_.request_wall_fluid();
   t_emit_ = timer_.slot("emit");
@@ -42,6 +43,7 @@ Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effe
   t_predict_ = timer_.slot("predict");
   t_homogenise_ = timer_.slot("homogenise");
   t_correct_ = timer_.slot("correct");
+  t_project_ = timer_.slot("project_velocity");
   t_remove_ = timer_.slot("remove");
 }
 
@@ -95,6 +97,12 @@ StepReport Solver::step(double t_stop) {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < f.size(); ++i) f.v[i] = inv_dt * s_.box.minimum_image(f.x[i] - x_old_[i]);
   });
+  if (project_velocity_) {
+    timer_.time(t_project_, [&] {
+      nb_.ensure(s_);
+      report.homogenise.linear_iterations += homogeniser_.project_velocity(s_, nb_, dt);
+    });
+  }
   run_stage(t_remove_, kRemove);
   s_.dt = dt;
   s_.t += dt;

@@ -1,6 +1,6 @@
 // The incompressible SPH step of the paper, as named stages (see README, "The step"):
 //   emit -> neighbours -> surface -> prepare -> accelerate -> timestep -> predict
-//   -> homogenise -> correct -> remove
+//   -> homogenise -> correct -> project_velocity -> remove
 // predict: v* = v + dt a, x* = x + dt v*;  homogenise: positions corrected until every
 // non-surface density is within the tolerance (paper §2.1);  correct: v = (x - x_old) / dt.
 #pragma once
@@ -56,11 +56,12 @@ class Solver {
   Homogeniser homogeniser_;
   StageTimer timer_;
   double cfl_, max_dt_;
+  bool project_velocity_;
   std::string binding_;
   std::vector<Vec3> x_old_;
   std::vector<std::size_t> effect_slot_;
   std::size_t t_emit_, t_neighbours_, t_surface_, t_prepare_, t_accelerate_, t_timestep_, t_predict_,
-      t_homogenise_, t_correct_, t_remove_;
+      t_homogenise_, t_correct_, t_project_, t_remove_;
 };
 
 // State from a scene: kernel, mass, viscosity; particles from the kind.

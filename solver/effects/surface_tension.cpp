@@ -102,35 +102,48 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
 }
 
 void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
-  // Each surface particle j carries the traction F_j = -P_L,j n_j d0^2 of its surface patch. It is
-  // spread over the particles of its support (continuum-surface-force style, Brackbill et al.
-  // 1992) with weights W_ij / N_j, N_j = sum_k m W_jk, so the total force is exactly sum_j F_j.
-  // A force on the one-particle-thick layer alone drives single particles into the hollows of
-  // the layer below and the drop churns (measured: 0.6 m/s noise on a 0.08 m/s oscillation).
+  // Continuum surface force (Brackbill et al. 1992) in the single-phase form: the smoothed colour
+  // c_i = sum_j V_j W_ij is 1 inside the liquid and falls to 0 across the surface band, so
+  //   grad c_i = sum_j V_j grad_i W_ij   (fluid and wall neighbours, V_j = m / rho0)
+  // vanishes in the interior and integrates across the band to the inward surface normal: a
+  // surface delta that does not depend on which particles are flagged. The Laplace pressure acts
+  // on the liquid as P_L grad c. With liquid particles only, c is 1/2 at the surface (half of the
+  // kernel lies in the air), so grad c summed over the liquid carries only half of the jump of c
+  // (on a hemisphere: 1/2 pi R^2 from the cap minus pi R^2 from the equatorial disk); measured
+  // 0.45-0.48 of P_L pi R^2 on lattice spheres. Hence the factor 2:
+  //   a_i += 2 (P_L,i / rho0) grad c_i,
+  // with P_L,i interpolated into the band from the surface particles (Shepard average). For a
+  // uniform P_L the force is the gradient of P_L c, which the homogenisation absorbs as pressure.
   const auto& f = s.fluid;
   const auto& F = nb.fluid();
-  const std::size_t n = f.size();
-  Fj_.resize(n);
-  const double area = s.d0 * s.d0;
-  const double W0 = s.kernel.W(0.0);
-#pragma omp parallel for schedule(static)
-  for (std::size_t j = 0; j < n; ++j) {
-    Fj_[j] = Vec3::Zero();
-    if (PL_[j] == 0.0) continue;
-    double N = W0;
-    for (std::uint32_t k = F.offset[j]; k < F.offset[j + 1]; ++k)
-      N += s.kernel.W(s.box.minimum_image(f.x[j] - f.x[F.index[k]]).norm());
-    Fj_[j] = (-PL_[j] * area / (s.m * N)) * n_smooth_[j];
-  }
+  const auto& Wl = nb.wall();
+  const double V = s.m / s.rho0;
   auto& a = s.fluid.a;
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec3 sum = W0 * Fj_[i];
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    double sumW = 0, sumWP = 0;
+    Vec3 grad_c = Vec3::Zero();
+    if (PL_[i] != 0.0) {
+      sumW = s.kernel.W(0.0);
+      sumWP = sumW * PL_[i];
+    }
     for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
       const std::uint32_t j = F.index[k];
-      if (PL_[j] != 0.0) sum += s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm()) * Fj_[j];
+      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
+      const double r = xij.norm();
+      grad_c += s.kernel.gradW(xij, r);
+      if (PL_[j] != 0.0) {
+        const double W = s.kernel.W(r);
+        sumW += W;
+        sumWP += W * PL_[j];
+      }
     }
-    a[i] += sum;
+    if (sumW == 0.0) continue;  // no surface particle in reach: interior, grad c = 0
+    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+      const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
+      grad_c += s.kernel.gradW(xiw, xiw.norm());
+    }
+    a[i] += (2.0 * sumWP / sumW / s.rho0 * V) * grad_c;
   }
 }
 

@@ -17,9 +17,10 @@
 //     parallel surface d0/2 outside: kappa_k / (1 + kappa_k d0/2) (on a sphere 1/(R - d0/2) -> 1/R).
 //     P_L,i = gamma (kappa_1 + kappa_2)  (eq. 3: 1/R1 + 1/R2), then averaged over neighbouring
 //     surface particles with weights W_ij.
-//  4. Force: P_L is the pressure jump across the patch of surface (area ~ d0^2) a surface particle
-//     stands for, the traction F_j = -P_L,j n_j d0^2, spread over the support of j (see
-//     accelerate()). Homogenisation turns the push into interior pressure.
+//  4. Force: the continuum surface force P_L grad c of the smoothed colour c, on every particle of
+//     the surface band (see accelerate()), a surface delta that does not depend on which particles
+//     are flagged. (A traction -P_L n d0^2 on each flagged particle was tried first: on a staircase
+//     surface the flagged set is irregular, and even the exact uniform P_L drove 1.6 m/s flows.)
 // Capillary time-step limit: dt <= C sqrt(rho0 d0^3 / (2 pi gamma)) (Brackbill et al. 1992),
 // C = effects.surface_tension.capillary_factor.
 #pragma once
@@ -45,7 +46,6 @@ class SurfaceTension final : public Effect {
   double gamma_, capillary_factor_;
   std::vector<Vec3> n_smooth_;
   std::vector<double> kappa_, PL_;
-  std::vector<Vec3> Fj_;  // traction of each surface particle / (m N_j)
 };
 
 }  // namespace jetsph
