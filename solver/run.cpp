@@ -123,9 +123,9 @@ int run_scene(const RunOptions& o) {
                        s.walls.size(), s.d0, s.kernel.h, effect_list.empty() ? "none" : effect_list));
 
   if (scene.has_effect("surface_tension"))
-    log.line("warning: [effects.surface_tension] is not validated in motion yet: its Laplace pressure is (within "
-             "10 % on spheres and cylinders), but drops at water's viscosity go unstable within a few hundred "
-             "steps (README, Known weaknesses; issue 3)");
+    log.line("warning: [effects.surface_tension] is validated at rest only: its Laplace pressure is within 10 % on "
+             "spheres and cylinders and a static drop stays at rest for a few capillary times, but noise grows over "
+             "longer runs and a mode-2 drop's period is 15 % long (README, Known weaknesses; issue 3)");
   std::vector<std::string> columns = {"t", "step", "dt", "kinetic_energy", "max_speed", "density_error",
                                       "iterations", "fluid_particles", "surface_particles"};
   for (const auto& c : kind.series_columns()) columns.push_back(c);

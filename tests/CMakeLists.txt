@@ -7,7 +7,7 @@ add_executable(unit_tests
 target_link_libraries(unit_tests PRIVATE jetsph_core GTest::gtest_main)
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
 
-add_executable(physics_tests physics/test_tank.cpp physics/test_channel.cpp)
+add_executable(physics_tests physics/test_tank.cpp physics/test_channel.cpp physics/test_drop.cpp)
 target_link_libraries(physics_tests PRIVATE jetsph_core GTest::gtest_main)
 target_compile_definitions(physics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(physics_tests PROPERTIES LABELS physics TIMEOUT 900)

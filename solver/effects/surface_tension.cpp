@@ -102,48 +102,48 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
 }
 
 void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
-  // Continuum surface force (Brackbill et al. 1992) in the single-phase form: the smoothed colour
-  // c_i = sum_j V_j W_ij is 1 inside the liquid and falls to 0 across the surface band, so
-  //   grad c_i = sum_j V_j grad_i W_ij   (fluid and wall neighbours, V_j = m / rho0)
-  // vanishes in the interior and integrates across the band to the inward surface normal: a
-  // surface delta that does not depend on which particles are flagged. The Laplace pressure acts
-  // on the liquid as P_L grad c. With liquid particles only, c is 1/2 at the surface (half of the
-  // kernel lies in the air), so grad c summed over the liquid carries only half of the jump of c
-  // (on a hemisphere: 1/2 pi R^2 from the cap minus pi R^2 from the equatorial disk); measured
-  // 0.45-0.48 of P_L pi R^2 on lattice spheres. Hence the factor 2:
-  //   a_i += 2 (P_L,i / rho0) grad c_i,
-  // with P_L,i interpolated into the band from the surface particles (Shepard average). For a
-  // uniform P_L the force is the gradient of P_L c, which the homogenisation absorbs as pressure.
+  // The Laplace pressure as a pressure condition (paper §2.3: "modeled as the Laplace pressure").
+  // psi_i = P_L averaged over the surface particles within the support of i (0 where there is
+  // none) extends the surface value into the surface band, and the liquid feels
+  //   a_i = -(1/rho0) grad psi_i,  grad psi_i = sum_j V_j (psi_j - psi_i) grad_i W_ij.
+  // With the homogenisation holding pressure 0 on surface particles (they carry rho0), the total
+  // pressure psi + p_projection takes the value P_L at the free surface: a Dirichlet condition. A
+  // uniform P_L (static drop) then gives no force in the band at all, only a step where psi ends,
+  // at the inner edge of the band, which full-support particles hold both ways. (Tried first and
+  // measured: a traction on the flagged particles, and the continuum surface force 2 P_L grad c,
+  // whose push on the surface layer is only half-balanced because surface rows carry no pressure.)
   const auto& f = s.fluid;
   const auto& F = nb.fluid();
-  const auto& Wl = nb.wall();
-  const double V = s.m / s.rho0;
-  auto& a = s.fluid.a;
+  const std::size_t n = f.size();
+  psi_.resize(n);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < f.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     double sumW = 0, sumWP = 0;
-    Vec3 grad_c = Vec3::Zero();
     if (PL_[i] != 0.0) {
       sumW = s.kernel.W(0.0);
       sumWP = sumW * PL_[i];
     }
     for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
       const std::uint32_t j = F.index[k];
+      if (PL_[j] == 0.0) continue;
+      const double W = s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm());
+      sumW += W;
+      sumWP += W * PL_[j];
+    }
+    psi_[i] = sumW > 0 ? sumWP / sumW : 0.0;
+  }
+  const double V = s.m / s.rho0;
+  auto& a = s.fluid.a;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 grad = Vec3::Zero();
+    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+      const std::uint32_t j = F.index[k];
+      if (psi_[j] == psi_[i]) continue;
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-      const double r = xij.norm();
-      grad_c += s.kernel.gradW(xij, r);
-      if (PL_[j] != 0.0) {
-        const double W = s.kernel.W(r);
-        sumW += W;
-        sumWP += W * PL_[j];
-      }
+      grad += (psi_[j] - psi_[i]) * s.kernel.gradW(xij, xij.norm());
     }
-    if (sumW == 0.0) continue;  // no surface particle in reach: interior, grad c = 0
-    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
-      const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-      grad_c += s.kernel.gradW(xiw, xiw.norm());
-    }
-    a[i] += (2.0 * sumWP / sumW / s.rho0 * V) * grad_c;
+    a[i] -= (V / s.rho0) * grad;
   }
 }
 

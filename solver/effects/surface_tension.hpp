@@ -45,7 +45,7 @@ class SurfaceTension final : public Effect {
  private:
   double gamma_, capillary_factor_;
   std::vector<Vec3> n_smooth_;
-  std::vector<double> kappa_, PL_;
+  std::vector<double> kappa_, PL_, psi_;
 };
 
 }  // namespace jetsph
