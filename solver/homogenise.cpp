@@ -60,6 +60,34 @@ double max_abs(const std::vector<double>& a) {
 }
 }  // namespace
 
+// Preconditioned CG on (J J^T + eps) lambda = r from the r_, z_ = r_/diag_, p_ = z_, lambda_ set up
+// by the caller, until max |r| <= target or max_products; returns the products used.
+int Homogeniser::conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products) {
+  const std::size_t n = s.fluid.size();
+  int products = 0;
+  double rz = dot(r_, z_);
+  for (int k = 0; k < max_products && rz > 0; ++k) {
+    apply_A(s, nb, p_, Ap_);
+    ++products;
+    const double pAp = dot(p_, Ap_);
+    if (!(pAp > 0)) break;
+    const double alpha = rz / pAp;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      lambda_[i] += alpha * p_[i];
+      r_[i] -= alpha * Ap_[i];
+      z_[i] = r_[i] / diag_[i];
+    }
+    if (max_abs(r_) <= target) break;
+    const double rz_new = dot(r_, z_);
+    const double beta = rz_new / rz;
+    rz = rz_new;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) p_[i] = z_[i] + beta * p_[i];
+  }
+  return products;
+}
+
 // y = J^T lambda: y_i = c [sum_j (lambda_i + lambda_j) grad_i W_ij + sum_w lambda_i grad_i W_iw]
 void Homogeniser::apply_JT(const State& s, const Neighbours& nb, const std::vector<double>& lambda,
                            std::vector<Vec3>& y) const {
@@ -162,26 +190,7 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
     }
     // Preconditioned conjugate gradients from lambda = 0. (A warm start from the previous step's
     // lambda was measured: no fewer products on a tank at rest, and 3x its residual speed.)
-    double rz = dot(r_, z_);
-    for (int k = 0; k < kMaxLinear && rz > 0; ++k) {
-      apply_A(s, nb, p_, Ap_);
-      ++result.linear_iterations;
-      const double pAp = dot(p_, Ap_);
-      if (!(pAp > 0)) break;
-      const double alpha = rz / pAp;
-#pragma omp parallel for schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        lambda_[i] += alpha * p_[i];
-        r_[i] -= alpha * Ap_[i];
-        z_[i] = r_[i] / diag_[i];
-      }
-      if (max_abs(r_) <= linear_target) break;
-      const double rz_new = dot(r_, z_);
-      const double beta = rz_new / rz;
-      rz = rz_new;
-#pragma omp parallel for schedule(static)
-      for (std::size_t i = 0; i < n; ++i) p_[i] = z_[i] + beta * p_[i];
-    }
+    result.linear_iterations += conjugate_gradients(s, nb, linear_target, kMaxLinear);
     apply_JT(s, nb, lambda_, y_);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) f.x[i] += y_[i];
@@ -231,27 +240,7 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
   }
   const double target = 0.1 * tolerance_ / dt;
   if (max_abs(r_) <= target) return 0;
-  int products = 0;
-  double rz = dot(r_, z_);
-  for (int k = 0; k < 50 && rz > 0; ++k) {
-    apply_A(s, nb, p_, Ap_);
-    ++products;
-    const double pAp = dot(p_, Ap_);
-    if (!(pAp > 0)) break;
-    const double alpha = rz / pAp;
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      lambda_[i] += alpha * p_[i];
-      r_[i] -= alpha * Ap_[i];
-      z_[i] = r_[i] / diag_[i];
-    }
-    if (max_abs(r_) <= target) break;
-    const double rz_new = dot(r_, z_);
-    const double beta = rz_new / rz;
-    rz = rz_new;
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) p_[i] = z_[i] + beta * p_[i];
-  }
+  const int products = conjugate_gradients(s, nb, target, 50);
   apply_JT(s, nb, lambda_, y_);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) f.v[i] += y_[i];

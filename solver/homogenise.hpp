@@ -53,6 +53,7 @@ class Homogeniser {
  private:
   void apply_JT(const State& s, const Neighbours& nb, const std::vector<double>& lambda, std::vector<Vec3>& y) const;
   void apply_A(const State& s, const Neighbours& nb, const std::vector<double>& p, std::vector<double>& Ap);
+  int conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products);
 
   double tolerance_;
   int max_iterations_;

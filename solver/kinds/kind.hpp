@@ -28,7 +28,7 @@ class Kind {
   // One row of the kind's columns; called at t = 0 and every observe_interval.
   virtual std::vector<double> observe(const State&, const EffectList&) { return {}; }
   // Kind metrics at the end; log receives the lines that explain them (fit windows, references).
-  virtual void metrics(const State&, const EffectList&, nlohmann::json&, std::vector<std::string>& log) const {}
+  virtual void metrics(const State&, const EffectList&, nlohmann::json&, std::vector<std::string>&) const {}
 };
 
 // Helpers shared by kinds.

@@ -35,7 +35,8 @@ void Tank::build(const Scene& scene, State& s) {
 }
 
 double Tank::velocity_scale(const Scene& scene) const {
-  return std::sqrt(9.8 * scene.real("particles.diameter"));  // disturbances at rest
+  // Disturbances at rest move at about sqrt(g d0).
+  return std::sqrt(scene.vec3("effects.gravity.acceleration").norm() * scene.real("particles.diameter"));
 }
 
 namespace {
