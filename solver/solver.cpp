@@ -53,6 +53,8 @@ void Solver::initialise() {
   compute_density(s_, nb_);
   for (auto& e : effects_)
     if (e->stages() & kPrepare) e->prepare(s_, nb_);  // fields of the first observation
+  for (auto& e : effects_)  // accelerations of t = 0, so that limits() is meaningful before a step
+    if (e->stages() & kAccelerate) e->accelerate(s_, nb_);
 }
 
 void Solver::run_stage(std::size_t slot, unsigned stage) {
