@@ -151,7 +151,7 @@ int run_scene(const RunOptions& o) {
     std::vector<double> row = {s.t, static_cast<double>(s.step), s.dt, ke, vmax, last.homogenise.max_error,
                                static_cast<double>(last.homogenise.iterations),
                                static_cast<double>(s.fluid.size()), static_cast<double>(last.surface_particles)};
-    for (double x : kind.observe(s, solver.effects())) row.push_back(x);
+    for (double x : kind.observe(s, solver.effects(), solver.neighbours())) row.push_back(x);
     series.row(row);
     return vmax;
   };

@@ -61,7 +61,7 @@ double Channel::profile_error(const State& s) const {
   return den > 0 ? std::sqrt(num / den) : 0.0;
 }
 
-std::vector<double> Channel::observe(const State& s, const EffectList&) {
+std::vector<double> Channel::observe(const State& s, const EffectList&, const Neighbours&) {
   double umax = 0;
   for (const auto& v : s.fluid.v) umax = std::max(umax, v.x());
   return {umax, profile_error(s)};

@@ -16,7 +16,7 @@ class Channel final : public Kind {
   std::vector<std::unique_ptr<Effect>> own_effects(const Scene& scene, const State& s) override;
   double velocity_scale(const Scene& scene) const override;
   std::vector<std::string> series_columns() const override { return {"u_max", "profile_error"}; }
-  std::vector<double> observe(const State& s, const EffectList&) override;
+  std::vector<double> observe(const State& s, const EffectList&, const Neighbours&) override;
   void metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>&) const override;
 
   double analytic(double z) const { return f_ / (2 * nu_) * z * (gap_ - z); }

@@ -68,7 +68,7 @@ double Drop::rayleigh_period() const {
   return 2 * std::numbers::pi / std::sqrt(omega2);
 }
 
-std::vector<double> Drop::observe(const State& s, const EffectList& effects) {
+std::vector<double> Drop::observe(const State& s, const EffectList& effects, const Neighbours&) {
   const Moments m = moments(s.fluid.x);
   const double ez = 2 * std::sqrt(5 * m.covariance(2, 2)), ex = 2 * std::sqrt(5 * m.covariance(0, 0));
   volume_ = m.volume();

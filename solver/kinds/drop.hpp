@@ -20,7 +20,7 @@ class Drop final : public Kind {
   std::vector<std::string> series_columns() const override {
     return {"extent_z", "extent_x", "volume", "laplace_pressure_mean"};
   }
-  std::vector<double> observe(const State& s, const EffectList& effects) override;
+  std::vector<double> observe(const State& s, const EffectList& effects, const Neighbours&) override;
   void metrics(const State& s, const EffectList& effects, nlohmann::json& out,
                std::vector<std::string>& log) const override;
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../effects/effect.hpp"
+#include "../neighbours.hpp"
 #include "../scene.hpp"
 #include "../state.hpp"
 
@@ -26,7 +27,7 @@ class Kind {
   virtual double velocity_scale(const Scene&) const { return 0.0; }
   virtual std::vector<std::string> series_columns() const { return {}; }
   // One row of the kind's columns; called at t = 0 and every observe_interval.
-  virtual std::vector<double> observe(const State&, const EffectList&) { return {}; }
+  virtual std::vector<double> observe(const State&, const EffectList&, const Neighbours&) { return {}; }
   // Kind metrics at the end; log receives the lines that explain them (fit windows, references).
   virtual void metrics(const State&, const EffectList&, nlohmann::json&, std::vector<std::string>&) const {}
 };

@@ -1,13 +1,14 @@
 #include "registry.hpp"
 
 #include "channel.hpp"
+#include "column.hpp"
 #include "drop.hpp"
 #include "tank.hpp"
 
 namespace jetsph {
 
 const std::vector<std::string>& kind_names() {
-  static const std::vector<std::string> names = {"tank", "channel", "drop"};
+  static const std::vector<std::string> names = {"tank", "channel", "drop", "column"};
   return names;
 }
 
@@ -15,6 +16,7 @@ std::vector<KeySpec> kind_schema(const std::string& kind) {
   if (kind == "tank") return Tank::schema();
   if (kind == "channel") return Channel::schema();
   if (kind == "drop") return Drop::schema();
+  if (kind == "column") return Column::schema();
   return {};
 }
 
@@ -22,6 +24,7 @@ std::unique_ptr<Kind> make_kind(const std::string& kind) {
   if (kind == "tank") return std::make_unique<Tank>();
   if (kind == "channel") return std::make_unique<Channel>();
   if (kind == "drop") return std::make_unique<Drop>();
+  if (kind == "column") return std::make_unique<Column>();
   return nullptr;
 }
 

@@ -70,7 +70,7 @@ Surface free_surface(const State& s, long nx_cells, long ny_cells) {
 }
 }  // namespace
 
-std::vector<double> Tank::observe(const State& s, const EffectList&) {
+std::vector<double> Tank::observe(const State& s, const EffectList&, const Neighbours&) {
   const auto surf = free_surface(s, nx_, ny_);
   return {surf.mean, surf.std / s.d0};
 }

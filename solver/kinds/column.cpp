@@ -1,0 +1,116 @@
+#include "column.hpp"
+
+#include <cmath>
+#include <complex>
+#include <fmt/format.h>
+#include <numbers>
+
+#include "../clusters.hpp"
+
+namespace jetsph {
+
+std::vector<KeySpec> Column::schema() {
+  return {{"column.radius", Type::Real, std::nullopt, positive(), "R [m]"},
+          {"column.wavenumber", Type::Real, Value{0.697}, in_range(0.0, 3.0, true), "x = kR of the perturbation"},
+          {"column.amplitude", Type::Real, Value{0.02}, in_range(0.0, 0.5), "relative radius perturbation"}};
+}
+
+void Column::build(const Scene& scene, State& s) {
+  if (!scene.has_effect("surface_tension"))
+    scene.fail("scene.kind", "a column needs [effects.surface_tension]: without it nothing drives the instability");
+  R_ = scene.real("column.radius");
+  gamma_ = scene.real("fluid.surface_tension");
+  rho_ = scene.real("fluid.density");
+  eps0_ = scene.real("column.amplitude");
+  const double d0 = s.d0;
+  const long nr = particles_across(scene, "column.radius", d0, 2);
+  const double wavelength = 2 * std::numbers::pi * R_ / scene.real("column.wavenumber");
+  const long nz = std::lround(wavelength / d0);
+  const long min_periodic = static_cast<long>(std::ceil(3 * (s.kernel.support + kSkinRatio * d0) / d0));
+  if (nz < min_periodic)
+    scene.fail("column.wavenumber", fmt::format("gives a wavelength of {} particle diameters; the periodic length "
+                                                "must be at least {}: use a smaller wavenumber or smaller particles",
+                                                nz, min_periodic));
+  const double L = static_cast<double>(nz) * d0;
+  k_ = 2 * std::numbers::pi / L;
+  s.box.periodic = {false, false, true};
+  s.box.lo = Vec3::Zero();
+  s.box.length = Vec3(0, 0, L);
+  const long reach = static_cast<long>(std::ceil(nr * (1 + eps0_))) + 1;
+  for (long k = 0; k < nz; ++k)
+    for (long j = -reach; j < reach; ++j)
+      for (long i = -reach; i < reach; ++i) {
+        const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
+        if (std::hypot(x.x(), x.y()) < R_ * (1 + eps0_ * std::cos(k_ * x.z()))) s.fluid.add(x, Vec3::Zero(), s.next_id++);
+      }
+}
+
+double Column::velocity_scale(const Scene& scene) const {
+  return std::sqrt(scene.real("fluid.surface_tension") / (scene.real("fluid.density") * scene.real("column.radius")));
+}
+
+double Column::rayleigh_growth_rate(double x, double gamma, double rho, double R) {
+  if (x >= 1) return 0.0;
+  const double w2 = gamma / (rho * R * R * R) * x * std::cyl_bessel_i(1.0, x) / std::cyl_bessel_i(0.0, x) * (1 - x * x);
+  return std::sqrt(w2);
+}
+
+double Column::amplitude_of(const State& s, double k) {
+  std::complex<double> sum = 0;
+  for (const auto& x : s.fluid.x) sum += std::polar(1.0, k * x.z());
+  return s.fluid.size() ? std::abs(sum) / static_cast<double>(s.fluid.size()) : 0.0;
+}
+
+double Column::fit_growth(const std::vector<double>& t, const std::vector<double>& eps, double eps0) {
+  auto cost = [&](double w) {
+    double c = 0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const double d = std::log(eps[i]) - std::log(eps0 * std::cosh(w * t[i]));
+      c += d * d;
+    }
+    return c;
+  };
+  if (t.empty() || eps0 <= 0) return 0.0;
+  const double tmax = t.back() > 0 ? t.back() : 1.0;
+  double lo = 0, hi = 20.0 / tmax;  // golden-section search on omega
+  const double g = 0.5 * (std::sqrt(5.0) - 1);
+  for (int it = 0; it < 200; ++it) {
+    const double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
+    if (cost(a) < cost(b)) hi = b;
+    else lo = a;
+  }
+  return 0.5 * (lo + hi);
+}
+
+std::vector<double> Column::observe(const State& s, const EffectList&, const Neighbours& nb) {
+  const double eps = amplitude_of(s, k_);
+  sets_ = find_clusters(s, nb, 1.5 * s.d0).sizes.size();
+  if (sets_ > 1 && breakup_time_ < 0) breakup_time_ = s.t;
+  t_.push_back(s.t);
+  eps_.push_back(eps);
+  return {eps, static_cast<double>(sets_)};
+}
+
+void Column::metrics(const State&, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const {
+  const double x = k_ * R_;
+  const double reference = rayleigh_growth_rate(x, gamma_, rho_, R_);
+  std::vector<double> t, eps;
+  for (std::size_t i = 0; i < t_.size() && eps_[i] <= 0.3 && (breakup_time_ < 0 || t_[i] < breakup_time_); ++i) {
+    t.push_back(t_[i]);
+    eps.push_back(std::max(eps_[i], 1e-12));
+  }
+  const double eps0 = eps_.empty() ? 0.0 : eps_.front();
+  const double omega = t.size() >= 3 ? fit_growth(t, eps, eps0) : 0.0;
+  out["growth_rate"] = omega;
+  out["growth_rate_reference"] = reference;
+  out["wavenumber_used"] = x;
+  out["breakup_time"] = breakup_time_;
+  out["drop_count"] = sets_;
+  log.push_back(fmt::format("column: x = kR = {:.4f}; growth rate {:.4g} 1/s fitted to eps0 cosh(omega t) over "
+                            "{} observations, t = 0 .. {:.4g} s (eps <= 0.3, before breakup); Rayleigh {:.4g} 1/s; "
+                            "breakup at {}; {} connected sets at the end",
+                            x, omega, t.size(), t.empty() ? 0.0 : t.back(), reference,
+                            breakup_time_ < 0 ? std::string("none") : fmt::format("{:.4g} s", breakup_time_), sets_));
+}
+
+}  // namespace jetsph

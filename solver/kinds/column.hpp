@@ -1,0 +1,39 @@
+// Kind "column": a liquid cylinder of radius R along z, periodic over one wavelength 2 pi R / x
+// (x = wavenumber = kR, rounded to whole particles; the log gives the k used), its radius
+// perturbed to R (1 + amplitude cos kz). Needs [effects.surface_tension].
+// Reference, Rayleigh-Plateau (Rayleigh 1878), inviscid:
+//   omega^2 = gamma / (rho R^3) x I1(x)/I0(x) (1 - x^2)   (fastest at x = 0.697, 0.3433 sqrt(gamma/rho R^3))
+// Observables: the perturbation amplitude eps(t) = |<exp(i k z)>| over the particles (for
+// r = R(1 + eps cos kz) the particles per slice go as 1 + 2 eps cos kz, so the mean of cos kz is
+// eps), and the number of connected sets (link 1.5 d0).
+// Metrics: growth_rate, from fitting eps0 cosh(omega t) (linear theory from rest) to eps(t) over
+// the observations with eps <= 0.3 (the log names the window); breakup_time, the first observation
+// with more than one connected set; drop_count at the end; growth_rate_reference.
+#pragma once
+#include "kind.hpp"
+
+namespace jetsph {
+
+class Column final : public Kind {
+ public:
+  static std::vector<KeySpec> schema();
+  void build(const Scene& scene, State& s) override;
+  double velocity_scale(const Scene& scene) const override;
+  std::vector<std::string> series_columns() const override { return {"amplitude", "connected_sets"}; }
+  std::vector<double> observe(const State& s, const EffectList&, const Neighbours& nb) override;
+  void metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const override;
+
+  double k() const { return k_; }
+  static double rayleigh_growth_rate(double x, double gamma, double rho, double R);
+  static double amplitude_of(const State& s, double k);
+  // omega of eps0 cosh(omega t) fitted to (t, eps) by least squares in ln eps.
+  static double fit_growth(const std::vector<double>& t, const std::vector<double>& eps, double eps0);
+
+ private:
+  double R_ = 0, k_ = 0, gamma_ = 0, rho_ = 0, eps0_ = 0;
+  std::vector<double> t_, eps_;
+  double breakup_time_ = -1;
+  std::size_t sets_ = 1;
+};
+
+}  // namespace jetsph

@@ -1,0 +1,105 @@
+// The column's observables and references, and connected sets on synthetic particle sets.
+// References: Rayleigh's inviscid growth rate at x = 0.697 is 0.3433 sqrt(gamma/(rho R^3))
+// (METHOD-NOTES); a fit of eps0 cosh(omega t) must recover omega from exact data.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "clusters.hpp"
+#include "kinds/column.hpp"
+#include "lattice.hpp"
+#include "scene.hpp"
+
+using namespace jetsph;
+
+TEST(Column, RayleighGrowthRateAtTheFastestWavenumber) {
+  const double gamma = 0.0728, rho = 999.4, R = 1.5e-3;
+  const double scale = std::sqrt(gamma / (rho * R * R * R));
+  EXPECT_NEAR(Column::rayleigh_growth_rate(0.697, gamma, rho, R) / scale, 0.3433, 0.0005);
+  EXPECT_EQ(Column::rayleigh_growth_rate(1.2, gamma, rho, R), 0.0);  // stable above x = 1
+  // 0.697 is the maximum: neighbours grow slower.
+  EXPECT_LT(Column::rayleigh_growth_rate(0.6, gamma, rho, R), Column::rayleigh_growth_rate(0.697, gamma, rho, R));
+  EXPECT_LT(Column::rayleigh_growth_rate(0.8, gamma, rho, R), Column::rayleigh_growth_rate(0.697, gamma, rho, R));
+}
+
+TEST(Column, CoshFitRecoversTheGrowthRate) {
+  std::vector<double> t, eps;
+  for (int i = 0; i <= 40; ++i) {
+    t.push_back(1e-3 * i);
+    eps.push_back(0.02 * std::cosh(50.8 * t.back()));
+  }
+  EXPECT_NEAR(Column::fit_growth(t, eps, 0.02), 50.8, 1e-4);
+}
+
+TEST(Column, AmplitudeOfABuiltColumn) {
+  const std::string text = R"(
+[scene]
+kind = "column"
+end_time = 0.01
+[fluid]
+density = 1000.0
+kinematic_viscosity = 1e-6
+surface_tension = 0.07
+[particles]
+diameter = 0.1e-3
+[column]
+radius = 1.0e-3
+wavenumber = 0.6
+amplitude = 0.1
+[effects.surface_tension]
+)";
+  const Scene scene = Scene::parse(text, "column.toml");
+  State s = test::empty_state(0.1e-3);
+  Column column;
+  column.build(scene, s);
+  EXPECT_NEAR(Column::amplitude_of(s, column.k()), 0.1, 0.01);  // lattice sampling of the shape
+  EXPECT_NEAR(column.k() * 1e-3, 0.6, 0.01);                    // wavelength rounded to particles
+}
+
+namespace {
+std::size_t count_sets(State& s) {
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  return find_clusters(s, nb, 1.5 * s.d0).sizes.size();
+}
+State periodic_rod(int length, std::vector<int> gaps) {  // 3x3 rod along z, layers removed at gaps
+  State s = test::empty_state();
+  s.box.periodic = {false, false, true};
+  s.box.length = Vec3(0, 0, length * s.d0);
+  for (int k = 0; k < length; ++k) {
+    if (std::find(gaps.begin(), gaps.end(), k) != gaps.end()) continue;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) s.fluid.add(s.d0 * Vec3(i, j, k + 0.5), Vec3::Zero(), s.next_id++);
+  }
+  return s;
+}
+State two_drops(double gap) {  // two 3x3x3 blocks along x with a gap between their faces
+  State s = test::empty_state();
+  for (int b = 0; b < 2; ++b)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k)
+          s.fluid.add(s.d0 * Vec3(i + b * (2 + gap), j, k), Vec3::Zero(), s.next_id++);
+  return s;
+}
+}  // namespace
+
+TEST(Clusters, PeriodicColumnWithGaps) {
+  State whole = periodic_rod(12, {});
+  EXPECT_EQ(count_sets(whole), 1u);
+  State one_gap = periodic_rod(12, {5, 6});  // periodic: still one piece
+  EXPECT_EQ(count_sets(one_gap), 1u);
+  State two_gaps = periodic_rod(12, {2, 3, 8, 9});
+  EXPECT_EQ(count_sets(two_gaps), 2u);
+}
+
+TEST(Clusters, TouchingAndSeparatedDrops) {
+  State touching = two_drops(1.0);  // faces 1 d0 apart: linked (< 1.5 d0)
+  EXPECT_EQ(count_sets(touching), 1u);
+  State apart = two_drops(2.0);     // 2 d0 apart: two drops
+  EXPECT_EQ(count_sets(apart), 2u);
+  State single = test::empty_state();
+  single.fluid.add(Vec3::Zero(), Vec3::Zero(), 0);
+  EXPECT_EQ(count_sets(single), 1u);
+}
