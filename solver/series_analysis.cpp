@@ -7,17 +7,31 @@
 
 namespace jetsph {
 
-std::vector<Extremum> extrema(const std::vector<double>& t, const std::vector<double>& y) {
+std::vector<Extremum> extrema(const std::vector<double>& t, const std::vector<double>& y, double delta) {
   std::vector<Extremum> out;
-  for (std::size_t k = 1; k + 1 < y.size(); ++k) {
-    const bool is_max = y[k] > y[k - 1] && y[k] >= y[k + 1];
-    const bool is_min = y[k] < y[k - 1] && y[k] <= y[k + 1];
-    if (!is_max && !is_min) continue;
+  if (y.size() < 3) return out;
+  auto refine = [&](std::size_t k, bool is_max) {
+    if (k == 0 || k + 1 >= y.size()) return Extremum{t[k], y[k], is_max};
     // Parabola through (t[k-1], y[k-1]), (t[k], y[k]), (t[k+1], y[k+1]) (uniform spacing assumed).
     const double dt = 0.5 * (t[k + 1] - t[k - 1]);
     const double c = y[k - 1] - 2 * y[k] + y[k + 1];
-    const double shift = c != 0 ? 0.5 * (y[k - 1] - y[k + 1]) / c : 0.0;
-    out.push_back({t[k] + shift * dt, y[k] - 0.25 * (y[k - 1] - y[k + 1]) * shift, is_max});
+    const double shift = c != 0 ? std::clamp(0.5 * (y[k - 1] - y[k + 1]) / c, -1.0, 1.0) : 0.0;
+    return Extremum{t[k] + shift * dt, y[k] - 0.25 * (y[k - 1] - y[k + 1]) * shift, is_max};
+  };
+  std::size_t hi = 0, lo = 0;
+  int looking = 0;  // 0: not yet known, +1: for a maximum, -1: for a minimum
+  for (std::size_t k = 1; k < y.size(); ++k) {
+    if (y[k] > y[hi]) hi = k;
+    if (y[k] < y[lo]) lo = k;
+    if (looking >= 0 && y[hi] - y[k] > delta) {  // turned down from a maximum
+      if (looking > 0 || hi > 0) out.push_back(refine(hi, true));
+      looking = -1;
+      lo = k;
+    } else if (looking <= 0 && y[k] - y[lo] > delta) {  // turned up from a minimum
+      if (looking < 0 || lo > 0) out.push_back(refine(lo, false));
+      looking = 1;
+      hi = k;
+    }
   }
   return out;
 }

@@ -13,8 +13,10 @@ struct Extremum {
   double t, value;
   bool maximum;
 };
-// Local extrema of y(t), refined by a parabola through the three samples around each.
-std::vector<Extremum> extrema(const std::vector<double>& t, const std::vector<double>& y);
+// Extrema of y(t) with hysteresis: an extremum counts only once y has turned back from it by more
+// than `delta`, so noise smaller than delta makes none. Each is refined by a parabola through the
+// three samples around it.
+std::vector<Extremum> extrema(const std::vector<double>& t, const std::vector<double>& y, double delta);
 
 struct LineFit {
   double slope = 0, intercept = 0;

@@ -105,25 +105,30 @@ void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::ve
   out["max_speed_run"] = max_speed_;
   if (amplitude_ == 0.0) out["max_spurious_speed"] = max_speed_;
   // Period: mean spacing of successive extrema of the extent, times two.
-  const auto ext = extrema(t_, extent_);
-  if (ext.size() >= 3) {
-    std::vector<double> times, log_amp;
-    for (std::size_t k = 0; k + 1 < ext.size(); ++k) {
-      times.push_back(0.5 * (ext[k].t + ext[k + 1].t));
-      log_amp.push_back(std::log(std::abs(ext[k + 1].value - ext[k].value) / 2));
-    }
+  // The extent swings by about +-2 amplitude R; turns smaller than a quarter of that are noise.
+  const auto ext = extrema(t_, extent_, 0.5 * std::abs(amplitude_) * R_);
+  if (ext.size() >= 2) {
     const double period = 2 * (ext.back().t - ext.front().t) / static_cast<double>(ext.size() - 1);
-    const LineFit decay = fit_line(times, log_amp);
     out["oscillation_period"] = period;
-    out["amplitude_decay_rate"] = -decay.slope;
-    out["amplitude_decay_per_period"] = 1 - std::exp(decay.slope * period);
-    log.push_back(fmt::format("drop: {} extrema of the extent, period {:.6g} s (Rayleigh {:.6g} s, {:+.2f} %), "
-                              "amplitude decay rate {:.4g} 1/s (Lamb {:.4g} 1/s)",
-                              ext.size(), period, rayleigh_period(), 100 * (period / rayleigh_period() - 1),
-                              -decay.slope, (mode_ - 1) * (2 * mode_ + 1) * nu_ / (R_ * R_)));
+    std::string decay_text = "amplitude decay: needs three extrema";
+    if (ext.size() >= 3) {  // half swings between successive extrema, fitted in log
+      std::vector<double> times, log_amp;
+      for (std::size_t k = 0; k + 1 < ext.size(); ++k) {
+        times.push_back(0.5 * (ext[k].t + ext[k + 1].t));
+        log_amp.push_back(std::log(std::abs(ext[k + 1].value - ext[k].value) / 2));
+      }
+      const LineFit decay = fit_line(times, log_amp);
+      out["amplitude_decay_rate"] = -decay.slope;
+      out["amplitude_decay_per_period"] = 1 - std::exp(decay.slope * period);
+      decay_text = fmt::format("amplitude decay rate {:.4g} 1/s", -decay.slope);
+    }
+    log.push_back(fmt::format("drop: {} extrema of the extent, period {:.6g} s (Rayleigh {:.6g} s, {:+.2f} %), {} "
+                              "(Lamb {:.4g} 1/s)",
+                              ext.size(), period, rayleigh_period(), 100 * (period / rayleigh_period() - 1), decay_text,
+                              (mode_ - 1) * (2 * mode_ + 1) * nu_ / (R_ * R_)));
   } else if (amplitude_ != 0.0) {
-    log.push_back(fmt::format("drop: only {} extrema of the extent: run longer than one period ({:.4g} s) "
-                              "for oscillation_period", ext.size(), rayleigh_period()));
+    log.push_back(fmt::format("drop: only {} extremum of the extent: run longer than half a period ({:.4g} s) "
+                              "for oscillation_period", ext.size(), 0.5 * rayleigh_period()));
   }
 }
 

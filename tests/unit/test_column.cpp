@@ -10,6 +10,7 @@
 #include "kinds/column.hpp"
 #include "lattice.hpp"
 #include "scene.hpp"
+#include "series_analysis.hpp"
 
 using namespace jetsph;
 
@@ -102,4 +103,22 @@ TEST(Clusters, TouchingAndSeparatedDrops) {
   State single = test::empty_state();
   single.fluid.add(Vec3::Zero(), Vec3::Zero(), 0);
   EXPECT_EQ(count_sets(single), 1u);
+}
+
+TEST(SeriesAnalysis, ExtremaIgnoreNoiseAndGiveThePeriod) {
+  // A damped cosine of period 8.2 ms with +-3 % noise sampled every 0.1 ms: without hysteresis
+  // the noise makes dozens of extrema; with it, one per half period.
+  std::vector<double> t, y;
+  unsigned state = 12345;
+  for (int i = 0; i <= 250; ++i) {
+    state = state * 1103515245u + 12345u;
+    const double noise = 0.03 * ((state >> 16) % 1000 / 500.0 - 1.0);
+    t.push_back(1e-4 * i);
+    y.push_back(std::exp(-5 * t.back()) * std::cos(2 * M_PI * t.back() / 8.2e-3) + noise);
+  }
+  const auto ext = extrema(t, y, 0.25);
+  ASSERT_EQ(ext.size(), 6u);  // t = 0 is a start, not an extremum: 4.1, 8.2, ..., 24.6 ms
+  const double period = 2 * (ext.back().t - ext.front().t) / static_cast<double>(ext.size() - 1);
+  EXPECT_NEAR(period, 8.2e-3, 0.02 * 8.2e-3);
+  for (std::size_t k = 1; k < ext.size(); ++k) EXPECT_NE(ext[k].maximum, ext[k - 1].maximum);
 }
