@@ -63,7 +63,8 @@ std::uint64_t CellGrid::key(std::array<std::int64_t, 3> c) const {
 
 void CellGrid::build(const std::vector<Eigen::Vector3d>& x) {
   const std::size_t n = x.size();
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> order(n);
+  auto& order = order_;  // kept between builds: no allocation in the step once sized
+  order.resize(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = {key(cell_of(x[i])), static_cast<std::uint32_t>(i)};
   std::sort(order.begin(), order.end());
 

@@ -30,6 +30,7 @@ class CellGrid {
   Box box_;
   std::array<double, 3> cell_{1, 1, 1};
   std::array<std::int64_t, 3> ncell_{0, 0, 0};  // cells per period (periodic axes only)
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> order_;  // (cell key, particle) sort buffer
   std::vector<std::uint32_t> sorted_;           // particle indices ordered by cell
   std::vector<std::uint64_t> cell_key_;         // occupied cells, ascending key
   std::vector<std::uint32_t> cell_start_;       // begin of each occupied cell in sorted_, + end

@@ -60,6 +60,12 @@ double max_abs(const std::vector<double>& a) {
 }
 }  // namespace
 
+void Homogeniser::size_workspace(std::size_t n) {
+  for (auto* v : {&C_, &diag_, &lambda_, &r_, &z_, &p_, &Ap_}) v->resize(n);
+  active_.resize(n);
+  y_.resize(n);
+}
+
 // Preconditioned CG on (J J^T + eps) lambda = r from the r_, z_ = r_/diag_, p_ = z_, lambda_ set up
 // by the caller, until max |r| <= target or max_products; returns the products used.
 int Homogeniser::conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products) {
@@ -143,9 +149,7 @@ void Homogeniser::apply_A(const State& s, const Neighbours& nb, const std::vecto
 HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
   auto& f = s.fluid;
   const std::size_t n = f.size();
-  for (auto* v : {&C_, &diag_, &lambda_, &r_, &z_, &p_, &Ap_}) v->resize(n);
-  active_.resize(n);
-  y_.resize(n);
+  size_workspace(n);
   const double c = s.m / s.rho0;
   const double eps = 1e-6 / (s.d0 * s.d0);  // keeps an empty constraint gradient finite
   // CG stops once the linearised constraints after the step, C + A lambda = -r, are all within
@@ -201,9 +205,7 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
 int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
   auto& f = s.fluid;
   const std::size_t n = f.size();
-  for (auto* v : {&C_, &diag_, &lambda_, &r_, &z_, &p_, &Ap_}) v->resize(n);
-  active_.resize(n);
-  y_.resize(n);
+  size_workspace(n);
   const double c = s.m / s.rho0;
   const double eps = 1e-6 / (s.d0 * s.d0);
   const auto& F = nb.fluid();

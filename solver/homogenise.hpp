@@ -53,6 +53,7 @@ class Homogeniser {
  private:
   void apply_JT(const State& s, const Neighbours& nb, const std::vector<double>& lambda, std::vector<Vec3>& y) const;
   void apply_A(const State& s, const Neighbours& nb, const std::vector<double>& p, std::vector<double>& Ap);
+  void size_workspace(std::size_t n);  // no allocation once the particle count is reached
   int conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products);
 
   double tolerance_;
