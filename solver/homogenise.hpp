@@ -48,7 +48,6 @@ class Homogeniser {
   // velocity noise of about sqrt(2 a delta). This step takes the compressive part out of it.
   // Returns the CG products used.
   int project_velocity(State& s, const Neighbours& nb, double dt);
-  double tolerance() const { return tolerance_; }
 
  private:
   void apply_JT(const State& s, const Neighbours& nb, const std::vector<double>& lambda, std::vector<Vec3>& y) const;

@@ -38,7 +38,7 @@ std::vector<std::unique_ptr<Effect>> make_effects(const Scene& scene, const Stat
     else if (name == "surface_tension") {
       if (!(scene.real("fluid.surface_tension") > 0))
         scene.fail("fluid.surface_tension", "must be > 0 when [effects.surface_tension] is on (gamma [N/m], water: 0.0728)");
-      out.push_back(std::make_unique<SurfaceTension>(s, scene.real("fluid.surface_tension"),
+      out.push_back(std::make_unique<SurfaceTension>(scene.real("fluid.surface_tension"),
                                                      scene.real("effects.surface_tension.capillary_factor")));
     }
   }

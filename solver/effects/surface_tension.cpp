@@ -7,7 +7,7 @@
 
 namespace jetsph {
 
-SurfaceTension::SurfaceTension(const State&, double gamma, double capillary_factor)
+SurfaceTension::SurfaceTension(double gamma, double capillary_factor)
     : gamma_(gamma), capillary_factor_(capillary_factor) {}
 
 namespace {

@@ -30,7 +30,7 @@ namespace jetsph {
 
 class SurfaceTension final : public Effect {
  public:
-  SurfaceTension(const State& s, double gamma, double capillary_factor);
+  SurfaceTension(double gamma, double capillary_factor);
   std::string name() const override { return "surface_tension"; }
   unsigned stages() const override { return kPrepare | kAccelerate; }
   void prepare(State& s, const Neighbours& nb) override;

@@ -23,7 +23,7 @@ Estimate laplace_pressure(State s, double gamma) {
   nb.build(s);
   detect_surface(s, nb);
   compute_density(s, nb);
-  SurfaceTension st(s, gamma, 0.5);
+  SurfaceTension st(gamma, 0.5);
   st.prepare(s, nb);
   double sum = 0, sum2 = 0;
   Estimate e;
