@@ -196,8 +196,16 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
     // lambda was measured: no fewer products on a tank at rest, and 3x its residual speed.)
     result.linear_iterations += conjugate_gradients(s, nb, linear_target, kMaxLinear);
     apply_JT(s, nb, lambda_, y_);
+    // Trust region: no particle moves more than kMaxShift d0 per correction. The linearisation
+    // holds only for small moves; two particles squeezed almost onto each other (a pinch-off,
+    // an impact) make grad C tiny and lambda huge, and an unclamped step threw them apart to
+    // infinity (measured: NaN after a column's breakup). Converged steps never reach the clamp.
+    const double max_shift = kMaxShift * s.d0;
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) f.x[i] += y_[i];
+    for (std::size_t i = 0; i < n; ++i) {
+      const double len = y_[i].norm();
+      f.x[i] += len > max_shift ? Vec3(y_[i] * (max_shift / len)) : y_[i];
+    }
     ++result.iterations;
   }
 }

@@ -38,6 +38,7 @@ double compute_density(State& s, const Neighbours& nb);
 
 class Homogeniser {
  public:
+  static constexpr double kMaxShift = 0.25;  // largest move per correction, in d0
   Homogeniser(double tolerance, int max_iterations) : tolerance_(tolerance), max_iterations_(max_iterations) {}
   // Moves State::fluid.x; rebuilds the neighbour lists when particles leave the skin.
   HomogeniseResult run(State& s, Neighbours& nb);

@@ -124,8 +124,9 @@ int run_scene(const RunOptions& o) {
 
   if (scene.has_effect("surface_tension"))
     log.line("warning: [effects.surface_tension] is validated at rest only: its Laplace pressure is within 10 % on "
-             "spheres and cylinders and a static drop stays at rest for a few capillary times, but noise grows over "
-             "longer runs and a mode-2 drop's period is 15 % long (README, Known weaknesses; issue 3)");
+             "spheres and cylinders and a static drop keeps its volume within 1 % over five capillary times, but in "
+             "motion it is not yet right: a mode-2 drop is over-damped and 20-25 % slow, a Rayleigh-Plateau column "
+             "grows 19 % fast (README, Known weaknesses; issue 3)");
   std::vector<std::string> columns = {"t", "step", "dt", "kinetic_energy", "max_speed", "density_error",
                                       "iterations", "fluid_particles", "surface_particles"};
   for (const auto& c : kind.series_columns()) columns.push_back(c);

@@ -44,6 +44,7 @@ Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effe
   t_homogenise_ = timer_.slot("homogenise");
   t_correct_ = timer_.slot("correct");
   t_project_ = timer_.slot("project_velocity");
+  t_finish_ = timer_.slot("finish_velocity");
   t_remove_ = timer_.slot("remove");
 }
 
@@ -67,6 +68,7 @@ void Solver::run_stage(std::size_t slot, unsigned stage) {
         if (stage == kEmit) eff.emit(s_);
         else if (stage == kPrepare) eff.prepare(s_, nb_);
         else if (stage == kAccelerate) eff.accelerate(s_, nb_);
+        else if (stage == kFinishVelocity) eff.finish_velocity(s_, nb_);
         else if (stage == kRemove) eff.remove(s_);
       });
     }
@@ -105,6 +107,7 @@ StepReport Solver::step(double t_stop) {
       report.homogenise.linear_iterations += homogeniser_.project_velocity(s_, nb_, dt);
     });
   }
+  run_stage(t_finish_, kFinishVelocity);
   run_stage(t_remove_, kRemove);
   s_.dt = dt;
   s_.t += dt;

@@ -61,7 +61,7 @@ class Solver {
   std::vector<Vec3> x_old_;
   std::vector<std::size_t> effect_slot_;
   std::size_t t_emit_, t_neighbours_, t_surface_, t_prepare_, t_accelerate_, t_timestep_, t_predict_,
-      t_homogenise_, t_correct_, t_project_, t_remove_;
+      t_homogenise_, t_correct_, t_project_, t_finish_, t_remove_;
 };
 
 // State from a scene: kernel, mass, viscosity; particles from the kind.

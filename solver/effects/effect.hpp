@@ -17,6 +17,7 @@ enum Stage : unsigned {
   kPrepare = 1u << 1,     // geometry an effect needs before forces (curvature, P_L)
   kAccelerate = 1u << 2,  // add to State::fluid.a
   kRemove = 1u << 3,      // delete particles
+  kFinishVelocity = 1u << 4,  // adjust the step's final velocities (after the projection)
 };
 
 class Effect {
@@ -28,6 +29,7 @@ class Effect {
   virtual void emit(State&) {}
   virtual void prepare(State&, const Neighbours&) {}
   virtual void accelerate(State&, const Neighbours&) {}
+  virtual void finish_velocity(State&, const Neighbours&) {}
   virtual void remove(State&) {}
 
   // True if the effect reads Neighbours::wall_fluid() (wall particles' fluid neighbours).

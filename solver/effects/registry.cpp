@@ -1,6 +1,7 @@
 #include "registry.hpp"
 
 #include <algorithm>
+#include <cstdint>
 
 #include "surface_tension.hpp"
 #include "uniform_acceleration.hpp"
@@ -24,7 +25,11 @@ std::vector<KeySpec> effect_schema(const std::string& name) {
              finite_vector(), "g [m/s^2]"}};
   if (name == "surface_tension")
     return {{"effects.surface_tension.capillary_factor", Type::Real, Value{0.5}, in_range(0.0, 1.0, true),
-             "C in dt <= C sqrt(rho0 d0^3 / (2 pi gamma))"}};
+             "C in dt <= C sqrt(rho0 d0^3 / (2 pi gamma))"},
+            {"effects.surface_tension.plane_pairs", Type::Integer, Value{std::int64_t{2}}, in_range(1, 8),
+             "pairs of orthogonal curvature planes per surface particle (1: the paper's two planes)"},
+            {"effects.surface_tension.velocity_filter", Type::Real, Value{0.3}, in_range(0.0, 1.0),
+             "eps of the linear-exact velocity filter of surface particles (0: off)"}};
   return {};  // viscosity: no keys of its own (uses fluid.kinematic_viscosity)
 }
 
@@ -39,7 +44,9 @@ std::vector<std::unique_ptr<Effect>> make_effects(const Scene& scene, const Stat
       if (!(scene.real("fluid.surface_tension") > 0))
         scene.fail("fluid.surface_tension", "must be > 0 when [effects.surface_tension] is on (gamma [N/m], water: 0.0728)");
       out.push_back(std::make_unique<SurfaceTension>(scene.real("fluid.surface_tension"),
-                                                     scene.real("effects.surface_tension.capillary_factor")));
+                                                     scene.real("effects.surface_tension.capillary_factor"),
+                                                     static_cast<int>(scene.integer("effects.surface_tension.plane_pairs")),
+                                                     scene.real("effects.surface_tension.velocity_filter")));
     }
   }
   return out;

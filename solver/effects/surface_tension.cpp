@@ -1,5 +1,7 @@
 #include "surface_tension.hpp"
 
+#include "surface_velocity_filter.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -7,8 +9,8 @@
 
 namespace jetsph {
 
-SurfaceTension::SurfaceTension(double gamma, double capillary_factor)
-    : gamma_(gamma), capillary_factor_(capillary_factor) {}
+SurfaceTension::SurfaceTension(double gamma, double capillary_factor, int plane_pairs, double velocity_filter)
+    : gamma_(gamma), capillary_factor_(capillary_factor), plane_pairs_(plane_pairs), velocity_filter_(velocity_filter) {}
 
 namespace {
 // Any unit vector orthogonal to n.
@@ -50,11 +52,16 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     kappa_[i] = 0;
     const Vec3& ni = n_smooth_[i];
     if (ni.squaredNorm() == 0.0) continue;
-    const Vec3 t1 = tangent_of(ni);
-    const Vec3 t2 = ni.cross(t1);
+    // Planes through n_i at angles pi p / (2 pairs) around it: pairs = 1 is the paper's two
+    // orthogonal planes; by Euler's theorem every orthogonal pair has the same kappa_1 + kappa_2,
+    // so more pairs average the same quantity over more neighbours (measured: less lattice bias).
+    const Vec3 e1 = tangent_of(ni);
+    const Vec3 e2 = ni.cross(e1);
     double total = 0;
-    for (const Vec3* tk : {&t1, &t2}) {
-      const Vec3 plane_normal = ni.cross(*tk);  // the plane contains n_i and t_k
+    for (int p = 0; p < 2 * plane_pairs_; ++p) {
+      const double phi = std::numbers::pi * p / (2 * plane_pairs_);
+      const Vec3 tk = std::cos(phi) * e1 + std::sin(phi) * e2;
+      const Vec3 plane_normal = ni.cross(tk);  // the plane contains n_i and t_k
       double num = 0, den = 0;
       for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
         const std::uint32_t j = F.index[k];
@@ -64,8 +71,8 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
         const double r = std::abs(xji.dot(plane_normal));
         if (r > h || xji.squaredNorm() > s.kernel.support * s.kernel.support) continue;
         const double H = std::cos(std::numbers::pi * r / (2 * h));  // eq. 2
-        const double sj = xji.dot(*tk), zj = xji.dot(ni);
-        double a = nj.dot(*tk), b = nj.dot(ni);
+        const double sj = xji.dot(tk), zj = xji.dot(ni);
+        double a = nj.dot(tk), b = nj.dot(ni);
         const double len = std::hypot(a, b);
         if (len == 0.0) continue;
         a /= len;
@@ -77,8 +84,11 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
       if (den > 0) {
         // The centres of the surface particles lie half a diameter inside the liquid surface:
         // the curvature of the parallel surface d0/2 further out is kappa / (1 + kappa d0/2).
-        const double kc = std::clamp(num / den, -kappa_max, kappa_max);
-        total += kc / (1.0 + 0.5 * s.d0 * kc);
+        // Bounds: convex at most 2/d0 (a one-particle drop), concave at most 1/d0, where the
+        // parallel surface d0/2 outside still exists (at -2/d0 it degenerates: 1 + kappa d0/2 = 0,
+        // measured as NaN after a column's breakup).
+        const double kc = std::clamp(num / den, -0.5 * kappa_max, kappa_max);
+        total += kc / (1.0 + 0.5 * s.d0 * kc) / plane_pairs_;
       }
     }
     kappa_[i] = total;  // 1/R1 + 1/R2
@@ -110,8 +120,11 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   // pressure psi + p_projection takes the value P_L at the free surface: a Dirichlet condition. A
   // uniform P_L (static drop) then gives no force in the band at all, only a step where psi ends,
   // at the inner edge of the band, which full-support particles hold both ways. (Tried first and
-  // measured: a traction on the flagged particles, and the continuum surface force 2 P_L grad c,
-  // whose push on the surface layer is only half-balanced because surface rows carry no pressure.)
+  // measured: a traction on the flagged particles; the continuum surface force 2 P_L grad c,
+  // whose push on the surface layer is only half-balanced because surface rows carry no pressure;
+  // and the harmonic extension of P_L through the whole liquid, which removes that step, and with
+  // it the compression that keeps the near-surface rows loaded: a static drop then swells 10 % in
+  // 8 ms.)
   const auto& f = s.fluid;
   const auto& F = nb.fluid();
   const std::size_t n = f.size();
@@ -145,6 +158,10 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
     }
     a[i] -= (V / s.rho0) * grad;
   }
+}
+
+void SurfaceTension::finish_velocity(State& s, const Neighbours& nb) {
+  filter_surface_velocity(s, nb, velocity_filter_, v_unfiltered_);
 }
 
 double SurfaceTension::time_step_limit(const State& s) const {

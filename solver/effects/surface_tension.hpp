@@ -9,18 +9,24 @@
 //     and its position and normal are projected into the plane: (s, z) = (x_ji.t_k, x_ji.n_i),
 //     (a, b) = (n_j.t_k, n_j.n_i). The normal lines through i and j cross at the centre of
 //     curvature: kappa_ij = a / D_ij with D_ij = s b - z a (exact on a circle, positive where the
-//     surface is convex).
+//     surface is convex). effects.surface_tension.plane_pairs (default 2) takes that many
+//     orthogonal pairs, rotated by pi/(2 pairs) about n_i, and averages their kappa_1 + kappa_2:
+//     by Euler's theorem each pair estimates the same sum; one pair (the paper) depends on which
+//     tangent happens to be t1 (measured, static drop: a lattice-aligned prolate drift; with two
+//     pairs the drop stays round and its volume drift falls from 9 % to 3 % in 20 ms).
 //  3. kappa_k is the average of kappa_ij weighted by H D^2 (the least-squares fit of
 //     kappa D = a): curvatures, not radii, are averaged, so a flat surface gives 0, and a pair with
-//     a tiny chord cannot dominate. |kappa_k| <= 2/d0 (a one-particle drop of radius d0/2).
+//     a tiny chord cannot dominate. -1/d0 <= kappa_k <= 2/d0 (a one-particle drop of radius d0/2).
 //     The particle centres lie d0/2 inside the liquid surface, so each kappa_k is taken to the
 //     parallel surface d0/2 outside: kappa_k / (1 + kappa_k d0/2) (on a sphere 1/(R - d0/2) -> 1/R).
 //     P_L,i = gamma (kappa_1 + kappa_2)  (eq. 3: 1/R1 + 1/R2), then averaged over neighbouring
 //     surface particles with weights W_ij.
-//  4. Force: the continuum surface force P_L grad c of the smoothed colour c, on every particle of
-//     the surface band (see accelerate()), a surface delta that does not depend on which particles
-//     are flagged. (A traction -P_L n d0^2 on each flagged particle was tried first: on a staircase
-//     surface the flagged set is irregular, and even the exact uniform P_L drove 1.6 m/s flows.)
+//  4. Force: P_L is the pressure just inside the surface. psi (P_L averaged over the surface
+//     particles in reach) extends it into the surface band and a = -grad psi / rho0; with the
+//     homogenisation holding pressure 0 on surface particles the total pressure takes the value
+//     P_L at the surface (see accelerate() for what else was measured).
+//  5. The surface particles' velocity is filtered, exactly for linear fields
+//     (surface_velocity_filter.hpp, effects.surface_tension.velocity_filter, default 0.3).
 // Capillary time-step limit: dt <= C sqrt(rho0 d0^3 / (2 pi gamma)) (Brackbill et al. 1992),
 // C = effects.surface_tension.capillary_factor.
 #pragma once
@@ -30,11 +36,12 @@ namespace jetsph {
 
 class SurfaceTension final : public Effect {
  public:
-  SurfaceTension(double gamma, double capillary_factor);
+  SurfaceTension(double gamma, double capillary_factor, int plane_pairs, double velocity_filter);
   std::string name() const override { return "surface_tension"; }
-  unsigned stages() const override { return kPrepare | kAccelerate; }
+  unsigned stages() const override { return kPrepare | kAccelerate | (velocity_filter_ > 0 ? kFinishVelocity : 0u); }
   void prepare(State& s, const Neighbours& nb) override;
   void accelerate(State& s, const Neighbours& nb) override;
+  void finish_velocity(State& s, const Neighbours& nb) override;
   double time_step_limit(const State& s) const override;
 
   // Per-particle fields this effect owns (zero away from the surface).
@@ -42,10 +49,15 @@ class SurfaceTension final : public Effect {
   const std::vector<Vec3>& normal() const { return n_smooth_; }
   double gamma() const { return gamma_; }
 
+
  private:
   double gamma_, capillary_factor_;
+  int plane_pairs_;
+  double velocity_filter_;
+  std::vector<Vec3> v_unfiltered_;
   std::vector<Vec3> n_smooth_;
   std::vector<double> kappa_, PL_, psi_;
+
 };
 
 }  // namespace jetsph

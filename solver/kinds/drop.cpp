@@ -106,7 +106,8 @@ void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::ve
   if (amplitude_ == 0.0) out["max_spurious_speed"] = max_speed_;
   // Period: mean spacing of successive extrema of the extent, times two.
   // The extent swings by about +-2 amplitude R; turns smaller than a quarter of that are noise.
-  const auto ext = extrema(t_, extent_, 0.5 * std::abs(amplitude_) * R_);
+  // A static drop (amplitude 0) has no oscillation to measure: its extent only jitters.
+  const auto ext = amplitude_ != 0.0 ? extrema(t_, extent_, 0.5 * std::abs(amplitude_) * R_) : std::vector<Extremum>{};
   if (ext.size() >= 2) {
     const double period = 2 * (ext.back().t - ext.front().t) / static_cast<double>(ext.size() - 1);
     out["oscillation_period"] = period;

@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "effects/surface_tension.hpp"
+#include "effects/surface_velocity_filter.hpp"
 #include "homogenise.hpp"
 #include "lattice.hpp"
 #include "surface.hpp"
@@ -23,7 +25,7 @@ Estimate laplace_pressure(State s, double gamma) {
   nb.build(s);
   detect_surface(s, nb);
   compute_density(s, nb);
-  SurfaceTension st(gamma, 0.5);
+  SurfaceTension st(gamma, 0.5, 2, 0.0);
   st.prepare(s, nb);
   double sum = 0, sum2 = 0;
   Estimate e;
@@ -76,6 +78,8 @@ TEST(SurfaceTension, SphereLaplacePressure) {
     const double reference = 2 * gamma / (R * s.d0);
     const double error = e.mean / reference - 1;
     RecordProperty("sphere_R" + std::to_string(static_cast<int>(R * 10)) + "_error", std::to_string(error));
+    std::printf("sphere R = %4.1f d0: mean P_L error %+.1f %%, scatter %.1f %%\n", R, 100 * error,
+                100 * e.scatter / reference);
     if (R >= 7.5) EXPECT_LT(std::abs(error), 0.10) << "sphere R = " << R << " d0";
     EXPECT_LT(std::abs(error), 0.20) << "sphere R = " << R << " d0";  // measured within 4 % for all R
     EXPECT_LT(e.scatter / reference, 0.5) << "R = " << R;
@@ -89,6 +93,8 @@ TEST(SurfaceTension, CylinderLaplacePressure) {
     const Estimate e = laplace_pressure(s, gamma);
     const double reference = gamma / (R * s.d0);
     const double error = e.mean / reference - 1;
+    std::printf("cylinder R = %4.1f d0: mean P_L error %+.1f %%, scatter %.1f %%\n", R, 100 * error,
+                100 * e.scatter / reference);
     if (R >= 7.5) EXPECT_LT(std::abs(error), 0.10) << "cylinder R = " << R << " d0";
     EXPECT_LT(std::abs(error), 0.20) << "cylinder R = " << R << " d0";  // measured within 8 %
   }
@@ -116,4 +122,39 @@ TEST(SurfaceTension, IsolatedParticleAndPairStayFinite) {
     EXPECT_TRUE(std::isfinite(e.mean)) << count << " particles";
     EXPECT_LE(std::abs(e.mean), 0.0728 * 4.0 / s.d0 + 1e-12) << "clamped at |kappa| <= 2/d0 per plane";
   }
+}
+
+TEST(SurfaceVelocityFilter, LinearFieldsPassAndParticleNoiseIsRemoved) {
+  // A non-periodic 8^3 block: its faces, edges and corners are surface particles with one-sided
+  // neighbourhoods. (a) v = U + G x (uniform flow, rotation, strain) must pass unchanged, to
+  // round-off (reference: exactness of the least-squares linear fit). (b) An alternating
+  // +-1 m/s particle-scale pattern on the surface particles must lose at least eps/2 of its
+  // amplitude in one pass (measured: more than eps; the fit sees almost none of it).
+  State s = test::lattice(8, false);
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  detect_surface(s, nb);
+  const Vec3 U(0.3, -0.2, 0.1);
+  Eigen::Matrix3d G;
+  G << 1, 2, 0, -2, 0.5, 1, 0, -1, -1.5;
+  G *= 10.0;  // 1/s
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.v[i] = U + G * s.fluid.x[i];
+  const auto v_linear = s.fluid.v;
+  std::vector<Vec3> scratch;
+  const double eps = 0.3;
+  filter_surface_velocity(s, nb, eps, scratch);
+  double worst = 0;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) worst = std::max(worst, (s.fluid.v[i] - v_linear[i]).norm());
+  EXPECT_LT(worst, 1e-12);
+
+  double before = 0, after = 0;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    const Vec3 c = s.fluid.x[i] / s.d0;
+    const int parity = (static_cast<int>(c.x()) + static_cast<int>(c.y()) + static_cast<int>(c.z())) % 2;
+    s.fluid.v[i] = s.fluid.surface[i] ? Vec3(0, 0, parity ? 1.0 : -1.0) : Vec3::Zero();
+    before += s.fluid.v[i].squaredNorm();
+  }
+  filter_surface_velocity(s, nb, eps, scratch);
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) after += s.fluid.v[i].squaredNorm();
+  EXPECT_LT(std::sqrt(after / before), 1.0 - 0.5 * eps);
 }
