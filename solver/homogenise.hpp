@@ -61,6 +61,8 @@ class Homogeniser {
   std::vector<std::uint8_t> active_;  // row i is in the system (C_i != 0 possible)
   std::vector<double> C_, diag_, lambda_, r_, z_, p_, Ap_;
   std::vector<Vec3> y_;
+  std::vector<Eigen::Matrix3d> L_;  // kernel-gradient correction of the rate rows
+  bool corrected_ = false;           // apply_JT / apply_A use L_ (velocity projection only)
 };
 
 // Mass per particle so that a particle inside a full cubic lattice of spacing d0 has rho0.

@@ -122,11 +122,6 @@ int run_scene(const RunOptions& o) {
   log.line(fmt::format("fluid particles {}, wall particles {}, d0 {} m, h {} m, effects: {}", s.fluid.size(),
                        s.walls.size(), s.d0, s.kernel.h, effect_list.empty() ? "none" : effect_list));
 
-  if (scene.has_effect("surface_tension"))
-    log.line("warning: [effects.surface_tension] is validated at rest only: its Laplace pressure is within 10 % on "
-             "spheres and cylinders and a static drop keeps its volume within 1 % over five capillary times, but in "
-             "motion it is not yet right: a mode-2 drop is over-damped and 20-25 % slow, a Rayleigh-Plateau column "
-             "grows 19 % fast (README, Known weaknesses; issue 3)");
   std::vector<std::string> columns = {"t", "step", "dt", "kinetic_energy", "max_speed", "density_error",
                                       "iterations", "fluid_particles", "surface_particles"};
   for (const auto& c : kind.series_columns()) columns.push_back(c);

@@ -7,7 +7,8 @@ add_executable(unit_tests
 target_link_libraries(unit_tests PRIVATE jetsph_core GTest::gtest_main)
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
 
-add_executable(physics_tests physics/test_tank.cpp physics/test_channel.cpp physics/test_drop.cpp)
+add_executable(physics_tests physics/test_tank.cpp physics/test_channel.cpp physics/test_drop.cpp
+  physics/test_column.cpp)
 target_link_libraries(physics_tests PRIVATE jetsph_core GTest::gtest_main)
 target_compile_definitions(physics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(physics_tests PROPERTIES LABELS physics TIMEOUT 900)
@@ -18,3 +19,9 @@ target_compile_definitions(cli_tests PRIVATE JETSPH_BIN="$<TARGET_FILE:jetsph>"
   JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 add_dependencies(cli_tests jetsph)
 gtest_discover_tests(cli_tests PROPERTIES LABELS cli TIMEOUT 600)
+
+# Finer resolutions (label "convergence"): excluded from the default run, `ctest -L convergence`.
+add_executable(convergence_tests physics/test_convergence.cpp)
+target_link_libraries(convergence_tests PRIVATE jetsph_core GTest::gtest_main)
+target_compile_definitions(convergence_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
+gtest_discover_tests(convergence_tests PROPERTIES LABELS convergence TIMEOUT 1800)

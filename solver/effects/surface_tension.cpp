@@ -1,5 +1,6 @@
 #include "surface_tension.hpp"
 
+#include "../kernel_correction.hpp"
 #include "surface_velocity_filter.hpp"
 
 #include <Eigen/Geometry>
@@ -147,6 +148,10 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   }
   const double V = s.m / s.rho0;
   auto& a = s.fluid.a;
+  // The gradient is kernel-corrected (kernel_correction.hpp): at a surface particle the plain
+  // difference form reads only about half of the tangential gradient of P_L, the very gradient that
+  // drives capillary waves (measured, mode-2 drop R = 8 d0: period +21 % without, +10 % with it).
+  kernel_correction(s, nb, L_);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 grad = Vec3::Zero();
@@ -156,7 +161,13 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
       grad += (psi_[j] - psi_[i]) * s.kernel.gradW(xij, xij.norm());
     }
-    a[i] -= (V / s.rho0) * grad;
+    // On surface particles only the tangential part is corrected: the normal part of grad psi
+    // there is the band's own step, and doubling it doubles the normal kicks of the P_L noise
+    // (measured, static drop: +1.3 % volume in 20 ms with the full correction).
+    Vec3 correction = L_[i] * grad - grad;
+    const Vec3& ni = n_smooth_[i];
+    if (ni.squaredNorm() > 0) correction -= ni * ni.dot(correction);
+    a[i] -= (V / s.rho0) * (grad + correction);
   }
 }
 

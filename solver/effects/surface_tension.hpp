@@ -24,8 +24,9 @@
 //  4. Force: P_L is the pressure just inside the surface. psi (P_L averaged over the surface
 //     particles in reach) extends it into the surface band and a = -grad psi / rho0; with the
 //     homogenisation holding pressure 0 on surface particles the total pressure takes the value
-//     P_L at the surface (see accelerate() for what else was measured).
-//  5. The surface particles' velocity is filtered, exactly for linear fields
+//     P_L at the surface (see accelerate() for what else was measured). grad psi is
+//     kernel-corrected (kernel_correction.hpp), on surface particles in the tangential part only.
+//  5. The surface band's velocity is filtered, exactly for linear fields
 //     (surface_velocity_filter.hpp, effects.surface_tension.velocity_filter, default 0.3).
 // Capillary time-step limit: dt <= C sqrt(rho0 d0^3 / (2 pi gamma)) (Brackbill et al. 1992),
 // C = effects.surface_tension.capillary_factor.
@@ -55,6 +56,7 @@ class SurfaceTension final : public Effect {
   int plane_pairs_;
   double velocity_filter_;
   std::vector<Vec3> v_unfiltered_;
+  std::vector<Eigen::Matrix3d> L_;  // kernel-gradient correction for grad psi
   std::vector<Vec3> n_smooth_;
   std::vector<double> kappa_, PL_, psi_;
 

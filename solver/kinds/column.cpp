@@ -1,11 +1,14 @@
 #include "column.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <complex>
 #include <fmt/format.h>
 #include <numbers>
 
 #include "../clusters.hpp"
+#include "../series_analysis.hpp"
 
 namespace jetsph {
 
@@ -84,33 +87,74 @@ double Column::fit_growth(const std::vector<double>& t, const std::vector<double
 
 std::vector<double> Column::observe(const State& s, const EffectList&, const Neighbours& nb) {
   const double eps = amplitude_of(s, k_);
-  sets_ = find_clusters(s, nb, 1.5 * s.d0).sizes.size();
+  // Drops are connected sets of at least kMinDropParticles; single particles and pairs shaken
+  // off the surface are spray, not a breakup.
+  const auto sizes = find_clusters(s, nb, 1.5 * s.d0).sizes;
+  sets_ = static_cast<std::size_t>(std::count_if(sizes.begin(), sizes.end(), [](std::size_t n) { return n >= kMinDropParticles; }));
+  stray_ = s.fluid.size() - std::accumulate(sizes.begin(), sizes.end(), std::size_t{0}, [](std::size_t a, std::size_t n) {
+             return n >= kMinDropParticles ? a + n : a;
+           });
   if (sets_ > 1 && breakup_time_ < 0) breakup_time_ = s.t;
   t_.push_back(s.t);
   eps_.push_back(eps);
-  return {eps, static_cast<double>(sets_)};
+  return {eps, static_cast<double>(sets_), static_cast<double>(stray_)};
+}
+
+Column::LinearPhase Column::linear_growth(const std::vector<double>& t, const std::vector<double>& eps,
+                                          double breakup_time) {
+  // The linear phase: from the smallest eps (the start-up: the surface layer settles, and
+  // eps0 cosh(omega t) is still flat) on, once eps >= 1.5 eps_min, up to kLinearLimit, before
+  // breakup. There ln eps = const + omega t, so omega is the slope of a straight-line fit of ln eps.
+  std::size_t end = 0;
+  while (end < t.size() && (breakup_time < 0 || t[end] < breakup_time) && eps[end] <= kLinearLimit) ++end;
+  std::size_t lowest = 0;
+  for (std::size_t i = 0; i < end; ++i)
+    if (eps[i] < eps[lowest]) lowest = i;
+  std::vector<double> tw, log_eps;
+  for (std::size_t i = lowest + 1; i < end; ++i)
+    if (eps[i] >= 1.5 * eps[lowest]) {
+      tw.push_back(t[i]);
+      log_eps.push_back(std::log(eps[i]));
+    }
+  LinearPhase phase;
+  phase.observations = tw.size();
+  if (tw.size() >= 3) {
+    phase.omega = fit_line(tw, log_eps).slope;
+    phase.t_from = tw.front();
+    phase.t_to = tw.back();
+  }
+  return phase;
 }
 
 void Column::metrics(const State&, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const {
   const double x = k_ * R_;
   const double reference = rayleigh_growth_rate(x, gamma_, rho_, R_);
-  std::vector<double> t, eps;
-  for (std::size_t i = 0; i < t_.size() && eps_[i] <= 0.3 && (breakup_time_ < 0 || t_[i] < breakup_time_); ++i) {
-    t.push_back(t_[i]);
-    eps.push_back(std::max(eps_[i], 1e-12));
-  }
   const double eps0 = eps_.empty() ? 0.0 : eps_.front();
-  const double omega = t.size() >= 3 ? fit_growth(t, eps, eps0) : 0.0;
+  const LinearPhase phase = linear_growth(t_, eps_, breakup_time_);
+  const double omega = phase.omega;
+  std::vector<double> t_all, eps_all;  // eps0 cosh(omega t) from t = 0, up to the same end
+  for (std::size_t i = 0; i < t_.size() && (breakup_time_ < 0 || t_[i] < breakup_time_) && eps_[i] <= kLinearLimit; ++i) {
+    t_all.push_back(t_[i]);
+    eps_all.push_back(std::max(eps_[i], 1e-12));
+  }
+  const double omega_cosh = t_all.size() >= 3 ? fit_growth(t_all, eps_all, eps0) : 0.0;
   out["growth_rate"] = omega;
+  out["growth_rate_cosh"] = omega_cosh;
   out["growth_rate_reference"] = reference;
   out["wavenumber_used"] = x;
   out["breakup_time"] = breakup_time_;
   out["drop_count"] = sets_;
-  log.push_back(fmt::format("column: x = kR = {:.4f}; growth rate {:.4g} 1/s fitted to eps0 cosh(omega t) over "
-                            "{} observations, t = 0 .. {:.4g} s (eps <= 0.3, before breakup); Rayleigh {:.4g} 1/s; "
-                            "breakup at {}; {} connected sets at the end",
-                            x, omega, t.size(), t.empty() ? 0.0 : t.back(), reference,
+  out["stray_particles"] = stray_;
+  log.push_back(fmt::format("column: x = kR = {:.4f}; growth rate {:.4g} 1/s ({:+.1f} % against Rayleigh's {:.4g} 1/s), "
+                            "slope of ln eps over {} observations, t = {:.4g} .. {:.4g} s (after the smallest eps, 1.5 eps_min <= eps <= {}, "
+                            "before breakup); eps0 cosh(omega t) from t = 0 gives {:.4g} 1/s; breakup at {}; "
+                            "{} connected sets at the end",
+                            x, omega, reference > 0 ? 100 * (omega / reference - 1) : 0.0, reference, phase.observations,
+                            phase.t_from, phase.t_to, kLinearLimit, omega_cosh,
                             breakup_time_ < 0 ? std::string("none") : fmt::format("{:.4g} s", breakup_time_), sets_));
+  if (phase.observations < 3)
+    log.push_back("column: fewer than three observations in the linear phase: growth_rate is 0; observe more often "
+                  "(output.observe_interval) or run longer");
 }
 
 }  // namespace jetsph

@@ -6,8 +6,9 @@
 // Observables: the perturbation amplitude eps(t) = |<exp(i k z)>| over the particles (for
 // r = R(1 + eps cos kz) the particles per slice go as 1 + 2 eps cos kz, so the mean of cos kz is
 // eps), and the number of connected sets (link 1.5 d0).
-// Metrics: growth_rate, from fitting eps0 cosh(omega t) (linear theory from rest) to eps(t) over
-// the observations with eps <= 0.3 (the log names the window); breakup_time, the first observation
+// Metrics: growth_rate, the slope of ln eps(t) over the linear phase (after the smallest eps,
+// 1.5 eps_min <= eps <= 0.2, before breakup (the log names the window); growth_rate_cosh, eps0 cosh(omega t) (linear theory from
+// rest) fitted from t = 0; breakup_time, the first observation
 // with more than one connected set; drop_count at the end; growth_rate_reference.
 #pragma once
 #include "kind.hpp"
@@ -19,21 +20,29 @@ class Column final : public Kind {
   static std::vector<KeySpec> schema();
   void build(const Scene& scene, State& s) override;
   double velocity_scale(const Scene& scene) const override;
-  std::vector<std::string> series_columns() const override { return {"amplitude", "connected_sets"}; }
+  std::vector<std::string> series_columns() const override { return {"amplitude", "drops", "stray_particles"}; }
   std::vector<double> observe(const State& s, const EffectList&, const Neighbours& nb) override;
   void metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const override;
 
+  static constexpr std::size_t kMinDropParticles = 4;  // smaller connected sets are spray
+  static constexpr double kLinearLimit = 0.2;  // eps beyond which the growth is no longer linear
   double k() const { return k_; }
   static double rayleigh_growth_rate(double x, double gamma, double rho, double R);
   static double amplitude_of(const State& s, double k);
   // omega of eps0 cosh(omega t) fitted to (t, eps) by least squares in ln eps.
+  struct LinearPhase {
+    double omega = 0, t_from = 0, t_to = 0;
+    std::size_t observations = 0;
+  };
+  // The growth rate of the linear phase (see metrics); omega = 0 with fewer than 3 observations.
+  static LinearPhase linear_growth(const std::vector<double>& t, const std::vector<double>& eps, double breakup_time);
   static double fit_growth(const std::vector<double>& t, const std::vector<double>& eps, double eps0);
 
  private:
   double R_ = 0, k_ = 0, gamma_ = 0, rho_ = 0, eps0_ = 0;
   std::vector<double> t_, eps_;
   double breakup_time_ = -1;
-  std::size_t sets_ = 1;
+  std::size_t sets_ = 1, stray_ = 0;
 };
 
 }  // namespace jetsph

@@ -23,7 +23,9 @@ double legendre(long l, double x) {
 std::vector<KeySpec> Drop::schema() {
   return {{"drop.radius", Type::Real, std::nullopt, positive(), "R [m]"},
           {"drop.mode", Type::Integer, Value{std::int64_t{2}}, in_range(2, 8), "Legendre mode l"},
-          {"drop.amplitude", Type::Real, Value{0.0}, in_range(-0.5, 0.5), "relative amplitude of P_l"}};
+          {"drop.amplitude", Type::Real, Value{0.0}, in_range(-0.5, 0.5), "relative amplitude of P_l"},
+          {"drop.shape", Type::String, Value{std::string("sphere")}, one_of({"sphere", "cube"}),
+           "sphere (deformed by mode and amplitude) or cube (of the sphere's volume, sharp corners)"}};
 }
 
 void Drop::build(const Scene& scene, State& s) {
@@ -37,6 +39,18 @@ void Drop::build(const Scene& scene, State& s) {
   nu_ = scene.real("fluid.kinematic_viscosity");
   const double d0 = s.d0;
   const long n = particles_across(scene, "drop.radius", d0, 2);
+  cube_ = scene.string("drop.shape") == "cube";
+  if (cube_) {
+    if (amplitude_ != 0.0) scene.fail("drop.amplitude", "must be 0 with drop.shape = \"cube\" (the cube is the deformation)");
+    // A cube of the sphere's volume, edge a = (4 pi / 3)^(1/3) R, on the lattice.
+    const long edge = std::lround(std::cbrt(4 * std::numbers::pi / 3) * R_ / d0);
+    for (long k = 0; k < edge; ++k)
+      for (long j = 0; j < edge; ++j)
+        for (long i = 0; i < edge; ++i)
+          s.fluid.add(d0 * Vec3(i + 0.5 - 0.5 * edge, j + 0.5 - 0.5 * edge, k + 0.5 - 0.5 * edge), Vec3::Zero(),
+                      s.next_id++);
+    return;
+  }
   // Volume of the deformed shape, (2 pi / 3) integral r^3 sin theta dtheta, by Simpson's rule.
   auto shape = [&](double c) { return 1.0 + amplitude_ * legendre(mode_, c); };
   double integral = 0;
@@ -72,6 +86,9 @@ std::vector<double> Drop::observe(const State& s, const EffectList& effects, con
   const Moments m = moments(s.fluid.x);
   const double ez = 2 * std::sqrt(5 * m.covariance(2, 2)), ex = 2 * std::sqrt(5 * m.covariance(0, 0));
   volume_ = m.volume();
+  double reach = 0;  // farthest particle from the centre of mass, in R: a cube's corner 1.40, a sphere 1
+  for (const auto& x : s.fluid.x) reach = std::max(reach, (x - m.centre).norm());
+  reach /= R_;
   double sum = 0, sum2 = 0;
   long count = 0;
   for (const auto& e : effects)
@@ -85,6 +102,7 @@ std::vector<double> Drop::observe(const State& s, const EffectList& effects, con
   const double mean = count ? sum / count : 0.0;
   if (first_) {
     volume0_ = volume_;
+    reach0_ = reach;
     pl_mean0_ = mean;
     pl_std0_ = count ? std::sqrt(std::max(0.0, sum2 / count - mean * mean)) : 0.0;
     first_ = false;
@@ -92,10 +110,13 @@ std::vector<double> Drop::observe(const State& s, const EffectList& effects, con
   for (const auto& v : s.fluid.v) max_speed_ = std::max(max_speed_, v.norm());
   t_.push_back(s.t);
   extent_.push_back(ez);
-  return {ez, ex, volume_, mean};
+  reach_ = reach;
+  return {ez, ex, volume_, mean, reach};
 }
 
 void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const {
+  out["reach_start"] = reach0_;
+  out["reach_end"] = reach_;
   out["laplace_pressure_mean"] = pl_mean0_;
   out["laplace_pressure_std"] = pl_std0_;
   out["laplace_pressure_reference"] = 2 * gamma_ / R_;
@@ -107,6 +128,11 @@ void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::ve
   // Period: mean spacing of successive extrema of the extent, times two.
   // The extent swings by about +-2 amplitude R; turns smaller than a quarter of that are noise.
   // A static drop (amplitude 0) has no oscillation to measure: its extent only jitters.
+  if (cube_) {
+    log.push_back(fmt::format("drop: cube relaxing, farthest particle {:.3f} R at the start, {:.3f} R at the end "
+                              "(sphere: about 1)", reach0_, reach_));
+    return;
+  }
   const auto ext = amplitude_ != 0.0 ? extrema(t_, extent_, 0.5 * std::abs(amplitude_) * R_) : std::vector<Extremum>{};
   if (ext.size() >= 2) {
     const double period = 2 * (ext.back().t - ext.front().t) / static_cast<double>(ext.size() - 1);

@@ -6,7 +6,9 @@
 // Metrics: laplace_pressure_mean/std (surface particles, first observation; static sphere:
 // 2 gamma / R), oscillation_period (from the extremes of the extent along z, 2 sqrt(5 <dz^2>)),
 // amplitude_decay_per_period, volume_change (ellipsoid of equal second moments, end vs start),
-// max_spurious_speed (amplitude 0: the largest speed over the run).
+// max_spurious_speed (amplitude 0: the largest speed over the run); reach_start/end (farthest
+// particle from the centre, in R). drop.shape = "cube": a cube of the same volume instead
+// (sharp corners relaxing towards a sphere, a hard case).
 #pragma once
 #include "kind.hpp"
 
@@ -18,7 +20,7 @@ class Drop final : public Kind {
   void build(const Scene& scene, State& s) override;
   double velocity_scale(const Scene& scene) const override;
   std::vector<std::string> series_columns() const override {
-    return {"extent_z", "extent_x", "volume", "laplace_pressure_mean"};
+    return {"extent_z", "extent_x", "volume", "laplace_pressure_mean", "reach"};
   }
   std::vector<double> observe(const State& s, const EffectList& effects, const Neighbours&) override;
   void metrics(const State& s, const EffectList& effects, nlohmann::json& out,
@@ -30,8 +32,8 @@ class Drop final : public Kind {
   double R_ = 0, amplitude_ = 0, gamma_ = 0, rho_ = 0, nu_ = 0;
   long mode_ = 2;
   std::vector<double> t_, extent_;
-  double volume0_ = 0, volume_ = 0, pl_mean0_ = 0, pl_std0_ = 0, max_speed_ = 0;
-  bool first_ = true;
+  double volume0_ = 0, volume_ = 0, pl_mean0_ = 0, pl_std0_ = 0, max_speed_ = 0, reach0_ = 0, reach_ = 0;
+  bool first_ = true, cube_ = false;
 };
 
 // Legendre polynomial P_l(x) by the three-term recurrence.

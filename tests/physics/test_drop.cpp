@@ -26,3 +26,38 @@ TEST(Drop, StaticDropKeepsItsVolumeAndStaysAtRestForFiveCapillaryTimes) {
   EXPECT_FALSE(m.contains("oscillation_period"));
   EXPECT_NEAR(m["laplace_pressure_mean"].get<double>(), 2 * gamma / R, 0.1 * 2 * gamma / R);
 }
+
+// Oscillating water drop, mode 2, amplitude 0.1, R = 1 mm = 8 d0, 16 ms (about two periods).
+// References: Rayleigh's period 2 pi / sqrt(8 gamma / (rho R^3)) = 8.23 ms; Lamb's amplitude decay
+// rate (l-1)(2l+1) nu / R^2 = 5 1/s, 4 % per period. Tolerances at this resolution: period within
+// 12 % (measured +9.1 %; the 5 % is met from R = 12 d0 on, label "convergence"), decay
+// below 20 % per period (measured 9 %: numerical damping, mostly the surface-velocity filter),
+// volume within 1 % (measured -0.02 %).
+TEST(Drop, Mode2OscillatesNearRayleighsPeriod) {
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/drop.toml", "mode2-drop", {"scene.end_time=0.016"}, &code);
+  ASSERT_EQ(code, 0);
+  ASSERT_TRUE(m.contains("oscillation_period"));
+  const double rayleigh = m["rayleigh_period"].get<double>();
+  EXPECT_NEAR(rayleigh, 8.2307e-3, 1e-6);
+  EXPECT_NEAR(m["oscillation_period"].get<double>(), rayleigh, 0.12 * rayleigh);
+  ASSERT_TRUE(m.contains("amplitude_decay_per_period"));
+  EXPECT_LT(m["amplitude_decay_per_period"].get<double>(), 0.20);
+  EXPECT_GT(m["amplitude_decay_per_period"].get<double>(), -0.05) << "the amplitude must not grow";
+  EXPECT_NEAR(m["volume_change"].get<double>(), 0.0, 0.01);
+}
+
+// A hard case: a cube of water of the volume of a 1 mm sphere (13 d0 on a side), sharp corners,
+// relaxing for 12 ms (3 capillary times). It must not fail (no NaN, the homogenisation converges),
+// its farthest particle must come in from the corner (1.30 R at the start) to near the sphere
+// (reference 1 R; tolerance 1.15 R, measured 1.09 R), and its speeds must settle (below
+// 0.25 sqrt(gamma / (rho R)) = 0.067 m/s at the end; measured 0.035 m/s).
+TEST(Drop, SharpCorneredCubeRelaxesTowardsASphere) {
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/drop.toml", "cube-drop",
+                                            {"drop.shape=\"cube\"", "drop.amplitude=0", "scene.end_time=0.012"}, &code);
+  ASSERT_EQ(code, 0);
+  EXPECT_GT(m["reach_start"].get<double>(), 1.25);
+  EXPECT_LT(m["reach_end"].get<double>(), 1.15);
+  EXPECT_LT(m["max_speed_final"].get<double>(), 0.25 * std::sqrt(0.0728 / (999.4 * 1e-3)));
+}

@@ -33,6 +33,25 @@ TEST(Column, CoshFitRecoversTheGrowthRate) {
   EXPECT_NEAR(Column::fit_growth(t, eps, 0.02), 50.8, 1e-4);
 }
 
+TEST(Column, LinearPhaseSkipsTheStartUpDipAndStopsAtBreakup) {
+  // Synthetic eps(t): a start-up dip from 0.02 to 0.013 over 20 ms, then 0.013 exp(50.8 (t - 0.02));
+  // breakup at 0.07 s. The slope of ln eps over the linear phase must be 50.8 1/s (1e-6 relative),
+  // and the window must start after the dip and end before eps = 0.2 and before breakup.
+  std::vector<double> t, eps;
+  for (int i = 0; i <= 80; ++i) {
+    const double ti = 1e-3 * i;
+    t.push_back(ti);
+    eps.push_back(ti < 0.02 ? 0.02 - 0.35 * ti : 0.013 * std::exp(50.8 * (ti - 0.02)));
+  }
+  const auto phase = Column::linear_growth(t, eps, 0.07);
+  EXPECT_NEAR(phase.omega, 50.8, 50.8e-6);
+  EXPECT_GT(phase.t_from, 0.02);
+  EXPECT_LE(0.013 * std::exp(50.8 * (phase.t_to - 0.02)), Column::kLinearLimit);
+  EXPECT_LT(phase.t_to, 0.07);
+  EXPECT_GE(phase.observations, 3u);
+  EXPECT_EQ(Column::linear_growth({0.0, 0.001}, {0.02, 0.021}, -1).omega, 0.0) << "too few observations";
+}
+
 TEST(Column, AmplitudeOfABuiltColumn) {
   const std::string text = R"(
 [scene]

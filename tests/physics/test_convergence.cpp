@@ -1,0 +1,34 @@
+// Finer resolutions of the surface-tension tests: label "convergence", not part of the default
+// run (`ctest -L convergence`, about 5 minutes on 2 cores). References as in test_drop.cpp and
+// test_column.cpp.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "run_helper.hpp"
+
+// Mode-2 water drop, R = 1 mm = 12 d0 (d0 = 0.0833 mm, 7,200 particles), 16 ms. Rayleigh's period
+// 8.23 ms; tolerance 5 % (the issue's; measured +3.6 %, against +9.8 % at 8 d0). Volume within 1 %.
+TEST(Convergence, Mode2DropPeriodAtTwelveParticleRadii) {
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/drop.toml", "mode2-drop-12",
+                                            {"particles.diameter=0.0833333e-3", "scene.end_time=0.016"}, &code);
+  ASSERT_EQ(code, 0);
+  const double rayleigh = m["rayleigh_period"].get<double>();
+  ASSERT_TRUE(m.contains("oscillation_period"));
+  EXPECT_NEAR(m["oscillation_period"].get<double>(), rayleigh, 0.05 * rayleigh);
+  EXPECT_NEAR(m["volume_change"].get<double>(), 0.0, 0.01);
+}
+
+// Rayleigh-Plateau column at the fastest wavenumber x = 0.697, R = 1.5 mm = 8 d0
+// (d0 = 0.1875 mm, 14,600 particles), 75 ms. Reference: Rayleigh's inviscid growth rate,
+// 0.3433 sqrt(gamma / (rho R^3)) = 50.4 1/s; tolerance 10 % (the issue's; measured 54.8 1/s,
+// +8.7 %, against +11.2 % at 6 d0).
+TEST(Convergence, RayleighPlateauGrowthAtEightParticleRadii) {
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/column.toml", "column-0697-8",
+                                            {"particles.diameter=0.1875e-3", "scene.end_time=0.075"}, &code);
+  ASSERT_EQ(code, 0);
+  const double reference = m["growth_rate_reference"].get<double>();
+  EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.10 * reference);
+}
