@@ -11,7 +11,7 @@ namespace jetsph {
 namespace {
 // C_i of the step: two-sided inside, compression only near the surface, zero on it.
 inline double constraint(const FluidParticles& f, std::size_t i, double rho0) {
-  if (f.surface[i]) return 0.0;
+  if (f.surface[i] || f.driven[i]) return 0.0;
   const double c = f.rho[i] / rho0 - 1.0;
   return f.near_surface[i] ? std::max(c, 0.0) : c;
 }
@@ -106,6 +106,10 @@ void Homogeniser::apply_JT(const State& s, const Neighbours& nb, const std::vect
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < f.size(); ++i) {
     Vec3 d = Vec3::Zero();
+    if (f.driven[i]) {  // prescribed motion: a moving wall for the others
+      y[i] = Vec3::Zero();
+      continue;
+    }
     if (corrected_) {  // y_i = c sum_j (lambda_i L_i + lambda_j L_j) grad_i W_ij (+ walls, lambda_i L_i)
       const Eigen::Matrix3d Li = lambda[i] * L_[i];
       for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
@@ -195,7 +199,7 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       C_[i] = constraint(f, i, s.rho0);
-      active_[i] = !f.surface[i] && (!f.near_surface[i] || C_[i] > 0);
+      active_[i] = !f.surface[i] && !f.driven[i] && (!f.near_surface[i] || C_[i] > 0);
       Vec3 grad_i = Vec3::Zero();
       double sum2 = 0;
       if (active_[i]) {
@@ -270,7 +274,7 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
     }
     C_[i] = D;
     // Every row, surface ones included: with the correction a surface row measures the true rate.
-    active_[i] = F.offset[i + 1] > F.offset[i] || Wl.offset[i + 1] > Wl.offset[i];
+    active_[i] = !f.driven[i] && (F.offset[i + 1] > F.offset[i] || Wl.offset[i + 1] > Wl.offset[i]);
     diag_[i] = grad_i.squaredNorm() + sum2 + eps;
     lambda_[i] = 0;
     r_[i] = active_[i] ? -D : 0.0;

@@ -32,6 +32,8 @@ class Neighbours {
   void ensure(State& s) {
     if (!valid_for(s)) build(s);
   }
+  // Forces the next ensure() to rebuild (particles were added or removed).
+  void invalidate() { x_ref_.clear(); }
 
   const NeighbourList& fluid() const { return fluid_; }  // fluid-fluid, i excluded
   const NeighbourList& wall() const { return wall_; }    // fluid-wall

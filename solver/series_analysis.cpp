@@ -72,4 +72,38 @@ double Moments::volume() const {
   return 4.0 / 3.0 * std::numbers::pi * std::sqrt(std::max(0.0, (5.0 * covariance).determinant()));
 }
 
+double dominant_frequency(const std::vector<double>& t, const std::vector<double>& y) {
+  const std::size_t n = t.size();
+  if (n < 4 || t.back() <= t.front()) return 0.0;
+  double mean = 0;
+  for (double v : y) mean += v;
+  mean /= static_cast<double>(n);
+  const double span = t.back() - t.front();
+  const double f_lo = 1.0 / span, f_hi = 0.5 * static_cast<double>(n - 1) / span;
+  if (f_hi <= f_lo) return 0.0;
+  constexpr int kSteps = 2000;
+  auto power = [&](double f) {
+    double re = 0, im = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const double phase = 2 * std::numbers::pi * f * (t[k] - t.front());
+      re += (y[k] - mean) * std::cos(phase);
+      im -= (y[k] - mean) * std::sin(phase);
+    }
+    return re * re + im * im;
+  };
+  std::vector<double> p(kSteps + 1);
+  int best = 0;
+  for (int k = 0; k <= kSteps; ++k) {
+    p[k] = power(f_lo + (f_hi - f_lo) * k / kSteps);
+    if (p[k] > p[best]) best = k;
+  }
+  if (!(p[best] > 0)) return 0.0;
+  double shift = 0;
+  if (best > 0 && best < kSteps) {
+    const double den = p[best - 1] - 2 * p[best] + p[best + 1];
+    if (den < 0) shift = 0.5 * (p[best - 1] - p[best + 1]) / den;
+  }
+  return f_lo + (f_hi - f_lo) * (best + shift) / kSteps;
+}
+
 }  // namespace jetsph

@@ -24,6 +24,11 @@ struct LineFit {
 };
 LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
 
+// Frequency of the highest peak of the periodogram |sum_k (y_k - mean) exp(-2 pi i f t_k)|^2,
+// scanned from one cycle per record to the Nyquist frequency of the mean spacing (2,000 steps,
+// then refined by a parabola through the peak). 0 for fewer than 4 samples or a flat record.
+double dominant_frequency(const std::vector<double>& t, const std::vector<double>& y);
+
 struct Moments {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();

@@ -78,7 +78,9 @@ void Solver::run_stage(std::size_t slot, unsigned stage) {
 StepReport Solver::step(double t_stop) {
   StepReport report;
   auto& f = s_.fluid;
+  const std::int64_t ids_before = s_.next_id;
   run_stage(t_emit_, kEmit);
+  if (s_.next_id != ids_before) nb_.invalidate();
   timer_.time(t_neighbours_, [&] { nb_.ensure(s_); });
   timer_.time(t_surface_, [&] { report.surface_particles = detect_surface(s_, nb_); });
   run_stage(t_prepare_, kPrepare);
@@ -91,7 +93,7 @@ StepReport Solver::step(double t_stop) {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < f.size(); ++i) {
       x_old_[i] = f.x[i];
-      f.v[i] += dt * f.a[i];
+      if (!f.driven[i]) f.v[i] += dt * f.a[i];  // driven particles keep the velocity set at emit
       f.x[i] += dt * f.v[i];
     }
   });
@@ -108,7 +110,12 @@ StepReport Solver::step(double t_stop) {
     });
   }
   run_stage(t_finish_, kFinishVelocity);
+  const std::size_t count_before = f.size();
   run_stage(t_remove_, kRemove);
+  if (f.size() != count_before) {  // the lists must be valid for the observers after the step
+    nb_.invalidate();
+    timer_.time(t_neighbours_, [&] { nb_.ensure(s_); });
+  }
   s_.dt = dt;
   s_.t += dt;
   ++s_.step;

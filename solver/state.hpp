@@ -20,6 +20,10 @@ struct FluidParticles {
   std::vector<std::uint8_t> near_surface;  // 1 where a surface particle lies within the support
   std::vector<Vec3> n;              // outward unit normal on surface particles, 0 elsewhere
   std::vector<std::int64_t> id;     // stable identity, survives reordering
+  // 1 where the motion is prescribed (the liquid inside a nozzle): such a particle moves with the
+  // velocity its owner sets, ignores forces, counts in the density and shift sums of the others,
+  // and is never moved by the homogenisation (like a moving wall).
+  std::vector<std::uint8_t> driven;
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t count) {
@@ -31,6 +35,7 @@ struct FluidParticles {
     near_surface.resize(count, 0);
     n.resize(count, Vec3::Zero());
     id.resize(count, 0);
+    driven.resize(count, 0);
   }
   void add(const Vec3& xi, const Vec3& vi, std::int64_t idi) {
     x.push_back(xi);
@@ -41,6 +46,25 @@ struct FluidParticles {
     near_surface.push_back(0);
     n.push_back(Vec3::Zero());
     id.push_back(idi);
+    driven.push_back(0);
+  }
+  // Removes every particle with keep[i] == 0, preserving the order of the others.
+  void compact(const std::vector<std::uint8_t>& keep) {
+    std::size_t out = 0;
+    for (std::size_t i = 0; i < size(); ++i) {
+      if (!keep[i]) continue;
+      x[out] = x[i];
+      v[out] = v[i];
+      a[out] = a[i];
+      rho[out] = rho[i];
+      surface[out] = surface[i];
+      near_surface[out] = near_surface[i];
+      n[out] = n[i];
+      id[out] = id[i];
+      driven[out] = driven[i];
+      ++out;
+    }
+    resize(out);
   }
 };
 

@@ -3,12 +3,12 @@ include(GoogleTest)
 # Unit tests: seconds. Physics tests: analytic references, a minute or two. CLI: the executable.
 add_executable(unit_tests
   unit/test_kernel.cpp unit/test_neighbours.cpp unit/test_viscosity.cpp unit/test_homogenise.cpp
-  unit/test_scene.cpp unit/test_surface_tension.cpp unit/test_column.cpp)
+  unit/test_scene.cpp unit/test_surface_tension.cpp unit/test_column.cpp unit/test_jet.cpp)
 target_link_libraries(unit_tests PRIVATE jetsph_core GTest::gtest_main)
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
 
 add_executable(physics_tests physics/test_tank.cpp physics/test_channel.cpp physics/test_drop.cpp
-  physics/test_column.cpp)
+  physics/test_column.cpp physics/test_jet.cpp)
 target_link_libraries(physics_tests PRIVATE jetsph_core GTest::gtest_main)
 target_compile_definitions(physics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(physics_tests PROPERTIES LABELS physics TIMEOUT 900)
@@ -25,3 +25,9 @@ add_executable(convergence_tests physics/test_convergence.cpp)
 target_link_libraries(convergence_tests PRIVATE jetsph_core GTest::gtest_main)
 target_compile_definitions(convergence_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(convergence_tests PROPERTIES LABELS convergence TIMEOUT 1800)
+
+# Coarse jets of issue 4 (label "jet"): minutes each, excluded from the default run, `ctest -L jet`.
+add_executable(jet_tests physics/test_jet_long.cpp)
+target_link_libraries(jet_tests PRIVATE jetsph_core GTest::gtest_main)
+target_compile_definitions(jet_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
+gtest_discover_tests(jet_tests PROPERTIES LABELS jet TIMEOUT 3600)

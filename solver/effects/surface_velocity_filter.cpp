@@ -11,7 +11,7 @@ void filter_surface_velocity(State& s, const Neighbours& nb, double eps, std::ve
   const double support2 = s.kernel.support * s.kernel.support;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < f.size(); ++i) {
-    if (!f.surface[i] && !f.near_surface[i]) continue;
+    if ((!f.surface[i] && !f.near_surface[i]) || f.driven[i]) continue;
     // Normal equations of the fit in units of d0: M [v0; G^T] = B, with p = (1, (x_j - x_i)/d0).
     Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
     Eigen::Matrix<double, 4, 3> B = Eigen::Matrix<double, 4, 3>::Zero();

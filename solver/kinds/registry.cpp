@@ -3,12 +3,13 @@
 #include "channel.hpp"
 #include "column.hpp"
 #include "drop.hpp"
+#include "jet.hpp"
 #include "tank.hpp"
 
 namespace jetsph {
 
 const std::vector<std::string>& kind_names() {
-  static const std::vector<std::string> names = {"tank", "channel", "drop", "column"};
+  static const std::vector<std::string> names = {"tank", "channel", "drop", "column", "jet"};
   return names;
 }
 
@@ -17,6 +18,7 @@ std::vector<KeySpec> kind_schema(const std::string& kind) {
   if (kind == "channel") return Channel::schema();
   if (kind == "drop") return Drop::schema();
   if (kind == "column") return Column::schema();
+  if (kind == "jet") return Jet::schema();
   return {};
 }
 
@@ -25,6 +27,7 @@ std::unique_ptr<Kind> make_kind(const std::string& kind) {
   if (kind == "channel") return std::make_unique<Channel>();
   if (kind == "drop") return std::make_unique<Drop>();
   if (kind == "column") return std::make_unique<Column>();
+  if (kind == "jet") return std::make_unique<Jet>();
   return nullptr;
 }
 

@@ -1,0 +1,148 @@
+#include "jet.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <numbers>
+
+#include "../series_analysis.hpp"
+
+namespace jetsph {
+
+std::vector<KeySpec> Jet::schema() {
+  return {{"jet.nozzle_diameter", Type::Real, Value{3e-3}, positive(), "inner diameter d [m] (paper: 3 mm)"},
+          {"jet.nozzle_length", Type::Real, Value{4e-3}, positive(), "length of the nozzle [m] (paper: 4 mm)"},
+          {"jet.mean_velocity", Type::Real, std::nullopt, positive(), "U in ubar(t) = U + A sin(2 pi t / T) [m/s]"},
+          {"jet.pulsation_amplitude", Type::Real, Value{0.0}, non_negative(), "A [m/s]; 0: a steady jet"},
+          {"jet.pulsation_period", Type::Real, Value{0.05}, positive(), "T [s] (paper: 0.05 s)"},
+          {"jet.domain_length", Type::Real, Value{0.1}, positive(),
+           "liquid farther than this below the exit is removed [m]"},
+          {"jet.min_drop_diameter", Type::Real, Value{0.0}, non_negative(),
+           "smallest detached drop that counts as a pinch-off [m]; 0: half the nozzle diameter"}};
+}
+
+void Jet::build(const Scene& scene, State& s) {
+  const double d0 = s.d0;
+  const long across = particles_across(scene, "jet.nozzle_diameter", d0, 4);
+  const long nz = particles_across(scene, "jet.nozzle_length", d0, wall_layers(s));
+  R_ = 0.5 * scene.real("jet.nozzle_diameter");
+  length_ = static_cast<double>(nz) * d0;
+  domain_ = scene.real("jet.domain_length");
+  nu_ = scene.real("fluid.kinematic_viscosity");
+  gamma_ = scene.real("fluid.surface_tension");
+  rho_ = scene.real("fluid.density");
+  pulsation_ = {scene.real("jet.mean_velocity"), scene.real("jet.pulsation_amplitude"), scene.real("jet.pulsation_period")};
+  if (pulsation_.amplitude >= pulsation_.mean)
+    scene.fail("jet.pulsation_amplitude", fmt::format("must be below jet.mean_velocity = {} m/s: the nozzle only "
+                                                      "injects, it cannot draw the liquid back", pulsation_.mean));
+  if (domain_ < 4 * d0) scene.fail("jet.domain_length", "must be at least 4 particle diameters");
+  (void)across;
+  const double drop = scene.real("jet.min_drop_diameter") > 0 ? scene.real("jet.min_drop_diameter") : R_;
+  observer_ = PinchOffObserver(std::numbers::pi / 6 * drop * drop * drop);
+  // Lattice columns of the cross-section (r < R), then the wall (R <= r < R + layers d0).
+  const long layers = wall_layers(s);
+  const long reach = static_cast<long>(std::ceil(R_ / d0)) + layers + 1;
+  const double wall_outer = R_ + static_cast<double>(layers) * d0;
+  for (long j = -reach; j < reach; ++j)
+    for (long i = -reach; i < reach; ++i) {
+      const Eigen::Vector2d c(cell_centre(i, d0), cell_centre(j, d0));
+      if (c.norm() < R_) columns_.push_back(c);
+    }
+  inlet_z_ = cell_centre(nz - 1, d0);
+  NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, columns_);
+  for (long k = 0; k < nz; ++k)
+    for (long j = -reach; j < reach; ++j)
+      for (long i = -reach; i < reach; ++i) {
+        const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
+        const double r = std::hypot(x.x(), x.y());
+        if (r < R_) {
+          s.fluid.add(x, Vec3(0, 0, -shape.axial_speed(r, 0.0)), s.next_id++);
+          s.fluid.driven.back() = 1;
+        } else if (r < wall_outer) {
+          s.walls.add(x);
+        }
+      }
+}
+
+std::vector<std::unique_ptr<Effect>> Jet::own_effects(const Scene&, const State& s) {
+  std::vector<std::unique_ptr<Effect>> out;
+  out.push_back(std::make_unique<NozzleInflow>(R_, s.d0, pulsation_, inlet_z_, domain_, columns_));
+  return out;
+}
+
+double Jet::velocity_scale(const Scene& scene) const {
+  // Free fall from the exit to the end of the domain, on top of the Poiseuille peak speed.
+  const double u = 2 * (scene.real("jet.mean_velocity") + scene.real("jet.pulsation_amplitude"));
+  return std::sqrt(u * u + 2 * 9.8 * scene.real("jet.domain_length"));
+}
+
+std::vector<double> Jet::observe(const State& s, const EffectList&, const Neighbours& nb) {
+  const double H = observer_.observe(s, find_clusters(s, nb, 1.5 * s.d0));
+  t_.push_back(s.t);
+  H_.push_back(H);
+  return {H, static_cast<double>(observer_.attached_particles()), static_cast<double>(observer_.events().size()),
+          pulsation_.at(s.t)};
+}
+
+void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out, std::vector<std::string>& log) const {
+  const double d = 2 * R_, U = pulsation_.mean;
+  const double Re = U * d / nu_;
+  const double We = gamma_ > 0 ? rho_ * U * U * d / gamma_ : 0.0;
+  const double Oh = gamma_ > 0 ? nu_ * rho_ / std::sqrt(rho_ * gamma_ * d) : 0.0;
+  out["reynolds"] = Re;
+  out["weber"] = We;
+  out["ohnesorge"] = Oh;
+  out["grant_middleman_length"] = We > 0 ? d * 19.5 * std::pow(std::sqrt(We) * (1 + 3 * Oh), 0.85) : 0.0;
+  const auto& events = observer_.events();
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& e : events) list.push_back({e.t, e.length, e.volume});
+  out["pinch_off_events"] = list;
+  // Statistics after the first pinch-off (the start-up head).
+  double sum = 0, sum2 = 0;
+  const std::size_t counted = events.size() > 1 ? events.size() - 1 : 0;
+  for (std::size_t k = 1; k < events.size(); ++k) {
+    sum += events[k].length;
+    sum2 += events[k].length * events[k].length;
+  }
+  const double L = counted ? sum / static_cast<double>(counted) : 0.0;
+  out["pinch_off_count"] = counted;
+  out["pinch_off_length_mean"] = L;
+  out["pinch_off_length_std"] = counted > 1 ? std::sqrt(std::max(0.0, (sum2 - counted * L * L) / static_cast<double>(counted - 1))) : 0.0;
+  const double weber_scale = We > 0 ? d * (std::sqrt(We) + 3 * We / Re) : 0.0;
+  out["breakup_constant"] = counted && weber_scale > 0 ? L / weber_scale : 0.0;
+  // Column length after the first pinch-off (or over the whole run if there was none).
+  const double t_from = events.empty() ? 0.0 : events.front().t;
+  std::vector<double> t, H;
+  for (std::size_t k = 0; k < t_.size(); ++k)
+    if (t_[k] >= t_from) {
+      t.push_back(t_[k]);
+      H.push_back(H_[k]);
+    }
+  double Hsum = 0, Hmin = H.empty() ? 0.0 : H.front(), Hmax = Hmin;
+  for (double h : H) {
+    Hsum += h;
+    Hmin = std::min(Hmin, h);
+    Hmax = std::max(Hmax, h);
+  }
+  out["column_length_mean"] = H.empty() ? 0.0 : Hsum / static_cast<double>(H.size());
+  out["column_length_peak_to_peak"] = Hmax - Hmin;
+  out["column_length_frequency"] = dominant_frequency(t, H);
+  for (const auto& e : effects)
+    if (const auto* inflow = dynamic_cast<const NozzleInflow*>(e.get())) {
+      out["injected_volume"] = inflow->injected_volume(s);
+      out["injected_volume_expected"] = pulsation_.integral(0.0, s.t) * std::numbers::pi * R_ * R_;
+      out["removed_volume"] = inflow->removed_volume(s);
+      out["inflow_flux_scale"] = inflow->flux_scale();
+    }
+  out["wall_particles"] = s.walls.size();
+  out["satellite_count"] = observer_.satellites();
+  log.push_back(fmt::format("jet: Re = {:.0f}, We = {:.3g}, Oh = {:.3g}; {} pinch-offs ({} after the first, the "
+                            "start-up head): L = {:.4g} +- {:.3g} m, C = L / (d (sqrt We + 3 We/Re)) = {:.3g}; "
+                            "Grant & Middleman L = {:.4g} m; H(t) from t = {:.4g} s: mean {:.4g} m, peak-to-peak "
+                            "{:.3g} m, dominant frequency {:.4g} Hz",
+                            Re, We, Oh, events.size(), counted, L, out["pinch_off_length_std"].get<double>(),
+                            out["breakup_constant"].get<double>(), out["grant_middleman_length"].get<double>(), t_from,
+                            out["column_length_mean"].get<double>(), Hmax - Hmin,
+                            out["column_length_frequency"].get<double>()));
+}
+
+}  // namespace jetsph

@@ -1,0 +1,70 @@
+#include "nozzle_inflow.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace jetsph {
+
+double Pulsation::at(double t) const { return mean + amplitude * std::sin(2 * std::numbers::pi * t / period); }
+
+double Pulsation::integral(double t0, double t1) const {
+  const double w = 2 * std::numbers::pi / period;
+  return mean * (t1 - t0) + amplitude / w * (std::cos(w * t0) - std::cos(w * t1));
+}
+
+NozzleInflow::NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,
+                           std::vector<Eigen::Vector2d> columns)
+    : R_(radius), d0_(d0), inlet_z_(inlet_z), domain_length_(domain_length), pulsation_(pulsation),
+      columns_(std::move(columns)) {
+  double sum = 0;
+  for (const auto& c : columns_) sum += 2 * (1 - c.squaredNorm() / (R_ * R_));
+  scale_ = std::numbers::pi * R_ * R_ / (d0_ * d0_ * sum);
+  top_z_.assign(columns_.size(), inlet_z_);
+}
+
+double NozzleInflow::axial_speed(double r, double t) const {
+  return scale_ * 2 * pulsation_.at(t) * std::max(0.0, 1 - r * r / (R_ * R_));
+}
+
+void NozzleInflow::emit(State& s) {
+  auto& f = s.fluid;
+  // The driven particles moved by dt u(r, t_last) in the last step (explicit Euler, as predict()
+  // moves them): advance the column tops the same way, and count the flux of that step.
+  const double dt = s.t - t_last_;
+  if (dt > 0) {
+    for (std::size_t c = 0; c < columns_.size(); ++c) top_z_[c] -= dt * axial_speed(columns_[c].norm(), t_last_);
+    expected_volume_ += dt * pulsation_.at(t_last_) * std::numbers::pi * R_ * R_;
+    t_last_ = s.t;
+  }
+  // Free the particles that left the nozzle; spawn where a column's top has moved a diameter down.
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f.driven[i] && f.x[i].z() < 0) f.driven[i] = 0;
+  for (std::size_t c = 0; c < columns_.size(); ++c)
+    while (top_z_[c] <= inlet_z_ - d0_) {
+      top_z_[c] += d0_;
+      f.add(Vec3(columns_[c].x(), columns_[c].y(), top_z_[c]), Vec3::Zero(), s.next_id++);
+      f.driven.back() = 1;
+      f.rho.back() = s.rho0;  // until the next density sum: forces divide by it
+      ++emitted_;
+    }
+  // The velocity of this step, downwards.
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f.driven[i]) f.v[i] = Vec3(0, 0, -axial_speed(std::hypot(f.x[i].x(), f.x[i].y()), s.t));
+}
+
+void NozzleInflow::remove(State& s) {
+  auto& f = s.fluid;
+  keep_.assign(f.size(), 1);
+  std::int64_t gone = 0;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (!f.driven[i] && f.x[i].z() < -domain_length_) {
+      keep_[i] = 0;
+      ++gone;
+    }
+  if (gone == 0) return;
+  removed_ += gone;
+  f.compact(keep_);
+}
+
+}  // namespace jetsph

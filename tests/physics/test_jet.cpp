@@ -1,0 +1,33 @@
+// The jet scene (issue 4). Default run: a short coarse jet (d0 = 0.4 mm, 50 ms): the injected
+// volume follows integral ubar pi R^2 dt within 1 %, the run converges, and the counts of the
+// paper-resolution nozzle come within 5 % of the paper's 3,460 water and 3,360 nozzle particles.
+// Label "jet" (jet_tests): the coarse steady and pulsating jets of the acceptance, several minutes
+// each.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "run_helper.hpp"
+
+TEST(Jet, ShortCoarseJetInjectsItsVolume) {
+  for (const char* amplitude : {"jet.pulsation_amplitude=0", "jet.pulsation_amplitude=0.1"}) {
+    int code = -1;
+    const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-short",
+                                              {amplitude, "scene.end_time=0.05"}, &code);
+    ASSERT_EQ(code, 0) << amplitude;
+    EXPECT_NEAR(m["injected_volume"].get<double>() / m["injected_volume_expected"].get<double>(), 1.0, 0.01)
+        << amplitude;
+    EXPECT_EQ(m["homogenise_unconverged_steps"].get<int>(), 0);
+    EXPECT_GT(m["fluid_particles_final"].get<int>(), m["fluid_particles_initial"].get<int>());
+  }
+}
+
+TEST(Jet, PaperNozzleParticleCounts) {
+  // A 10 us run of the paper-resolution scene (d0 = 0.2 mm): the counts at t = 0.
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady.toml", "jet-counts",
+                                            {"scene.end_time=1e-5"}, &code);
+  ASSERT_EQ(code, 0);
+  EXPECT_NEAR(m["fluid_particles_initial"].get<double>(), 3460, 0.05 * 3460);
+  EXPECT_NEAR(m["wall_particles"].get<double>(), 3360, 0.05 * 3360);
+}

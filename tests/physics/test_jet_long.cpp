@@ -1,0 +1,42 @@
+// Coarse jets of issue 4's acceptance (label "jet", several minutes each on 2 cores):
+//  - steady, d0 = 0.4 mm, ubar = 0.38 m/s, 0.25 s: at least three pinch-offs after the start-up
+//    head, none closer to the nozzle than two diameters; breakup_constant reported (Weber's C,
+//    experiments 12-18, numerical noise lowers it);
+//  - pulsating, A = 0.1 m/s, T = 0.05 s, 0.3 s: the column length oscillates at the forcing,
+//    column_length_frequency within 5 % of 20 Hz;
+//  - extremes (ubar = 1.7 m/s; A = 0.2 m/s), 0.05 s: no failure, speeds bounded by the free-fall
+//    speed from the exit to the end of the domain, the homogenisation converged every step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "run_helper.hpp"
+
+TEST(JetLong, CoarseSteadyJetBreaks) {
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-steady-coarse", {}, &code);
+  ASSERT_EQ(code, 0);
+  EXPECT_GE(m["pinch_off_count"].get<int>(), 3);
+  for (const auto& e : m["pinch_off_events"]) EXPECT_GT(e[1].get<double>(), 2 * 3e-3) << "t = " << e[0];
+  EXPECT_GT(m["breakup_constant"].get<double>(), 0.0);
+}
+
+TEST(JetLong, CoarsePulsatingJetFollowsTheForcing) {
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-pulsating-coarse.toml", "jet-pulsating-coarse", {}, &code);
+  ASSERT_EQ(code, 0);
+  EXPECT_NEAR(m["column_length_frequency"].get<double>(), 20.0, 0.05 * 20.0);
+}
+
+TEST(JetLong, ExtremesStayStable) {
+  for (const auto& overrides : std::vector<std::vector<std::string>>{
+           {"jet.mean_velocity=1.7", "scene.end_time=0.05"},
+           {"jet.mean_velocity=0.39", "jet.pulsation_amplitude=0.2", "scene.end_time=0.05"}}) {
+    int code = -1;
+    const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-extreme", overrides, &code);
+    ASSERT_EQ(code, 0) << overrides[0];
+    EXPECT_EQ(m["homogenise_unconverged_steps"].get<int>(), 0) << overrides[0];
+    const double u = 2 * 1.7;  // Poiseuille peak at 1.7 m/s, plus free fall over 0.15 m
+    EXPECT_LT(m["max_speed_final"].get<double>(), std::sqrt(u * u + 2 * 9.8 * 0.15)) << overrides[0];
+  }
+}

@@ -1,0 +1,144 @@
+// The jet's parts on synthetic particle sets, with exact references:
+//  - pinch-off detection (pinch_off.hpp): a column attached to driven "nozzle" particles that
+//    develops a gap is one event, at L = midpoint of the gap, volume = count x m/rho0; two drops
+//    that detach while touching each other are one piece; a piece below the minimum volume is a
+//    satellite; a piece that was never attached is not an event;
+//  - the inflow's volume (nozzle_inflow.hpp): injected volume against integral ubar pi R^2 dt
+//    within 1 %, steady and pulsating;
+//  - the pulsation integral against its closed form, and dominant_frequency on a sampled sine.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "clusters.hpp"
+#include "kinds/nozzle_inflow.hpp"
+#include "kinds/pinch_off.hpp"
+#include "lattice.hpp"
+#include "neighbours.hpp"
+#include "series_analysis.hpp"
+
+using namespace jetsph;
+
+namespace {
+// A vertical line of particles at spacing d0 from z = top down to z = bottom (exclusive of gaps).
+void add_line(State& s, double top, int count, bool driven) {
+  for (int k = 0; k < count; ++k) {
+    s.fluid.add(Vec3(0, 0, top - k * s.d0), Vec3::Zero(), s.next_id++);
+    s.fluid.driven.back() = driven;
+  }
+}
+
+Clusters sets_of(State& s) {
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  return find_clusters(s, nb, 1.5 * s.d0);
+}
+}  // namespace
+
+TEST(PinchOff, ColumnThatDevelopsAGapIsOneEvent) {
+  State s = test::empty_state();
+  const double d0 = s.d0;
+  add_line(s, 3.5 * d0, 4, true);    // nozzle: z = 3.5 .. 0.5 d0
+  add_line(s, -0.5 * d0, 30, false);  // jet: z = -0.5 .. -29.5 d0
+  PinchOffObserver observer(0.0);
+  auto sets = sets_of(s);
+  EXPECT_NEAR(observer.observe(s, sets), 29.5 * d0, 1e-12);  // H: the lowest attached particle
+  EXPECT_TRUE(observer.events().empty());
+  // Open a gap between z = -10.5 d0 and z = -13.5 d0: move the lower 17 particles down by 2 d0.
+  for (std::size_t i = 0; i < s.fluid.size(); ++i)
+    if (s.fluid.x[i].z() < -12 * d0) s.fluid.x[i].z() -= 2 * d0;
+  s.t = 0.01;
+  sets = sets_of(s);
+  const double H = observer.observe(s, sets);
+  EXPECT_NEAR(H, 11.5 * d0, 1e-12);
+  ASSERT_EQ(observer.events().size(), 1u);
+  const auto& e = observer.events().front();
+  EXPECT_NEAR(e.t, 0.01, 1e-15);
+  EXPECT_NEAR(e.length, 0.5 * (11.5 + 14.5) * d0, 1e-12);  // midpoint of the break
+  EXPECT_NEAR(e.volume, 18 * s.m / s.rho0, 1e-18);
+  // The piece falls on: it is no new event.
+  for (std::size_t i = 0; i < s.fluid.size(); ++i)
+    if (s.fluid.x[i].z() < -13 * d0) s.fluid.x[i].z() -= 5 * d0;
+  sets = sets_of(s);
+  observer.observe(s, sets);
+  EXPECT_EQ(observer.events().size(), 1u);
+}
+
+TEST(PinchOff, TouchingDropsAreOnePieceAndSmallOnesAreSatellites) {
+  State s = test::empty_state();
+  const double d0 = s.d0;
+  add_line(s, 1.5 * d0, 2, true);
+  add_line(s, -0.5 * d0, 20, false);
+  PinchOffObserver observer(10.5 * s.m / s.rho0);  // pieces of fewer than 11 particles are satellites
+  auto sets = sets_of(s);
+  observer.observe(s, sets);
+  // Detach the lower 12 particles as two touching "drops" (one connected piece), and a 5-particle
+  // satellite between them and the column.
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    const double z = s.fluid.x[i].z();
+    if (z < -8 * d0) s.fluid.x[i].z() -= 6 * d0;        // 12 particles
+    else if (z < -2.8 * d0) s.fluid.x[i].z() -= 2 * d0;  // 5 particles
+  }
+  sets = sets_of(s);
+  observer.observe(s, sets);
+  ASSERT_EQ(observer.events().size(), 1u);
+  EXPECT_NEAR(observer.events().front().volume, 12 * s.m / s.rho0, 1e-18);
+  EXPECT_EQ(observer.satellites(), 1u);
+}
+
+TEST(PinchOff, APieceThatWasNeverAttachedIsNoEvent) {
+  State s = test::empty_state();
+  add_line(s, 0.5 * s.d0, 2, true);
+  add_line(s, -20 * s.d0, 10, false);  // a drop far below, never attached
+  PinchOffObserver observer(0.0);
+  auto sets = sets_of(s);
+  observer.observe(s, sets);
+  observer.observe(s, sets);
+  EXPECT_TRUE(observer.events().empty());
+}
+
+TEST(Pulsation, IntegralMatchesTheClosedForm) {
+  const Pulsation p{0.39, 0.1, 0.05};
+  // integral_0^T/4 ubar dt = U T/4 + A T / (2 pi)
+  EXPECT_NEAR(p.integral(0, 0.0125), 0.39 * 0.0125 + 0.1 * 0.05 / (2 * std::numbers::pi), 1e-15);
+  EXPECT_NEAR(p.at(0.0125), 0.49, 1e-15);
+}
+
+TEST(NozzleInflow, InjectsTheVolumeOfTheMeanVelocity) {
+  // A 3 mm nozzle at d0 = 0.2 mm; columns as the jet builds them. Steady 0.38 m/s and pulsating
+  // 0.39 + 0.1 sin(2 pi t / 0.05) for 0.1 s with dt = 50 us: injected volume (particles x m/rho0)
+  // against integral ubar pi R^2 dt within 1 % (reference: the integral in closed form).
+  for (const Pulsation p : {Pulsation{0.38, 0.0, 0.05}, Pulsation{0.39, 0.1, 0.05}}) {
+    State s = test::empty_state(0.2e-3);
+    const double R = 1.5e-3, d0 = s.d0;
+    std::vector<Eigen::Vector2d> columns;
+    for (int j = -8; j < 8; ++j)
+      for (int i = -8; i < 8; ++i) {
+        const Eigen::Vector2d c((i + 0.5) * d0, (j + 0.5) * d0);
+        if (c.norm() < R) columns.push_back(c);
+      }
+    NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, columns);
+    const double dt = 50e-6;
+    for (int step = 0; step < 2000; ++step) {
+      inflow.emit(s);
+      for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.x[i] += dt * s.fluid.v[i];  // predict()
+      s.t += dt;
+    }
+    inflow.emit(s);
+    const double expected = p.integral(0, s.t) * std::numbers::pi * R * R;
+    EXPECT_NEAR(inflow.injected_volume(s) / expected, 1.0, 0.01) << "amplitude " << p.amplitude;
+    EXPECT_NEAR(inflow.expected_volume() / expected, 1.0, 1e-3) << "the left Riemann sum of the steps";
+  }
+}
+
+TEST(SeriesAnalysis, DominantFrequencyOfASampledSine) {
+  // H(t) = 20 mm + 5 mm sin(2 pi 20 t) + a 3 Hz drift, sampled every 1 ms for 0.5 s: 20 Hz within 1 %.
+  std::vector<double> t, y;
+  for (int k = 0; k <= 500; ++k) {
+    t.push_back(1e-3 * k);
+    y.push_back(0.02 + 0.005 * std::sin(2 * std::numbers::pi * 20 * t.back()) +
+                0.001 * std::sin(2 * std::numbers::pi * 3 * t.back()));
+  }
+  EXPECT_NEAR(dominant_frequency(t, y), 20.0, 0.2);
+}
