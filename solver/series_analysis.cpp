@@ -75,9 +75,9 @@ double Moments::volume() const {
 double dominant_frequency(const std::vector<double>& t, const std::vector<double>& y) {
   const std::size_t n = t.size();
   if (n < 4 || t.back() <= t.front()) return 0.0;
-  double mean = 0;
-  for (double v : y) mean += v;
-  mean /= static_cast<double>(n);
+  // Remove the least-squares line first: a growing column (or a drift) would otherwise put its
+  // power into the lowest frequencies.
+  const LineFit trend = fit_line(t, y);
   const double span = t.back() - t.front();
   const double f_lo = 1.0 / span, f_hi = 0.5 * static_cast<double>(n - 1) / span;
   if (f_hi <= f_lo) return 0.0;
@@ -86,8 +86,9 @@ double dominant_frequency(const std::vector<double>& t, const std::vector<double
     double re = 0, im = 0;
     for (std::size_t k = 0; k < n; ++k) {
       const double phase = 2 * std::numbers::pi * f * (t[k] - t.front());
-      re += (y[k] - mean) * std::cos(phase);
-      im -= (y[k] - mean) * std::sin(phase);
+      const double yk = y[k] - (trend.intercept + trend.slope * t[k]);
+      re += yk * std::cos(phase);
+      im -= yk * std::sin(phase);
     }
     return re * re + im * im;
   };

@@ -24,7 +24,8 @@ struct LineFit {
 };
 LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
 
-// Frequency of the highest peak of the periodogram |sum_k (y_k - mean) exp(-2 pi i f t_k)|^2,
+// Frequency of the highest peak of the periodogram |sum_k (y_k - line_k) exp(-2 pi i f t_k)|^2
+// (line: the least-squares line through the record, so a trend does not mask the oscillation),
 // scanned from one cycle per record to the Nyquist frequency of the mean spacing (2,000 steps,
 // then refined by a parabola through the peak). 0 for fewer than 4 samples or a flat record.
 double dominant_frequency(const std::vector<double>& t, const std::vector<double>& y);

@@ -133,11 +133,12 @@ TEST(NozzleInflow, InjectsTheVolumeOfTheMeanVelocity) {
 }
 
 TEST(SeriesAnalysis, DominantFrequencyOfASampledSine) {
-  // H(t) = 20 mm + 5 mm sin(2 pi 20 t) + a 3 Hz drift, sampled every 1 ms for 0.5 s: 20 Hz within 1 %.
+  // H(t) = 20 mm + 5 mm sin(2 pi 20 t) + a 3 Hz wobble + a linear growth of 40 mm/s, sampled every
+  // 1 ms for 0.5 s: 20 Hz within 1 %.
   std::vector<double> t, y;
   for (int k = 0; k <= 500; ++k) {
     t.push_back(1e-3 * k);
-    y.push_back(0.02 + 0.005 * std::sin(2 * std::numbers::pi * 20 * t.back()) +
+    y.push_back(0.02 + 0.04 * t.back() + 0.005 * std::sin(2 * std::numbers::pi * 20 * t.back()) +
                 0.001 * std::sin(2 * std::numbers::pi * 3 * t.back()));
   }
   EXPECT_NEAR(dominant_frequency(t, y), 20.0, 0.2);
