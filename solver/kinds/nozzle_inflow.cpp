@@ -39,8 +39,11 @@ void NozzleInflow::emit(State& s) {
   // Free the particles that left the nozzle; spawn where a column's top has moved a diameter down.
   for (std::size_t i = 0; i < f.size(); ++i)
     if (f.driven[i] && f.x[i].z() < 0) f.driven[i] = 0;
+  // A column spawns once its top has moved half a diameter: it then holds round(displacement / d0)
+  // particles rather than floor(...), so the injected volume has no lag of half a particle per
+  // column on average (the new particle sits d0 above the old top, at most d0/2 above the inlet).
   for (std::size_t c = 0; c < columns_.size(); ++c)
-    while (top_z_[c] <= inlet_z_ - d0_) {
+    while (top_z_[c] <= inlet_z_ - 0.5 * d0_) {
       top_z_[c] += d0_;
       f.add(Vec3(columns_[c].x(), columns_[c].y(), top_z_[c]), Vec3::Zero(), s.next_id++);
       f.driven.back() = 1;

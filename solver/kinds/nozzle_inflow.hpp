@@ -3,10 +3,10 @@
 //   u(r, t) = 2 ubar(t) (1 - r^2 / R^2) (downwards, -z),  ubar(t) = U + A sin(2 pi t / T),
 // prescribed: these particles are `driven` (state.hpp). The cross-section is the set of lattice
 // columns inside r < R; their speeds are scaled by s = pi R^2 / (d0^2 sum_c 2 (1 - r_c^2/R^2)) so
-// that the discrete flux sum_c u_c d0^2 is exactly ubar pi R^2. Each column spawns a particle at the
-// inlet whenever its top particle has moved one diameter down, so the injected volume follows
-// integral ubar pi R^2 dt to within one particle per column. A particle that crosses the exit plane
-// z = 0 becomes free and keeps its velocity; from there on the forces act on it (gravity acts only
+// that the discrete flux sum_c u_c d0^2 is exactly ubar pi R^2. Each column spawns a particle one
+// diameter above its top particle whenever that has moved half a diameter below the inlet layer, so
+// the injected volume follows integral ubar pi R^2 dt to within half a particle per column. A
+// particle that crosses the exit plane z = 0 becomes free and keeps its velocity; from there on the forces act on it (gravity acts only
 // outside the nozzle because driven particles ignore forces). Free liquid farther than
 // domain_length below the exit is removed.
 #pragma once
