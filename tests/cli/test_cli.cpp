@@ -54,6 +54,12 @@ TEST(Cli, BadInputExitsTwoNamingTheKeyAndWritesOnlyTheLog) {
       {"too-coarse", base, "--set particles.diameter=2e-3", "tank.width"},
       {"unknown-kind", base, "--set scene.kind=volcano", "scene.kind"},
       {"bad-override", base, "--set time.cfl", "KEY=VALUE"},
+      {"jet-draws-back", slurp(JETSPH_SCENES "/jet-pulsating-coarse.toml"), "--set jet.pulsation_amplitude=0.5",
+       "jet.pulsation_amplitude"},
+      {"jet-coarse-nozzle", slurp(JETSPH_SCENES "/jet-steady-coarse.toml"), "--set jet.nozzle_diameter=1e-3",
+       "jet.nozzle_diameter"},
+      {"jet-no-velocity", slurp(JETSPH_SCENES "/jet-steady-coarse.toml") + "\n", "--set jet.mean_velocity=-1",
+       "jet.mean_velocity"},
   };
   for (const auto& c : cases) {
     const fs::path scene = write_scene(c.name, c.scene);
