@@ -195,9 +195,24 @@ int run_scene(const RunOptions& o) {
       break;
     }
     if (consecutive_unconverged >= max_failed) {
+      // Name the worst particle: where it is, and what it is, tells the cause.
+      std::size_t worst = 0;
+      double worst_error = -1;
+      for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+        const double e = s.fluid.surface[i] || s.fluid.driven[i] ? 0.0 : std::abs(s.fluid.rho[i] / s.rho0 - 1);
+        if (e > worst_error) {
+          worst_error = e;
+          worst = i;
+        }
+      }
       failure = {{"step", s.step}, {"time", s.t}, {"density_error", last.homogenise.max_error},
                  {"reason", fmt::format("homogenisation did not reach the tolerance within max_iterations for {} "
                                         "consecutive steps", consecutive_unconverged)}};
+      if (s.fluid.size() > 0)
+        failure["worst_particle"] = {{"id", s.fluid.id[worst]},
+                                     {"x", {s.fluid.x[worst].x(), s.fluid.x[worst].y(), s.fluid.x[worst].z()}},
+                                     {"density_ratio", s.fluid.rho[worst] / s.rho0},
+                                     {"near_surface", static_cast<int>(s.fluid.near_surface[worst])}};
       exit_code = kNumericalFailure;
       break;
     }
