@@ -8,6 +8,7 @@ std::size_t detect_surface(State& s, const Neighbours& nb) {
   const auto& Wl = nb.wall();
   const double threshold = kSurfaceShiftThreshold * s.d0;
   const double near_threshold = kNearSurfaceShiftThreshold * s.d0;
+  const double W0 = s.kernel.W(0.0);
   std::size_t count = 0;
 #pragma omp parallel for schedule(static) reduction(+ : count)
   for (std::size_t i = 0; i < f.size(); ++i) {
@@ -30,6 +31,14 @@ std::size_t detect_surface(State& s, const Neighbours& nb) {
     f.near_surface[i] = 0;
     if (sumW <= 0) {
       f.surface[i] = 1;
+    } else if (s.m * (W0 + sumW) < kSparseDensity * s.rho0) {
+      // A sheet or a filament one particle thick: its neighbours sit around it symmetrically, so
+      // the shift is small, but half its support is empty. It is surface, without a normal unless
+      // the shift gives one. (Found as a 57 % density error that stalled the homogenisation where a
+      // jet's drop was cut into a monolayer at the end of the domain.)
+      f.surface[i] = 1;
+      const Vec3 shift = sumWx / sumW;
+      if (shift.norm() > threshold) f.n[i] = -shift.normalized();
     } else {
       const Vec3 shift = sumWx / sumW;
       const double len = shift.norm();
