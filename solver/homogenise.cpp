@@ -7,7 +7,6 @@
 
 namespace jetsph {
 
-
 namespace {
 // C_i of the step: two-sided inside, compression only near the surface, zero on it.
 inline double constraint(const FluidParticles& f, std::size_t i, double rho0) {

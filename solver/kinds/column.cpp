@@ -117,6 +117,7 @@ Column::LinearPhase Column::linear_growth(const std::vector<double>& t, const st
       log_eps.push_back(std::log(eps[i]));
     }
   LinearPhase phase;
+  phase.end = end;
   phase.observations = tw.size();
   if (tw.size() >= 3) {
     phase.omega = fit_line(tw, log_eps).slope;
@@ -133,7 +134,7 @@ void Column::metrics(const State&, const EffectList&, nlohmann::json& out, std::
   const LinearPhase phase = linear_growth(t_, eps_, breakup_time_);
   const double omega = phase.omega;
   std::vector<double> t_all, eps_all;  // eps0 cosh(omega t) from t = 0, up to the same end
-  for (std::size_t i = 0; i < t_.size() && (breakup_time_ < 0 || t_[i] < breakup_time_) && eps_[i] <= kLinearLimit; ++i) {
+  for (std::size_t i = 0; i < phase.end; ++i) {
     t_all.push_back(t_[i]);
     eps_all.push_back(std::max(eps_[i], 1e-12));
   }

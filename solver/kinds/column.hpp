@@ -33,6 +33,7 @@ class Column final : public Kind {
   struct LinearPhase {
     double omega = 0, t_from = 0, t_to = 0;
     std::size_t observations = 0;
+    std::size_t end = 0;  // first observation past the linear phase (eps > kLinearLimit or breakup)
   };
   // The growth rate of the linear phase (see metrics); omega = 0 with fewer than 3 observations.
   static LinearPhase linear_growth(const std::vector<double>& t, const std::vector<double>& eps, double breakup_time);
