@@ -1,5 +1,5 @@
 // jetsph: the solver executable. `jetsph run SCENE --out DIR`, `jetsph check SCENE`.
-// Exit codes: 0 finished, 2 bad input, 3 numerical failure.
+// Exit codes: 0 finished, 2 bad input, 3 numerical failure, 4 checkpointed (signal, --max-steps).
 #include <CLI/CLI.hpp>
 
 #include "run.hpp"
@@ -15,8 +15,14 @@ int main(int argc, char** argv) {
   run->add_option("--set", o.overrides, "override a scene key: --set fluid.kinematic_viscosity=1e-6")
       ->take_all()->allow_extra_args(false);
   run->add_option("--threads", o.threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
-  run->add_option("--max-steps", o.max_steps, "stop after N steps")->check(CLI::NonNegativeNumber);
+  run->add_option("--max-steps", o.max_steps, "stop after N steps of this invocation, with a checkpoint (exit 4)")
+      ->check(CLI::NonNegativeNumber);
   run->add_flag("--quiet", [&](std::int64_t) { o.echo = false; }, "progress only to log.txt");
+  run->add_flag("--resume", o.resume, "continue from the newest valid checkpoint in --out (the same scene)");
+  run->add_flag("--extend", o.extend, "with --resume: allow a different scene.end_time (nothing else may change)")
+      ->needs("--resume");
+  run->add_flag("--overwrite", o.overwrite, "start afresh even where --out holds an unfinished run's checkpoints")
+      ->excludes("--resume");
 
   auto* check = app.add_subcommand("check", "validate a scene, print it resolved, its particle counts and dt limits");
   check->add_option("scene", o.scene, "scene file (TOML)")->required()->check(CLI::ExistingFile);

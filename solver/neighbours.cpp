@@ -10,8 +10,18 @@ Neighbours::Neighbours(const State& s, double skin) : skin_(skin), radius_(s.ker
 }
 
 void Neighbours::build(State& s) {
-  auto& x = s.fluid.x;
-  for (auto& xi : x) s.box.wrap(xi);
+  for (auto& xi : s.fluid.x) s.box.wrap(xi);
+  build_from(s, s.fluid.x);
+  ++builds_;
+}
+
+void Neighbours::restore(const State& s, const std::vector<Vec3>& x_ref, std::int64_t builds) {
+  if (x_ref.empty()) x_ref_.clear();
+  else build_from(s, x_ref);
+  builds_ = builds;
+}
+
+void Neighbours::build_from(const State& s, const std::vector<Vec3>& x) {
   fluid_grid_.build(x);
   if (walls_gridded_ != s.walls.size()) {
     wall_grid_.build(s.walls.x);
@@ -21,7 +31,6 @@ void Neighbours::build(State& s) {
   fill(s, x, wall_grid_, s.walls.x, false, wall_);
   if (want_wall_fluid_) fill(s, s.walls.x, fluid_grid_, x, false, wall_fluid_);
   x_ref_ = x;
-  ++builds_;
 }
 
 bool Neighbours::valid_for(const State& s) const {

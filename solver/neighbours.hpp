@@ -34,6 +34,10 @@ class Neighbours {
   }
   // Forces the next ensure() to rebuild (particles were added or removed).
   void invalidate() { x_ref_.clear(); }
+  // For checkpoints: the positions the lists were built from, and the build count. restore()
+  // rebuilds exactly the lists of those positions, so a resumed run sums in the same order.
+  const std::vector<Vec3>& reference_positions() const { return x_ref_; }
+  void restore(const State& s, const std::vector<Vec3>& x_ref, std::int64_t builds);
 
   const NeighbourList& fluid() const { return fluid_; }  // fluid-fluid, i excluded
   const NeighbourList& wall() const { return wall_; }    // fluid-wall
@@ -44,6 +48,7 @@ class Neighbours {
   std::int64_t builds() const { return builds_; }
 
  private:
+  void build_from(const State& s, const std::vector<Vec3>& x);
   void fill(const State& s, const std::vector<Vec3>& xi, const CellGrid& grid, const std::vector<Vec3>& xj,
             bool same_set, NeighbourList& out) const;
 

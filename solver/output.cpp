@@ -25,13 +25,36 @@ void Log::quiet(const std::string& text) {
 SeriesWriter::SeriesWriter(const std::string& path, const std::vector<std::string>& columns)
     : out_(path), columns_(columns.size()) {
   if (!out_) throw InputError(fmt::format("{}: cannot write", path));
-  for (std::size_t c = 0; c < columns.size(); ++c) out_ << (c ? "," : "") << columns[c];
-  out_ << '\n';
-}
-void SeriesWriter::row(const std::vector<double>& values) {
-  for (std::size_t c = 0; c < values.size() && c < columns_; ++c) out_ << (c ? "," : "") << fmt::format("{}", values[c]);
-  out_ << '\n';
+  std::string header;
+  for (std::size_t c = 0; c < columns.size(); ++c) header += (c ? "," : "") + columns[c];
+  header += '\n';
+  out_ << header;
   out_.flush();
+  bytes_ = header.size();
+}
+SeriesWriter::SeriesWriter(const std::string& path, const std::vector<std::string>& columns, std::uintmax_t bytes)
+    : columns_(columns.size()) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size < bytes)
+    throw InputError(fmt::format("{}: {} bytes, the checkpoint expects at least {}: the series cannot be continued",
+                                 path, ec ? 0 : size, bytes));
+  std::filesystem::resize_file(path, bytes);
+  out_.open(path, std::ios::app);
+  bytes_ = bytes;
+  if (!out_) throw InputError(fmt::format("{}: cannot write", path));
+}
+
+void SeriesWriter::row(const std::vector<double>& values) {
+  std::string line;
+  for (std::size_t c = 0; c < values.size() && c < columns_; ++c) {
+    if (c) line += ',';
+    line += fmt::format("{}", values[c]);
+  }
+  line += '\n';
+  out_ << line;
+  out_.flush();
+  bytes_ += line.size();
 }
 
 void write_json_atomically(const std::string& path, const nlohmann::json& j) {

@@ -24,11 +24,17 @@ class Log {
 
 class SeriesWriter {
  public:
+  // A new file with its header line.
   SeriesWriter(const std::string& path, const std::vector<std::string>& columns);
+  // Continues an existing file from its first `bytes` (a resume drops the rows written after the
+  // checkpoint); throws InputError if the file is shorter than that.
+  SeriesWriter(const std::string& path, const std::vector<std::string>& columns, std::uintmax_t bytes);
   void row(const std::vector<double>& values);
+  std::uintmax_t bytes() const { return bytes_; }
  private:
   std::ofstream out_;
   std::size_t columns_;
+  std::uintmax_t bytes_ = 0;
 };
 
 void write_json_atomically(const std::string& path, const nlohmann::json& j);

@@ -8,12 +8,18 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <iostream>
+#include <fstream>
 #include <limits>
+#include <optional>
 
+#include "checkpoint.hpp"
 #include "effects/registry.hpp"
 #include "errors.hpp"
+#include "frames.hpp"
 #include "kinds/registry.hpp"
 #include "output.hpp"
+#include "resume.hpp"
+#include "signals.hpp"
 #include "solver.hpp"
 
 namespace jetsph {
@@ -51,13 +57,37 @@ std::int64_t first_non_finite(const State& s) {
   return first == std::numeric_limits<std::int64_t>::max() ? -1 : first;
 }
 
-struct Totals {
+// The run loop's own state: totals behind the metrics and the output schedule. Checkpoints carry
+// it, so that the metrics of a resumed run equal those of an uninterrupted one.
+struct Progress {
   std::int64_t particle_steps = 0;
   double density_error_max = 0;
   std::int64_t iterations = 0;
   std::int64_t linear_iterations = 0;
   std::int64_t unconverged_steps = 0;
-  std::size_t particles_max = 0;
+  std::int64_t consecutive_unconverged = 0;
+  std::int64_t particles_max = 0;
+  std::int64_t fluid_initial = 0;
+  std::int64_t next_observation = 1;  // index k of the next observation time k * observe_interval
+  std::int64_t resumes = 0;
+  double wall_seconds = 0;            // of the earlier segments of a resumed run
+  std::uintmax_t series_bytes = 0;    // series.csv up to the checkpoint
+
+  void save(Archive& ar) const {
+    ar.put_ints("run/counters", {particle_steps, iterations, linear_iterations, unconverged_steps,
+                                 consecutive_unconverged, particles_max, fluid_initial, next_observation, resumes,
+                                 static_cast<std::int64_t>(series_bytes)});
+    ar.put_reals("run/reals", {density_error_max, wall_seconds});
+  }
+  void load(const Archive& ar) {
+    const auto& c = ar.ints("run/counters");
+    const auto& r = ar.reals("run/reals");
+    if (c.size() != 10 || r.size() != 2) throw CheckpointError("checkpoint entries 'run/*' have the wrong size");
+    particle_steps = c[0], iterations = c[1], linear_iterations = c[2], unconverged_steps = c[3];
+    consecutive_unconverged = c[4], particles_max = c[5], fluid_initial = c[6], next_observation = c[7];
+    resumes = c[8], series_bytes = static_cast<std::uintmax_t>(c[9]);
+    density_error_max = r[0], wall_seconds = r[1];
+  }
 };
 
 }  // namespace
@@ -88,16 +118,87 @@ int check_scene(const RunOptions& o) {
   }
 }
 
+namespace {
+
+// metrics.json: the run's own figures, then the kind's.
+nlohmann::json run_metrics(const Scene& scene, const Solver& solver, Kind& kind, const Progress& p, int threads,
+                           int exit_code, const std::string& stop_reason, double wall,
+                           std::vector<std::string>& kind_log) {
+  const State& s = solver.state();
+  nlohmann::json m;
+  m["scene_kind"] = scene.kind();
+  m["scene_hash"] = scene.hash();
+  m["version"] = JETSPH_VERSION;
+  nlohmann::json eff = nlohmann::json::array();
+  for (const auto& e : solver.effects()) eff.push_back(e->name());
+  m["effects"] = eff;
+  m["threads"] = threads;
+  m["finished"] = exit_code == kFinished;
+  m["stop_reason"] = stop_reason;
+  m["steps"] = s.step;
+  m["simulated_time"] = s.t;
+  m["wall_seconds"] = wall;
+  m["resumes"] = p.resumes;
+  m["fluid_particles_initial"] = p.fluid_initial;
+  m["fluid_particles_final"] = s.fluid.size();
+  m["wall_particles"] = s.walls.size();
+  m["particles_max"] = p.particles_max;
+  m["particle_steps_per_second"] = wall > 0 ? static_cast<double>(p.particle_steps) / wall : 0.0;
+  nlohmann::json stages = nlohmann::json::object();
+  for (const auto& [name, sec] : solver.timer().report()) stages[name] = sec;
+  m["stage_seconds"] = stages;
+  m["density_error_max"] = p.density_error_max;
+  const double steps = s.step > 0 ? static_cast<double>(s.step) : 1.0;
+  m["homogenise_iterations_mean"] = static_cast<double>(p.iterations) / steps;
+  m["homogenise_linear_iterations_mean"] = static_cast<double>(p.linear_iterations) / steps;
+  m["homogenise_unconverged_steps"] = p.unconverged_steps;
+  m["neighbour_builds"] = solver.neighbours().builds();
+  double vmax = 0;
+  for (const auto& v : s.fluid.v) vmax = std::max(vmax, v.norm());
+  m["max_speed_final"] = vmax;
+  m["state_checksum"] = state_checksum(s);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double peak = static_cast<double>(usage.ru_maxrss) * 1024.0;  // Linux: kilobytes
+  m["memory_peak_bytes"] = peak;
+  m["bytes_per_particle"] = peak / static_cast<double>(static_cast<std::size_t>(p.particles_max) + s.walls.size());
+  kind.metrics(s, solver.effects(), m, kind_log);
+  return m;
+}
+
+}  // namespace
+
 int run_scene(const RunOptions& o) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (o.resume && !fs::is_directory(o.out, ec)) {
+    std::cerr << fmt::format("error: --resume: --out {}: no such folder to resume from\n", o.out);
+    return kBadInput;
+  }
   fs::create_directories(o.out, ec);
   if (ec) {
     std::cerr << fmt::format("error: --out {}: cannot create the folder: {}\n", o.out, ec.message());
     return kBadInput;
   }
   const std::string dir = o.out + "/";
-  fs::remove(dir + "log.txt", ec);
+  if (!o.resume && !o.overwrite && !list_checkpoints(o.out).empty()) {
+    bool finished = false;  // a finished run may be overwritten; an interrupted one is protected
+    try {
+      std::ifstream in(dir + "metrics.json");
+      finished = in && nlohmann::json::parse(in).value("finished", false);
+    } catch (const std::exception&) {
+    }
+    if (!finished) {
+      std::cerr << fmt::format("error: --out {} holds the checkpoints of an unfinished run (newest {}): continue it "
+                               "with --resume, or start over with --overwrite\n", o.out, list_checkpoints(o.out).front());
+      return kBadInput;
+    }
+  }
+  if (!o.resume) {
+    fs::remove(dir + "log.txt", ec);
+    fs::remove_all(checkpoint_folder(o.out), ec);  // a fresh run: older checkpoints are not its own
+    fs::remove_all(dir + "frames", ec);
+  }
   Log log(dir + "log.txt", o.echo);
   if (o.threads > 0) omp_set_num_threads(o.threads);
   const int threads = omp_get_max_threads();
@@ -117,6 +218,49 @@ int run_scene(const RunOptions& o) {
   log.line(fmt::format("jetsph {} | scene {} (kind {}, hash {}) | {} threads", JETSPH_VERSION, o.scene,
                        scene.kind(), scene.hash(), threads));
   log.quiet("resolved scene:\n" + scene.resolved_text());
+
+  Progress p;
+  p.particles_max = p.fluid_initial = static_cast<std::int64_t>(s.fluid.size());
+  const double frame_interval = scene.real("output.frame_interval");
+  std::optional<FrameWriter> frames;
+  if (frame_interval > 0) frames.emplace(o.out);
+
+  // Resume: the newest valid checkpoint, from the same scene.
+  std::optional<Resumable> from;
+  if (o.resume) {
+    from = newest_valid_checkpoint(o.out, [&](const std::string& line) { log.line(line); });
+    if (!from) {
+      log.line(fmt::format("resume: no usable checkpoint in {}: starting from t = 0", checkpoint_folder(o.out)));
+    } else {
+      try {
+        if (const auto diff = scene_mismatch(from->archive, scene, o.extend); !diff.empty()) {
+          log.line(fmt::format("error: --resume: {} comes from another scene ({}); refusing to continue it{}",
+                               from->path, diff, o.extend ? "" : " (only scene.end_time may change, with --extend)"));
+          return kBadInput;
+        }
+        solver.load(from->archive);
+        kind.load(from->archive, "kind/");
+        p.load(from->archive);
+        ++p.resumes;
+        if (frames)
+          frames->restore(from->archive.reals("run/frames/t"), from->archive.ints("run/frames/count"),
+                          from->archive.integer("run/frames/laplace_pressure") != 0);
+      } catch (const CheckpointError& e) {
+        log.line(fmt::format("error: --resume: {}: {}", from->path, e.what()));
+        return kBadInput;
+      }
+      const std::string was = from->archive.text("meta/code_version");
+      if (was != JETSPH_VERSION)
+        log.line(fmt::format("warning: the checkpoint was written by jetsph {}, this is {}: the continuation may "
+                             "differ in the last bits", was, JETSPH_VERSION));
+      if (from->archive.integer("meta/threads") != threads)
+        log.line(fmt::format("warning: the checkpoint was written with {} threads, this run has {}: sums may be "
+                             "ordered differently (bit-identity needs the same thread count)",
+                             from->archive.integer("meta/threads"), threads));
+      log.line(fmt::format("resumed from {} (t = {:.6g} s, step {}, {} fluid particles)", from->path, s.t, s.step,
+                           s.fluid.size()));
+    }
+  }
   std::string effect_list;
   for (const auto& e : solver.effects()) effect_list += (effect_list.empty() ? "" : ", ") + e->name();
   log.line(fmt::format("fluid particles {}, wall particles {}, d0 {} m, h {} m, effects: {}", s.fluid.size(),
@@ -125,18 +269,25 @@ int run_scene(const RunOptions& o) {
   std::vector<std::string> columns = {"t", "step", "dt", "kinetic_energy", "max_speed", "density_error",
                                       "iterations", "fluid_particles", "surface_particles"};
   for (const auto& c : kind.series_columns()) columns.push_back(c);
-  SeriesWriter series(dir + "series.csv", columns);
+  std::optional<SeriesWriter> series;
+  try {
+    if (from) series.emplace(dir + "series.csv", columns, p.series_bytes);
+    else series.emplace(dir + "series.csv", columns);
+  } catch (const InputError& e) {
+    log.line(std::string("error: ") + e.what());
+    return kBadInput;
+  }
 
   const double end = scene.real("scene.end_time");
   const double interval = scene.real("output.observe_interval");
   const std::int64_t max_failed = scene.integer("incompressibility.max_failed_steps");
-  Totals tot;
-  tot.particles_max = s.fluid.size();
-  const std::size_t fluid_initial = s.fluid.size();
+  const double checkpoint_interval = scene.real("output.checkpoint_interval");
+  const double checkpoint_wall_interval = scene.real("output.checkpoint_wall_interval");
+  const int checkpoint_keep = static_cast<int>(scene.integer("output.checkpoint_keep"));
   StepReport last;
+  last.homogenise.max_error = std::nan("");
   std::string stop_reason = "end_time";
   nlohmann::json failure;
-  std::int64_t consecutive_unconverged = 0;
 
   auto observe = [&] {
     double ke = 0, vmax = 0;
@@ -148,22 +299,68 @@ int run_scene(const RunOptions& o) {
                                static_cast<double>(last.homogenise.iterations),
                                static_cast<double>(s.fluid.size()), static_cast<double>(last.surface_particles)};
     for (double x : kind.observe(s, solver.effects(), solver.neighbours())) row.push_back(x);
-    series.row(row);
+    series->row(row);
     return vmax;
   };
-  last.homogenise.max_error = std::nan("");
-  observe();
 
   const auto wall0 = std::chrono::steady_clock::now();
-  auto last_print = wall0;
-  std::int64_t k_obs = 1;
+  auto wall_now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
+  double last_checkpoint_wall = 0;
+  std::string last_checkpoint = from ? from->path : "";
+  auto checkpoint = [&](const std::string& why) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Archive ar;
+    ar.put_text("meta/code_version", JETSPH_VERSION);
+    ar.put_text("meta/scene_file", o.scene);
+    ar.put_int("meta/threads", threads);
+    put_scene_identity(ar, scene);
+    solver.save(ar);
+    kind.save(ar, "kind/");
+    Progress now = p;
+    now.wall_seconds = p.wall_seconds + wall_now();
+    now.series_bytes = series->bytes();
+    now.save(ar);
+    ar.put_reals("run/frames/t", frames ? frames->times() : std::vector<double>{});
+    ar.put_ints("run/frames/count", frames ? frames->counts() : std::vector<std::int64_t>{});
+    ar.put_int("run/frames/laplace_pressure", frames && frames->with_laplace_pressure());
+    try {
+      last_checkpoint = write_checkpoint(o.out, s.step, ar, checkpoint_keep);
+    } catch (const std::exception& e) {  // a full disk must not end the run: the physics goes on
+      log.line(fmt::format("warning: checkpoint at step {} failed: {}", s.step, e.what()));
+      return;
+    }
+    last_checkpoint_wall = wall_now();
+    std::error_code size_ec;
+    const auto bytes = fs::file_size(last_checkpoint, size_ec);
+    log.quiet(fmt::format("checkpoint ({}) {} at t = {:.6g} s, step {}: {:.3g} MB, {:.3g} s", why, last_checkpoint,
+                          s.t, s.step, static_cast<double>(bytes) / 1e6,
+                          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
+  };
+
+  install_stop_handlers();
+  if (!from) {
+    observe();
+    if (frames) {
+      frames->write_walls(s);
+      frames->write(s, solver.effects());
+    }
+  }
+
+  auto last_print = std::chrono::steady_clock::now();
+  std::int64_t steps_here = 0;
   int exit_code = kFinished;
   while (s.t < end * (1 - 1e-12)) {
-    if (o.max_steps >= 0 && s.step >= o.max_steps) {
-      stop_reason = "max_steps";
+    if (const int sig = stop_signal()) {
+      stop_reason = signal_name(sig);
+      exit_code = kCheckpointed;
       break;
     }
-    const double t_next_obs = std::min(end, static_cast<double>(k_obs) * interval);
+    if (o.max_steps >= 0 && steps_here >= o.max_steps) {
+      stop_reason = "max_steps";
+      exit_code = kCheckpointed;
+      break;
+    }
+    const double t_next_obs = std::min(end, static_cast<double>(p.next_observation) * interval);
     try {
       last = solver.step(t_next_obs);
     } catch (const NumericalFailure& e) {
@@ -171,16 +368,17 @@ int run_scene(const RunOptions& o) {
       exit_code = kNumericalFailure;
       break;
     }
-    tot.particle_steps += static_cast<std::int64_t>(s.fluid.size());
-    tot.particles_max = std::max(tot.particles_max, s.fluid.size());
-    tot.iterations += last.homogenise.iterations;
-    tot.linear_iterations += last.homogenise.linear_iterations;
+    ++steps_here;
+    p.particle_steps += static_cast<std::int64_t>(s.fluid.size());
+    p.particles_max = std::max<std::int64_t>(p.particles_max, static_cast<std::int64_t>(s.fluid.size()));
+    p.iterations += last.homogenise.iterations;
+    p.linear_iterations += last.homogenise.linear_iterations;
     if (last.homogenise.converged) {
-      consecutive_unconverged = 0;
-      tot.density_error_max = std::max(tot.density_error_max, last.homogenise.max_error);
+      p.consecutive_unconverged = 0;
+      p.density_error_max = std::max(p.density_error_max, last.homogenise.max_error);
     } else {
-      ++tot.unconverged_steps;
-      ++consecutive_unconverged;
+      ++p.unconverged_steps;
+      ++p.consecutive_unconverged;
       log.quiet(fmt::format("warning: step {} t = {:.6g} s: homogenisation stopped at {} iterations with density "
                             "error {:.3g} > tolerance",
                             s.step, s.t, last.homogenise.iterations, last.homogenise.max_error));
@@ -194,7 +392,7 @@ int run_scene(const RunOptions& o) {
       exit_code = kNumericalFailure;
       break;
     }
-    if (consecutive_unconverged >= max_failed) {
+    if (p.consecutive_unconverged >= max_failed) {
       // Name the worst particle: where it is, and what it is, tells the cause.
       std::size_t worst = 0;
       double worst_error = -1;
@@ -207,7 +405,7 @@ int run_scene(const RunOptions& o) {
       }
       failure = {{"step", s.step}, {"time", s.t}, {"density_error", last.homogenise.max_error},
                  {"reason", fmt::format("homogenisation did not reach the tolerance within max_iterations for {} "
-                                        "consecutive steps", consecutive_unconverged)}};
+                                        "consecutive steps", p.consecutive_unconverged)}};
       if (s.fluid.size() > 0)
         failure["worst_particle"] = {{"id", s.fluid.id[worst]},
                                      {"x", {s.fluid.x[worst].x(), s.fluid.x[worst].y(), s.fluid.x[worst].z()}},
@@ -218,72 +416,54 @@ int run_scene(const RunOptions& o) {
     }
     if (s.t >= t_next_obs * (1 - 1e-12)) {
       const double vmax = observe();
-      ++k_obs;
-      const auto now = std::chrono::steady_clock::now();
+      ++p.next_observation;
       log.quiet(fmt::format("t = {:.6g} s step {} dt = {:.3g} s ({}) iterations {} density error {:.3g} max speed {:.3g}",
                             s.t, s.step, s.dt, solver.binding_limit(), last.homogenise.iterations,
                             last.homogenise.max_error, vmax));
+      const auto now = std::chrono::steady_clock::now();
       if (o.echo && std::chrono::duration<double>(now - last_print).count() > 2.0) {
         std::cout << fmt::format("  t = {:.4g} / {:.4g} s, step {}, dt {:.3g} s, {} particles, {:.0f} s wall\n", s.t, end,
-                                 s.step, s.dt, s.fluid.size(), std::chrono::duration<double>(now - wall0).count())
+                                 s.step, s.dt, s.fluid.size(), p.wall_seconds + wall_now())
                   << std::flush;
         last_print = now;
       }
     }
+    // Frames and checkpoints at the end of the first step that reaches their time: the step
+    // size is never adjusted for them, so they cannot change the physics.
+    if (frames && s.t >= static_cast<double>(frames->times().size()) * frame_interval * (1 - 1e-12))
+      frames->write(s, solver.effects());
+    const bool by_time = checkpoint_interval > 0 && std::floor(s.t / checkpoint_interval * (1 + 1e-12)) >
+                                                         std::floor((s.t - s.dt) / checkpoint_interval * (1 + 1e-12));
+    const bool by_wall = checkpoint_wall_interval > 0 && wall_now() - last_checkpoint_wall >= checkpoint_wall_interval;
+    if ((by_time || by_wall) && s.t < end * (1 - 1e-12)) checkpoint(by_time ? "interval" : "wall interval");
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (exit_code == kCheckpointed || (exit_code == kFinished && scene.boolean("output.checkpoint_at_end")))
+    checkpoint(stop_reason);
+  const double wall = p.wall_seconds + wall_now();
+  if (exit_code == kNumericalFailure) stop_reason = "numerical_failure";
 
-  nlohmann::json m;
-  m["scene_kind"] = scene.kind();
-  m["scene_hash"] = scene.hash();
-  m["version"] = JETSPH_VERSION;
-  nlohmann::json eff = nlohmann::json::array();
-  for (const auto& e : solver.effects()) eff.push_back(e->name());
-  m["effects"] = eff;
-  m["threads"] = threads;
-  m["finished"] = exit_code == kFinished && stop_reason == "end_time";
-  m["stop_reason"] = exit_code == kNumericalFailure ? "numerical_failure" : stop_reason;
-  m["steps"] = s.step;
-  m["simulated_time"] = s.t;
-  m["wall_seconds"] = wall;
-  m["fluid_particles_initial"] = fluid_initial;
-  m["fluid_particles_final"] = s.fluid.size();
-  m["wall_particles"] = s.walls.size();
-  m["particles_max"] = tot.particles_max;
-  m["particle_steps_per_second"] = wall > 0 ? static_cast<double>(tot.particle_steps) / wall : 0.0;
-  nlohmann::json stages = nlohmann::json::object();
-  for (const auto& [name, sec] : solver.timer().report()) stages[name] = sec;
-  m["stage_seconds"] = stages;
-  m["density_error_max"] = tot.density_error_max;
-  m["homogenise_iterations_mean"] = s.step > 0 ? static_cast<double>(tot.iterations) / static_cast<double>(s.step) : 0.0;
-  m["homogenise_linear_iterations_mean"] =
-      s.step > 0 ? static_cast<double>(tot.linear_iterations) / static_cast<double>(s.step) : 0.0;
-  m["homogenise_unconverged_steps"] = tot.unconverged_steps;
-  m["neighbour_builds"] = solver.neighbours().builds();
-  double vmax = 0;
-  for (const auto& v : s.fluid.v) vmax = std::max(vmax, v.norm());
-  m["max_speed_final"] = vmax;
-  m["state_checksum"] = state_checksum(s);
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  const double peak = static_cast<double>(usage.ru_maxrss) * 1024.0;  // Linux: kilobytes
-  m["memory_peak_bytes"] = peak;
-  m["bytes_per_particle"] = peak / static_cast<double>(tot.particles_max + s.walls.size());
   std::vector<std::string> kind_log;
-  kind.metrics(s, solver.effects(), m, kind_log);
+  nlohmann::json m = run_metrics(scene, solver, kind, p, threads, exit_code, stop_reason, wall, kind_log);
   for (const auto& line : kind_log) log.line(line);
   if (!failure.is_null()) m["failure"] = failure;
+  if (!last_checkpoint.empty()) m["checkpoint"] = last_checkpoint;
   write_json_atomically(dir + "metrics.json", m);
 
   std::string report;
   for (const auto& [name, sec] : solver.timer().report())
     report += fmt::format(" {} {:.1f}%", name, wall > 0 ? 100 * sec / wall : 0.0);
+  const std::string outcome =
+      exit_code == kNumericalFailure ? "NUMERICAL FAILURE"
+      : exit_code == kCheckpointed   ? fmt::format("stopped ({}), checkpointed: resume with --resume", stop_reason)
+                                     : "finished";
   log.line(fmt::format("{} after {} steps, t = {:.6g} s, {:.2f} s wall, {:.3g} particle-steps/s, mean iterations {:.2f}",
-                       exit_code == kNumericalFailure ? "NUMERICAL FAILURE" : (stop_reason == "end_time" ? "finished" : "stopped (" + stop_reason + ")"),
-                       s.step, s.t, wall, m["particle_steps_per_second"].get<double>(),
+                       outcome, s.step, s.t, wall, m["particle_steps_per_second"].get<double>(),
                        m["homogenise_iterations_mean"].get<double>()));
   log.line("time per stage:" + report);
-  if (!failure.is_null()) log.line("failure: " + failure.dump());
+  if (!failure.is_null()) {
+    log.line("failure: " + failure.dump());
+    if (!last_checkpoint.empty()) log.line("the last good checkpoint: " + last_checkpoint);
+  }
   return exit_code;
 }
 

@@ -185,6 +185,16 @@ const std::vector<KeySpec>& common_schema() {
       {"time.max_dt", Type::Real, Value{1.0}, positive(), "upper bound on dt [s]"},
       {"output.observe_interval", Type::Real, Value{0.0}, non_negative(),
        "simulated seconds between rows of series.csv; 0 = end_time/100"},
+      {"output.checkpoint_interval", Type::Real, Value{0.0}, non_negative(),
+       "simulated seconds between checkpoints; 0 = none by simulated time"},
+      {"output.checkpoint_wall_interval", Type::Real, Value{600.0}, non_negative(),
+       "wall-clock seconds between checkpoints; 0 = none by wall time"},
+      {"output.checkpoint_keep", Type::Integer, Value{std::int64_t{2}}, in_range(1, 1000),
+       "how many of the newest checkpoints to keep"},
+      {"output.checkpoint_at_end", Type::Boolean, Value{true}, nullptr,
+       "write a checkpoint when the run ends (lets `--resume --extend` continue past end_time)"},
+      {"output.frame_interval", Type::Real, Value{0.0}, non_negative(),
+       "simulated seconds between particle frames (HDF5 + XDMF for ParaView); 0 = no frames"},
   };
   return schema;
 }
@@ -324,13 +334,31 @@ std::string Scene::resolved_text() const {
   return out;
 }
 
-std::string Scene::hash() const {
+namespace {
+std::string fnv1a(const std::string& text) {
   std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : resolved_text()) {
+  for (unsigned char c : text) {
     h ^= c;
     h *= 1099511628211ULL;
   }
   return fmt::format("{:016x}", h);
 }
+}  // namespace
+
+std::string Scene::hash() const { return fnv1a(resolved_text()); }
+
+bool Scene::restart_neutral(const std::string& key) {
+  return key.rfind("output.checkpoint_", 0) == 0 || key == "output.frame_interval";
+}
+
+std::string Scene::restart_text(bool ignore_end_time) const {
+  std::string out;
+  for (const auto& e : effects_) out += fmt::format("effects.{} = on\n", e);
+  for (const auto& [k, v] : values_)
+    if (!restart_neutral(k) && !(ignore_end_time && k == "scene.end_time")) out += k + " = " + format_value(v) + "\n";
+  return out;
+}
+
+std::string Scene::restart_hash(bool ignore_end_time) const { return fnv1a(restart_text(ignore_end_time)); }
 
 }  // namespace jetsph

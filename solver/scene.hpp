@@ -62,6 +62,11 @@ class Scene {
   // shortest round-trip form; equal scenes give equal text (the basis of case identity).
   std::string resolved_text() const;
   std::string hash() const;  // FNV-1a 64 of resolved_text(), hex
+  // What a resume must match: the resolved text without the keys that cannot change the
+  // physics (checkpoint and frame output), and optionally without scene.end_time (--extend).
+  static bool restart_neutral(const std::string& key);
+  std::string restart_text(bool ignore_end_time) const;
+  std::string restart_hash(bool ignore_end_time) const;
 
  private:
   std::string file_;

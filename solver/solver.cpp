@@ -122,6 +122,62 @@ StepReport Solver::step(double t_stop) {
   return report;
 }
 
+void Solver::save(Archive& ar) const {
+  const auto& f = s_.fluid;
+  ar.put_vec3s("solver/fluid/x", f.x);
+  ar.put_vec3s("solver/fluid/v", f.v);
+  ar.put_vec3s("solver/fluid/a", f.a);
+  ar.put_reals("solver/fluid/rho", f.rho);
+  ar.put_bytes("solver/fluid/surface", f.surface);
+  ar.put_bytes("solver/fluid/near_surface", f.near_surface);
+  ar.put_vec3s("solver/fluid/n", f.n);
+  ar.put_ints("solver/fluid/id", f.id);
+  ar.put_bytes("solver/fluid/driven", f.driven);
+  ar.put_vec3s("solver/walls/x", s_.walls.x);
+  ar.put_vec3s("solver/walls/v", s_.walls.v);
+  ar.put_real("solver/t", s_.t);
+  ar.put_real("solver/dt", s_.dt);
+  ar.put_int("solver/step", s_.step);
+  ar.put_int("solver/next_id", s_.next_id);
+  ar.put_text("solver/binding_limit", binding_);
+  ar.put_vec3s("solver/neighbours/reference_positions", nb_.reference_positions());
+  ar.put_int("solver/neighbours/builds", nb_.builds());
+  ar.put_reals("solver/stage_seconds", timer_.seconds());
+  for (const auto& e : effects_) e->save(ar, "effects/" + e->name() + "/");
+}
+
+void Solver::load(const Archive& ar) {
+  auto& f = s_.fluid;
+  const auto x = ar.vec3s("solver/fluid/x");
+  f.resize(x.size());
+  f.x = x;
+  f.v = ar.vec3s("solver/fluid/v");
+  f.a = ar.vec3s("solver/fluid/a");
+  f.rho = ar.reals("solver/fluid/rho");
+  f.surface = ar.bytes("solver/fluid/surface");
+  f.near_surface = ar.bytes("solver/fluid/near_surface");
+  f.n = ar.vec3s("solver/fluid/n");
+  f.id = ar.ints("solver/fluid/id");
+  f.driven = ar.bytes("solver/fluid/driven");
+  for (std::size_t size : {f.v.size(), f.a.size(), f.rho.size(), f.surface.size(), f.near_surface.size(), f.n.size(),
+                           f.id.size(), f.driven.size()})
+    if (size != x.size()) throw CheckpointError("the checkpoint's fluid arrays differ in length");
+  const auto walls = ar.vec3s("solver/walls/x");
+  if (walls.size() != s_.walls.size())
+    throw CheckpointError("the checkpoint has " + std::to_string(walls.size()) + " wall particles, this scene " +
+                          std::to_string(s_.walls.size()));
+  s_.walls.x = walls;
+  s_.walls.v = ar.vec3s("solver/walls/v");
+  s_.t = ar.real("solver/t");
+  s_.dt = ar.real("solver/dt");
+  s_.step = ar.integer("solver/step");
+  s_.next_id = ar.integer("solver/next_id");
+  binding_ = ar.text("solver/binding_limit");
+  nb_.restore(s_, ar.vec3s("solver/neighbours/reference_positions"), ar.integer("solver/neighbours/builds"));
+  timer_.restore(ar.reals("solver/stage_seconds"));
+  for (auto& e : effects_) e->load(ar, "effects/" + e->name() + "/");
+}
+
 TimeStepLimits Solver::limits() const {
   TimeStepLimits l;
   double vmax2 = 0, amax2 = 0;

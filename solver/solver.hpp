@@ -46,6 +46,11 @@ class Solver {
   // Densities and surface flags of the initial state (for the first observation).
   void initialise();
 
+  // Everything step() depends on: particle arrays, time, step, ids, neighbour lists' reference,
+  // and every effect's own state (under "effects/<name>/"); see archive.hpp.
+  void save(Archive& ar) const;
+  void load(const Archive& ar);  // after initialise(); throws CheckpointError
+
  private:
   double choose_dt(double t_stop);
   void run_stage(std::size_t slot, unsigned stage);

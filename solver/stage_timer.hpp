@@ -24,6 +24,11 @@ class StageTimer {
     f();
     seconds_[slot] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
+  // For checkpoints: the seconds of every slot, in slot order.
+  const std::vector<double>& seconds() const { return seconds_; }
+  void restore(const std::vector<double>& seconds) {
+    for (std::size_t i = 0; i < seconds_.size() && i < seconds.size(); ++i) seconds_[i] = seconds[i];
+  }
   std::vector<std::pair<std::string, double>> report() const {
     std::vector<std::pair<std::string, double>> out;
     for (std::size_t i = 0; i < names_.size(); ++i) out.emplace_back(names_[i], seconds_[i]);

@@ -13,7 +13,7 @@ target_link_libraries(physics_tests PRIVATE jetsph_core GTest::gtest_main)
 target_compile_definitions(physics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(physics_tests PROPERTIES LABELS physics TIMEOUT 900)
 
-add_executable(cli_tests cli/test_cli.cpp)
+add_executable(cli_tests cli/test_cli.cpp cli/test_checkpoint.cpp)
 target_link_libraries(cli_tests PRIVATE jetsph_core GTest::gtest_main)
 target_compile_definitions(cli_tests PRIVATE JETSPH_BIN="$<TARGET_FILE:jetsph>"
   JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")

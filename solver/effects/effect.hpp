@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "../archive.hpp"
 #include "../neighbours.hpp"
 #include "../state.hpp"
 
@@ -34,6 +35,11 @@ class Effect {
 
   // True if the effect reads Neighbours::wall_fluid() (wall particles' fluid neighbours).
   virtual bool needs_wall_fluid_lists() const { return false; }
+
+  // What a checkpoint must carry for an exact resume (counters, phases), under `prefix`; fields
+  // recomputed in every step need not be saved.
+  virtual void save(Archive&, const std::string& /*prefix*/) const {}
+  virtual void load(const Archive&, const std::string& /*prefix*/) {}
 
   // Largest dt this effect allows now; infinity when it sets no limit.
   virtual double time_step_limit(const State&) const { return std::numeric_limits<double>::infinity(); }

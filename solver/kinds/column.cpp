@@ -158,4 +158,21 @@ void Column::metrics(const State&, const EffectList&, nlohmann::json& out, std::
                   "(output.observe_interval) or run longer");
 }
 
+void Column::save(Archive& ar, const std::string& p) const {
+  ar.put_reals(p + "t", t_);
+  ar.put_reals(p + "amplitude", eps_);
+  ar.put_real(p + "breakup_time", breakup_time_);
+  ar.put_ints(p + "sets_stray", {static_cast<std::int64_t>(sets_), static_cast<std::int64_t>(stray_)});
+}
+
+void Column::load(const Archive& ar, const std::string& p) {
+  t_ = ar.reals(p + "t");
+  eps_ = ar.reals(p + "amplitude");
+  breakup_time_ = ar.real(p + "breakup_time");
+  const auto& v = ar.ints(p + "sets_stray");
+  if (v.size() != 2) throw CheckpointError("checkpoint entry '" + p + "sets_stray' has the wrong size");
+  sets_ = static_cast<std::size_t>(v[0]);
+  stray_ = static_cast<std::size_t>(v[1]);
+}
+
 }  // namespace jetsph

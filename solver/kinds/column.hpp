@@ -23,6 +23,8 @@ class Column final : public Kind {
   std::vector<std::string> series_columns() const override { return {"amplitude", "drops", "stray_particles"}; }
   std::vector<double> observe(const State& s, const EffectList&, const Neighbours& nb) override;
   void metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const override;
+  void save(Archive& ar, const std::string& prefix) const override;
+  void load(const Archive& ar, const std::string& prefix) override;
 
   static constexpr std::size_t kMinDropParticles = 4;  // smaller connected sets are spray
   static constexpr double kLinearLimit = 0.2;  // eps beyond which the growth is no longer linear

@@ -114,6 +114,22 @@ std::vector<double> Drop::observe(const State& s, const EffectList& effects, con
   return {ez, ex, volume_, mean, reach};
 }
 
+void Drop::save(Archive& ar, const std::string& p) const {
+  ar.put_reals(p + "t", t_);
+  ar.put_reals(p + "extent", extent_);
+  ar.put_reals(p + "scalars", {volume0_, volume_, pl_mean0_, pl_std0_, max_speed_, reach0_, reach_});
+  ar.put_int(p + "first", first_);
+}
+
+void Drop::load(const Archive& ar, const std::string& p) {
+  t_ = ar.reals(p + "t");
+  extent_ = ar.reals(p + "extent");
+  const auto& v = ar.reals(p + "scalars");
+  if (v.size() != 7) throw CheckpointError("checkpoint entry '" + p + "scalars' has the wrong size");
+  volume0_ = v[0], volume_ = v[1], pl_mean0_ = v[2], pl_std0_ = v[3], max_speed_ = v[4], reach0_ = v[5], reach_ = v[6];
+  first_ = ar.integer(p + "first") != 0;
+}
+
 void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const {
   out["reach_start"] = reach0_;
   out["reach_end"] = reach_;

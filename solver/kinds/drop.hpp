@@ -23,6 +23,8 @@ class Drop final : public Kind {
     return {"extent_z", "extent_x", "volume", "laplace_pressure_mean", "reach"};
   }
   std::vector<double> observe(const State& s, const EffectList& effects, const Neighbours&) override;
+  void save(Archive& ar, const std::string& prefix) const override;
+  void load(const Archive& ar, const std::string& prefix) override;
   void metrics(const State& s, const EffectList& effects, nlohmann::json& out,
                std::vector<std::string>& log) const override;
 

@@ -145,4 +145,16 @@ void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out
                             out["column_length_frequency"].get<double>()));
 }
 
+void Jet::save(Archive& ar, const std::string& p) const {
+  ar.put_reals(p + "t", t_);
+  ar.put_reals(p + "column_length", H_);
+  observer_.save(ar, p + "pinch_off/");
+}
+
+void Jet::load(const Archive& ar, const std::string& p) {
+  t_ = ar.reals(p + "t");
+  H_ = ar.reals(p + "column_length");
+  observer_.load(ar, p + "pinch_off/");
+}
+
 }  // namespace jetsph

@@ -35,6 +35,8 @@ class Jet final : public Kind {
   std::vector<double> observe(const State& s, const EffectList& effects, const Neighbours& nb) override;
   void metrics(const State& s, const EffectList& effects, nlohmann::json& out,
                std::vector<std::string>& log) const override;
+  void save(Archive& ar, const std::string& prefix) const override;
+  void load(const Archive& ar, const std::string& prefix) override;
 
  private:
   double R_ = 0, length_ = 0, domain_ = 0, nu_ = 0, gamma_ = 0, rho_ = 0, inlet_z_ = 0;

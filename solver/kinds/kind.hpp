@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../archive.hpp"
 #include "../effects/effect.hpp"
 #include "../neighbours.hpp"
 #include "../scene.hpp"
@@ -30,6 +31,9 @@ class Kind {
   virtual std::vector<double> observe(const State&, const EffectList&, const Neighbours&) { return {}; }
   // Kind metrics at the end; log receives the lines that explain them (fit windows, references).
   virtual void metrics(const State&, const EffectList&, nlohmann::json&, std::vector<std::string>&) const {}
+  // The observers' history (series behind the metrics) for an exact resume, under `prefix`.
+  virtual void save(Archive&, const std::string& /*prefix*/) const {}
+  virtual void load(const Archive&, const std::string& /*prefix*/) {}
 };
 
 // Helpers shared by kinds.

@@ -70,4 +70,24 @@ void NozzleInflow::remove(State& s) {
   f.compact(keep_);
 }
 
+void NozzleInflow::save(Archive& ar, const std::string& p) const {
+  ar.put_reals(p + "column_top_z", top_z_);
+  ar.put_real(p + "t_last", t_last_);
+  ar.put_real(p + "expected_volume", expected_volume_);
+  ar.put_ints(p + "emitted_removed", {emitted_, removed_});
+}
+
+void NozzleInflow::load(const Archive& ar, const std::string& p) {
+  const auto& top = ar.reals(p + "column_top_z");
+  if (top.size() != top_z_.size())
+    throw CheckpointError("checkpoint entry '" + p + "column_top_z' does not fit this nozzle's cross-section");
+  top_z_ = top;
+  t_last_ = ar.real(p + "t_last");
+  expected_volume_ = ar.real(p + "expected_volume");
+  const auto& v = ar.ints(p + "emitted_removed");
+  if (v.size() != 2) throw CheckpointError("checkpoint entry '" + p + "emitted_removed' has the wrong size");
+  emitted_ = v[0];
+  removed_ = v[1];
+}
+
 }  // namespace jetsph

@@ -29,6 +29,8 @@ class NozzleInflow final : public Effect {
   unsigned stages() const override { return kEmit | kRemove; }
   void emit(State& s) override;
   void remove(State& s) override;
+  void save(Archive& ar, const std::string& prefix) const override;
+  void load(const Archive& ar, const std::string& prefix) override;
 
   double axial_speed(double r, double t) const;  // u(r, t) with the flux scale, > 0 downwards
   double injected_volume(const State& s) const { return static_cast<double>(emitted_) * s.m / s.rho0; }

@@ -45,4 +45,31 @@ double PinchOffObserver::observe(const State& s, const Clusters& sets) {
   return H;
 }
 
+void PinchOffObserver::save(Archive& ar, const std::string& p) const {
+  std::vector<std::int64_t> ids(attached_.begin(), attached_.end());
+  std::sort(ids.begin(), ids.end());
+  ar.put_ints(p + "attached_ids", std::move(ids));
+  std::vector<double> t, length, volume;
+  for (const auto& e : events_) {
+    t.push_back(e.t);
+    length.push_back(e.length);
+    volume.push_back(e.volume);
+  }
+  ar.put_reals(p + "events/t", std::move(t));
+  ar.put_reals(p + "events/length", std::move(length));
+  ar.put_reals(p + "events/volume", std::move(volume));
+  ar.put_int(p + "satellites", static_cast<std::int64_t>(satellites_));
+}
+
+void PinchOffObserver::load(const Archive& ar, const std::string& p) {
+  const auto& ids = ar.ints(p + "attached_ids");
+  attached_ = std::unordered_set<std::int64_t>(ids.begin(), ids.end());
+  const auto &t = ar.reals(p + "events/t"), &length = ar.reals(p + "events/length"), &volume = ar.reals(p + "events/volume");
+  if (length.size() != t.size() || volume.size() != t.size())
+    throw CheckpointError("checkpoint entries '" + p + "events/*' differ in length");
+  events_.clear();
+  for (std::size_t k = 0; k < t.size(); ++k) events_.push_back({t[k], length[k], volume[k]});
+  satellites_ = static_cast<std::size_t>(ar.integer(p + "satellites"));
+}
+
 }  // namespace jetsph

@@ -14,6 +14,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "../archive.hpp"
 #include "../clusters.hpp"
 #include "../state.hpp"
 
@@ -33,6 +34,8 @@ class PinchOffObserver {
   const std::vector<PinchOff>& events() const { return events_; }
   std::size_t attached_particles() const { return attached_.size(); }
   std::size_t satellites() const { return satellites_; }
+  void save(Archive& ar, const std::string& prefix) const;
+  void load(const Archive& ar, const std::string& prefix);
 
  private:
   std::unordered_set<std::int64_t> attached_;  // ids of the attached set at the previous observation

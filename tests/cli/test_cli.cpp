@@ -9,37 +9,7 @@
 #include <sstream>
 #include <string>
 
-namespace fs = std::filesystem;
-
-namespace {
-const std::string kBin = JETSPH_BIN;
-const std::string kTank = std::string(JETSPH_SCENES) + "/tank.toml";
-
-fs::path fresh(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("jetsph-cli-" + name);
-  fs::remove_all(p);
-  return p;
-}
-int run(const std::string& args, const fs::path& capture = {}) {
-  std::string cmd = kBin + " " + args;
-  cmd += capture.empty() ? " > /dev/null 2>&1" : " > " + capture.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WEXITSTATUS(status);
-}
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-nlohmann::json metrics(const fs::path& dir) { return nlohmann::json::parse(slurp(dir / "metrics.json")); }
-fs::path write_scene(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("jetsph-cli-" + name + ".toml");
-  std::ofstream(p) << text;
-  return p;
-}
-const std::string kShort = " --set scene.end_time=0.02 --quiet";
-}  // namespace
+#include "cli_helper.hpp"
 
 TEST(Cli, BadInputExitsTwoNamingTheKeyAndWritesOnlyTheLog) {
   struct Case {
@@ -121,13 +91,14 @@ TEST(Cli, RerunsAreBitIdenticalAndIndependentOfThreads) {
   EXPECT_NE(ma["state_checksum"], metrics(d)["state_checksum"]);
 }
 
-TEST(Cli, MaxStepsStopsEarlyAndStillWritesMetrics) {
+TEST(Cli, MaxStepsStopsEarlyWithACheckpointAndExitsFour) {
   const fs::path out = fresh("max-steps");
-  ASSERT_EQ(run("run " + kTank + " --out " + out.string() + " --max-steps 7 --quiet"), 0);
+  ASSERT_EQ(run("run " + kTank + " --out " + out.string() + " --max-steps 7 --quiet"), 4);
   const auto m = metrics(out);
   EXPECT_EQ(m["steps"].get<int>(), 7);
   EXPECT_EQ(m["stop_reason"], "max_steps");
   EXPECT_FALSE(m["finished"].get<bool>());
+  EXPECT_TRUE(fs::exists(out / "checkpoints" / "step_000000000007.h5"));
 }
 
 TEST(Cli, NonConvergenceIsANumericalFailure) {
