@@ -233,5 +233,8 @@ TEST(Frames, XdmfIndexIsWellFormedAndPointsAtExistingDatasets) {
   EXPECT_EQ(items, 5u * 6u) << "position, velocity, density, surface, id, laplace_pressure per frame";
   EXPECT_NE(text.find("<Time Value=\"0.02\"/>"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "frames" / "walls.xdmf"));
+  const fs::path dump = fresh("frames-h5dump.txt");
+  ASSERT_EQ(std::system(("h5dump -H " + (out / "frames" / "frame_000004.h5").string() + " > " + dump.string()).c_str()), 0);
+  EXPECT_NE(slurp(dump).find("DATASET \"position\""), std::string::npos) << slurp(dump);
   EXPECT_FALSE(fs::exists(out / "frames" / "frame_000005.h5"));
 }
