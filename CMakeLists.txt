@@ -24,6 +24,7 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 
 add_subdirectory(solver)
+add_subdirectory(runner)
 add_subdirectory(benchmarks)
 
 enable_testing()

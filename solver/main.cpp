@@ -1,10 +1,14 @@
 // jetsph: the solver executable. `jetsph run SCENE --out DIR`, `jetsph check SCENE`.
 // Exit codes: 0 finished, 2 bad input, 3 numerical failure, 4 checkpointed (signal, --max-steps).
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 
 #include "run.hpp"
 
 int main(int argc, char** argv) {
+  // Checkpoints and frames belong to this run alone; HDF5's file locks only get in the way of a
+  // resume after a kill, and fail on some network file systems (RUNNER-NOTES 5).
+  setenv("HDF5_USE_FILE_LOCKING", "FALSE", 0);
   CLI::App app{"jetsph: 3D incompressible SPH for liquid-jet breakup"};
   app.require_subcommand(1);
   jetsph::RunOptions o;

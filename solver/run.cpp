@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -91,6 +92,21 @@ struct Progress {
 };
 
 }  // namespace
+
+CaseEstimate estimate_case(const RunOptions& o) {
+  Setup u = set_up(o);
+  const State& s = u.solver->state();
+  CaseEstimate e;
+  e.scene_hash = u.scene.hash();
+  e.fluid_particles = s.fluid.size();
+  e.wall_particles = s.walls.size();
+  e.end_time = u.scene.real("scene.end_time");
+  const auto l = u.solver->limits();
+  const double vscale = u.kind->velocity_scale(u.scene);
+  e.dt = std::min({vscale > 0 ? u.scene.real("time.cfl") * s.d0 / vscale : l.cfl, l.force, l.effects, l.max_dt,
+                   e.end_time});
+  return e;
+}
 
 int check_scene(const RunOptions& o) {
   try {

@@ -26,4 +26,15 @@ enum ExitCode : int { kFinished = 0, kBadInput = 2, kNumericalFailure = 3, kChec
 int run_scene(const RunOptions& options);
 int check_scene(const RunOptions& options);  // validate and describe, run nothing
 
+// A scene built as `run` would build it (everything that can be rejected is checked: throws
+// InputError), and a rough cost: the expected number of particle-steps. The runner uses it to
+// refuse bad cases before anything runs and to start the longest first.
+struct CaseEstimate {
+  std::string scene_hash;
+  std::size_t fluid_particles = 0, wall_particles = 0;
+  double end_time = 0, dt = 0;  // dt: the smallest limit at the kind's expected speed
+  double particle_steps() const { return dt > 0 ? static_cast<double>(fluid_particles) * end_time / dt : 0.0; }
+};
+CaseEstimate estimate_case(const RunOptions& options);
+
 }  // namespace jetsph

@@ -1,0 +1,60 @@
+// The cases of one study in its database (database.hpp) and on disk (results/<study>/cases/<id>/,
+// each folder self-describing: case.json with the study, label, overrides and resolved scene; the
+// solver's log.txt, series.csv, metrics.json and checkpoints).
+// States: new -> running -> done | failed | interrupted; interrupted and failed (below the attempt
+// limit) run again, resumed from their newest valid checkpoint. A case is `done` only when its
+// metrics.json has been read, checked (finished, the case's own scene hash) and stored in one
+// transaction (RUNNER-NOTES 6).
+#pragma once
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "database.hpp"
+#include "study.hpp"
+
+namespace jetsweep {
+
+struct CaseRow {
+  std::string id, label, state, error, host, pid_start, started, finished, heartbeat, code_version, slurm_job;
+  std::vector<std::string> overrides;
+  int attempts = 0, failures = 0, timeouts = 0, exit_code = -1;
+  std::int64_t pid = 0;
+  double cost = 0, end_time = 0, simulated_time = 0, wall_seconds = 0;
+};
+
+class CaseStore {
+ public:
+  CaseStore(Database& db, std::string study_dir);
+
+  // Adds the study's new cases (with their params), marks which are in the current file.
+  void sync(const Study& st);
+  std::vector<CaseRow> cases(bool in_study_only = true);
+  std::optional<CaseRow> get(const std::string& id);
+  std::string folder(const std::string& id) const { return study_dir_ + "/cases/" + id; }
+  const std::string& study_dir() const { return study_dir_; }
+
+  void mark_running(const std::string& id, std::int64_t pid, const std::string& pid_start,
+                    const std::string& code_version, const std::string& binary_hash);
+  void mark_ended(const std::string& id, const std::string& state, int exit_code, const std::string& error);
+  void heartbeat(const std::vector<std::string>& ids);
+  void set_slurm_job(const std::string& id, const std::string& job);
+  // Reads metrics.json of the case folder; if it is a finished run of this very scene, stores the
+  // metrics and pinch-off events and marks the case done, all in one transaction. Returns false
+  // (and changes nothing) otherwise, with the reason in `why`.
+  bool ingest(const std::string& id, int exit_code, std::string& why);
+  // Leases whose process is gone become interrupted (or done, if the result is there); returns
+  // the ids whose process is still alive on this host (orphans of a dead runner).
+  std::vector<std::pair<std::string, std::int64_t>> reconcile(std::vector<std::string>& log);
+
+ private:
+  Database& db_;
+  std::string study_dir_;
+};
+
+// The case's folder, its simulated time so far (last row of series.csv), and disk use.
+double simulated_time_of(const std::string& case_folder);
+std::uintmax_t disk_use(const std::string& folder);
+
+}  // namespace jetsweep

@@ -1,0 +1,113 @@
+#include "process.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/prctl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+#include "errors.hpp"
+
+namespace jetsweep {
+
+pid_t spawn_case(const std::vector<std::string>& argv, const std::string& output) {
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(fmt::format("fork failed: {}", std::strerror(errno)));
+  if (pid > 0) return pid;
+  // Child: only async-signal-safe calls until exec.
+  setpgid(0, 0);
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (getppid() != parent) _exit(4);  // the runner died between fork and prctl
+  const int fd = open(output.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd >= 0) {
+    dup2(fd, STDOUT_FILENO);
+    dup2(fd, STDERR_FILENO);
+    close(fd);
+  }
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  execv(args[0], args.data());
+  _exit(127);
+}
+
+std::string process_start_time(pid_t pid) {
+  std::ifstream in(fmt::format("/proc/{}/stat", pid));
+  std::string line;
+  if (!std::getline(in, line)) return "";
+  const auto close = line.rfind(')');  // the command name may contain spaces
+  if (close == std::string::npos) return "";
+  std::istringstream rest(line.substr(close + 2));
+  std::string field;
+  for (int k = 3; k <= 22 && rest >> field; ++k)
+    if (k == 22) return field;
+  return "";
+}
+
+bool process_alive(pid_t pid, const std::string& start_time) {
+  if (pid <= 0) return false;
+  if (kill(pid, 0) != 0 && errno != EPERM) return false;
+  return start_time.empty() || process_start_time(pid) == start_time;
+}
+
+std::string host_name() {
+  char buf[256] = {};
+  gethostname(buf, sizeof buf - 1);
+  return buf;
+}
+
+StudyLock::StudyLock(const std::string& path) {
+  fd_ = open(path.c_str(), O_RDWR | O_CREAT, 0644);
+  if (fd_ < 0) throw jetsph::InputError(fmt::format("{}: cannot open the lock file: {}", path, std::strerror(errno)));
+  if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    std::ifstream in(path);
+    std::string holder;
+    std::getline(in, holder);
+    close(fd_);
+    fd_ = -1;
+    throw jetsph::InputError(fmt::format("another jetsweep is running this study ({}; lock {}): wait for it, or stop "
+                                         "it with Ctrl-C or kill (its cases checkpoint and can be resumed)",
+                                         holder.empty() ? "pid unknown" : holder, path));
+  }
+  const std::string me = fmt::format("pid {} on {}", getpid(), host_name());
+  if (ftruncate(fd_, 0) == 0 && write(fd_, me.data(), me.size()) < 0) {
+  }
+}
+
+StudyLock::~StudyLock() {
+  if (fd_ >= 0) close(fd_);  // releases the flock
+}
+
+bool StudyLock::held_by_other(const std::string& path) {
+  const int fd = open(path.c_str(), O_RDWR | O_CREAT, 0644);
+  if (fd < 0) return false;
+  const bool held = flock(fd, LOCK_EX | LOCK_NB) != 0;
+  close(fd);
+  return held;
+}
+
+namespace {
+volatile std::sig_atomic_t g_signals = 0;
+extern "C" void on_runner_signal(int) { g_signals = g_signals + 1; }
+}  // namespace
+
+void install_runner_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_runner_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+int runner_signals() { return g_signals; }
+
+}  // namespace jetsweep

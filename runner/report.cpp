@@ -1,0 +1,161 @@
+#include "report.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "case_store.hpp"
+#include "process.hpp"
+
+namespace jetsweep {
+
+namespace fs = std::filesystem;
+
+std::string database_of(const std::string& results, const std::string& study) {
+  const fs::path p = fs::path(results) / study / "study.sqlite";
+  return fs::exists(p) ? p.string() : "";
+}
+
+int print_plan(const Study& st, const std::string& results, bool rerun_outdated, std::ostream& out) {
+  std::map<std::string, CaseRow> known;
+  const std::string path = database_of(results, st.name);
+  if (!path.empty()) {
+    Database db(path);
+    CaseStore store(db, (fs::path(results) / st.name).string());
+    for (auto& r : store.cases(false)) known[r.id] = r;
+  }
+  out << fmt::format("study {} ({}): {} cases, base scene {}\n", st.name, st.file, st.cases.size(), st.scene);
+  out << fmt::format("{:<16}  {:<11}  {:>11}  {:<}\n", "id", "state", "cost", "case / why");
+  std::size_t to_run = 0;
+  for (const auto& c : st.cases) {
+    std::string state = "new", why = "new: never run";
+    if (const auto it = known.find(c.id); it != known.end()) {
+      const CaseRow& r = it->second;
+      const double t = simulated_time_of((fs::path(results) / st.name / "cases" / c.id).string());
+      if (r.state == "done") {
+        state = "done";
+        why = r.code_version == JETSPH_VERSION
+                  ? "done: not re-run"
+                  : fmt::format("done by jetsph {} (this is {}): kept{}", r.code_version, JETSPH_VERSION,
+                                rerun_outdated ? "; re-run because of --rerun-outdated" : ", --rerun-outdated re-runs it");
+        if (rerun_outdated && r.code_version != JETSPH_VERSION) state = "to rerun";
+      } else if (r.state == "failed") {
+        state = r.failures < st.max_attempts ? "to retry" : "failed";
+        why = fmt::format("failed {} of {} allowed times: {}{}", r.failures, st.max_attempts, r.error,
+                          r.failures < st.max_attempts ? "; retried from its newest checkpoint" : "; no attempts left");
+      } else if (r.state == "interrupted" || r.state == "running") {
+        state = r.state == "running" ? "running" : "to resume";
+        why = fmt::format("{} at t = {:.4g} of {:.4g} s ({}): resumes from its newest checkpoint",
+                          r.state, t, c.end_time, r.error.empty() ? "lease" : r.error);
+      }
+    }
+    if (state != "done" && state != "running" && !(state == "failed" && why.find("no attempts") != std::string::npos))
+      ++to_run;
+    out << fmt::format("{:<16}  {:<11}  {:>11.3g}  {}\n{:<16}  {:<11}  {:>11}  {}\n", c.id, state, c.cost, c.label, "", "",
+                       "", why);
+  }
+  out << fmt::format("{} of {} cases would run (cost: expected particle-steps)\n", to_run, st.cases.size());
+  return 0;
+}
+
+int print_status(const std::string& results, const std::string& study, std::ostream& out) {
+  std::vector<std::string> studies;
+  if (!study.empty()) studies.push_back(study);
+  else if (fs::is_directory(results))
+    for (const auto& e : fs::directory_iterator(results))
+      if (fs::exists(e.path() / "study.sqlite")) studies.push_back(e.path().filename().string());
+  if (studies.empty()) {
+    out << fmt::format("no studies under {}\n", results);
+    return study.empty() ? 0 : 2;
+  }
+  for (const auto& name : studies) {
+    const std::string path = database_of(results, name);
+    if (path.empty()) {
+      out << fmt::format("study {}: no database at {}/{}/study.sqlite (never run)\n", name, results, name);
+      continue;
+    }
+    const std::string dir = (fs::path(results) / name).string();
+    Database db(path);
+    CaseStore store(db, fs::absolute(dir).string());
+    const bool runner_alive = StudyLock::held_by_other(dir + "/runner.lock");
+    if (!runner_alive) {  // nobody else writes: stale leases may be settled now
+      std::vector<std::string> notes;
+      store.reconcile(notes);
+      for (const auto& n : notes) out << n << "\n";
+    }
+    std::map<std::string, int> counts;
+    const auto rows = store.cases();
+    for (const auto& r : rows) ++counts[r.state];
+    out << fmt::format("study {}: {} cases: {} done, {} running, {} interrupted, {} failed, {} new; runner {}; disk {:.1f} MB\n",
+                       name, rows.size(), counts["done"], counts["running"], counts["interrupted"], counts["failed"],
+                       counts["new"], runner_alive ? "running" : "not running",
+                       static_cast<double>(disk_use(dir)) / 1e6);
+    for (const auto& r : rows) {
+      if (r.state == "running") {
+        const double t = simulated_time_of(store.folder(r.id));
+        out << fmt::format("  running {} ({}): t = {:.4g} of {:.4g} s ({:.0f} %), {} pid {}{}, since {}, heartbeat {}\n",
+                           r.id, r.label, t, r.end_time, r.end_time > 0 ? 100 * t / r.end_time : 0.0, r.host, r.pid,
+                           r.slurm_job.empty() ? "" : ", SLURM job " + r.slurm_job, r.started, r.heartbeat);
+      } else if (r.state == "failed" || r.state == "interrupted") {
+        out << fmt::format("  {} {} ({}), {} launches, {} failures: {}\n", r.state, r.id, r.label, r.attempts,
+                           r.failures, r.error);
+      }
+    }
+  }
+  return 0;
+}
+
+void print_pinch_off(Database& db, const std::string& study, const std::string& format, std::ostream& out) {
+  auto s = db.prepare(
+      "SELECT case_id, label, state, reynolds, mean_velocity, pulsation_amplitude, pinch_off_length_mean, "
+      "pinch_off_length_std, pinch_off_count, breakup_constant, column_length_frequency FROM pinch_off_by_re "
+      "WHERE study = ?");
+  s.bind(1, study);
+  const std::vector<std::string> names = {"case", "label", "state", "reynolds", "mean_velocity", "pulsation_amplitude",
+                                          "pinch_off_length_mean", "pinch_off_length_std", "pinch_off_count",
+                                          "breakup_constant", "column_length_frequency"};
+  nlohmann::json rows = nlohmann::json::array();
+  while (s.step()) {
+    nlohmann::json row;
+    for (int c = 0; c < static_cast<int>(names.size()); ++c) {
+      if (s.is_null(c)) row[names[c]] = nullptr;
+      else if (c < 3) row[names[c]] = s.text(c);
+      else row[names[c]] = s.real(c);
+    }
+    rows.push_back(row);
+  }
+  if (format == "json") {
+    out << rows.dump(2) << "\n";
+    return;
+  }
+  auto num = [](const nlohmann::json& v, const char* fmtspec) {
+    return v.is_null() ? std::string("") : fmt::format(fmt::runtime(fmtspec), v.get<double>());
+  };
+  if (format == "csv") {
+    out << "case,study,state,reynolds,mean_velocity,pulsation_amplitude,pinch_off_length_mean,pinch_off_length_std,"
+           "pinch_off_count,breakup_constant,column_length_frequency,label\n";
+    for (const auto& r : rows)
+      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},\"{}\"\n", r["case"].get<std::string>(), study,
+                         r["state"].get<std::string>(), num(r["reynolds"], "{}"), num(r["mean_velocity"], "{}"),
+                         num(r["pulsation_amplitude"], "{}"), num(r["pinch_off_length_mean"], "{}"),
+                         num(r["pinch_off_length_std"], "{}"), num(r["pinch_off_count"], "{}"),
+                         num(r["breakup_constant"], "{}"), num(r["column_length_frequency"], "{}"),
+                         r["label"].get<std::string>());
+    return;
+  }
+  out << fmt::format("pinch-off lengths, study {} (L in mm; events after the start-up head)\n", study);
+  out << fmt::format("{:>7} {:>7} {:>6} {:>8} {:>7} {:>6} {:>6} {:>8}  {:<11} {}\n", "Re", "u [m/s]", "A", "L mean",
+                     "L std", "events", "C", "H f [Hz]", "state", "case");
+  for (const auto& r : rows) {
+    auto mm = [&](const char* k) { return r[k].is_null() ? std::string("") : fmt::format("{:.1f}", 1e3 * r[k].get<double>()); };
+    out << fmt::format("{:>7} {:>7} {:>6} {:>8} {:>7} {:>6} {:>6} {:>8}  {:<11} {}\n", num(r["reynolds"], "{:.0f}"),
+                       num(r["mean_velocity"], "{:.3g}"), num(r["pulsation_amplitude"], "{:.3g}"),
+                       mm("pinch_off_length_mean"), mm("pinch_off_length_std"), num(r["pinch_off_count"], "{:.0f}"),
+                       num(r["breakup_constant"], "{:.3g}"), num(r["column_length_frequency"], "{:.3g}"),
+                       r["state"].get<std::string>(), r["label"].get<std::string>());
+  }
+}
+
+}  // namespace jetsweep

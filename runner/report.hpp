@@ -1,0 +1,21 @@
+// What jetsweep prints: `plan` (the cases, their state and why each would run), `status` (counts,
+// running cases with progress and lease, failures with reasons, disk use) and `query pinch-off`
+// (the view pinch_off_by_re as a table, CSV or JSON).
+#pragma once
+#include <ostream>
+#include <string>
+
+#include "database.hpp"
+#include "study.hpp"
+
+namespace jetsweep {
+
+// results/<study>/study.sqlite of a study name, "" if there is none.
+std::string database_of(const std::string& results, const std::string& study);
+
+int print_plan(const Study& st, const std::string& results, bool rerun_outdated, std::ostream& out);
+int print_status(const std::string& results, const std::string& study, std::ostream& out);
+// format: table | csv | json. Rows of every in-study case, ordered by Re.
+void print_pinch_off(Database& db, const std::string& study, const std::string& format, std::ostream& out);
+
+}  // namespace jetsweep

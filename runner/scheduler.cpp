@@ -1,0 +1,263 @@
+#include "scheduler.hpp"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <thread>
+
+#include "case_store.hpp"
+#include "errors.hpp"
+#include "process.hpp"
+#include "report.hpp"
+
+namespace jetsweep {
+
+namespace fs = std::filesystem;
+
+std::string binary_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t h = 1469598103934665603ULL;
+  char buf[65536];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ULL;
+    }
+  }
+  return fmt::format("{:016x}", h);
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Running {
+  std::string id, label;
+  pid_t pid;
+  Clock::time_point started;
+  double end_time;
+};
+
+// Why a case failed, in a line: metrics.json's failure, else the log's error line.
+std::string failure_reason(const std::string& folder, int code) {
+  try {
+    std::ifstream in(fs::path(folder) / "metrics.json");
+    if (in) {
+      const auto m = nlohmann::json::parse(in);
+      if (m.contains("failure")) {
+        const auto& f = m["failure"];
+        return fmt::format("exit {}: {} (step {}, t = {} s)", code, f.value("reason", std::string("?")),
+                           f.value("step", 0), f.value("time", 0.0));
+      }
+    }
+  } catch (const std::exception&) {
+  }
+  std::ifstream log(fs::path(folder) / "log.txt");
+  std::string line, error;
+  while (std::getline(log, line))
+    if (line.rfind("error: ", 0) == 0) error = line;
+  return fmt::format("exit {}{}", code, error.empty() ? "" : ": " + error);
+}
+
+std::string duration_text(double s) {
+  if (!(s >= 0) || s > 1e7) return "?";
+  const long t = static_cast<long>(s + 0.5);
+  return t >= 3600 ? fmt::format("{}h{:02d}m", t / 3600, (t % 3600) / 60) : fmt::format("{}m{:02d}s", t / 60, t % 60);
+}
+
+}  // namespace
+
+int run_study(const Study& st, const RunSettings& settings) {
+  const std::string dir = settings.results + "/" + st.name;
+  fs::create_directories(dir + "/cases");
+  StudyLock lock(dir + "/runner.lock");  // throws InputError if another runner holds it
+  Database db(dir + "/study.sqlite");
+  CaseStore store(db, fs::absolute(dir).string());
+  store.sync(st);
+  std::vector<std::string> notes;
+  // Orphans of a runner that died: they got SIGTERM from PR_SET_PDEATHSIG and are checkpointing.
+  for (const auto& [id, pid] : store.reconcile(notes)) {
+    notes.push_back(fmt::format("reconcile: case {} is still running as pid {} without its runner: stopping it", id, pid));
+    kill(static_cast<pid_t>(pid), SIGTERM);
+    for (int k = 0; k < 600 && kill(static_cast<pid_t>(pid), 0) == 0; ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (!notes.empty()) store.reconcile(notes);
+  for (const auto& n : notes) std::cout << n << "\n";
+
+  const std::string version = JETSPH_VERSION;
+  const std::string bin_hash = binary_hash(settings.jetsph);
+  const int threads = settings.threads_per_case > 0 ? settings.threads_per_case : st.threads_per_case;
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = settings.jobs > 0 ? settings.jobs : std::max(1, cores / threads);
+
+  // The queue: cases that need work, longest expected first.
+  std::map<std::string, Case> by_id;
+  for (const auto& c : st.cases) by_id[c.id] = c;
+  std::vector<std::string> queue;
+  std::map<std::string, int> attempts, failures;
+  for (const auto& row : store.cases()) {
+    attempts[row.id] = row.attempts;
+    failures[row.id] = row.failures;
+    const bool outdated = row.state == "done" && settings.rerun_outdated && row.code_version != version;
+    if (row.state == "new" || row.state == "interrupted" || outdated ||
+        (row.state == "failed" && row.failures < st.max_attempts))
+      queue.push_back(row.id);
+  }
+  std::stable_sort(queue.begin(), queue.end(), [&](const auto& a, const auto& b) { return by_id[a].cost > by_id[b].cost; });
+  const std::size_t total = st.cases.size();
+  std::cout << fmt::format("study {}: {} cases, {} to run, {} at a time x {} thread{} ({})\n", st.name, total,
+                           queue.size(), jobs, threads, threads == 1 ? "" : "s", dir);
+
+  install_runner_signals();
+  std::vector<Running> running;
+  int stops_sent = 0;
+  auto last_progress = Clock::now(), last_heartbeat = Clock::now();
+  const auto t0 = Clock::now();
+  const bool tty = isatty(STDOUT_FILENO);
+  std::size_t failed_now = 0, done_now = 0;
+
+  auto launch = [&](const std::string& id) {
+    const Case& c = by_id[id];
+    const std::string folder = store.folder(id);
+    fs::create_directories(folder);
+    nlohmann::json about = {{"study", st.name}, {"study_file", st.file}, {"id", id}, {"label", c.label},
+                            {"scene", st.scene}, {"overrides", c.overrides}, {"resolved", c.resolved}};
+    std::ofstream(folder + "/case.json") << about.dump(2) << "\n";
+    std::vector<std::string> argv = {settings.jetsph, "run", st.scene, "--out", folder, "--threads",
+                                     std::to_string(threads), "--quiet", "--resume"};
+    for (const auto& o : c.overrides) {
+      argv.push_back("--set");
+      argv.push_back(o);
+    }
+    const pid_t pid = spawn_case(argv, folder + "/jetsph.out");
+    store.mark_running(id, pid, process_start_time(pid), version, bin_hash);
+    ++attempts[id];
+    running.push_back({id, c.label, pid, Clock::now(), c.end_time});
+  };
+
+  auto finished = [&](const Running& r, int status) {
+    const std::string folder = store.folder(r.id);
+    const bool signalled = WIFSIGNALED(status);
+    const int code = signalled ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
+    std::string why;
+    if (code == 0 && store.ingest(r.id, 0, why)) {
+      ++done_now;
+      if (!settings.keep_checkpoints) fs::remove_all(folder + "/checkpoints");
+      std::cout << fmt::format("{}done {} ({}) in {}\n", tty ? "\r\033[K" : "", r.id, r.label,
+                               duration_text(std::chrono::duration<double>(Clock::now() - r.started).count()));
+      return;
+    }
+    if (code == 4 || signalled || (code == 0 && !why.empty())) {
+      const std::string reason = code == 4 ? "checkpointed and stopped (exit 4)"
+                                 : signalled ? fmt::format("killed by signal {}", WTERMSIG(status))
+                                             : "exit 0 but " + why;
+      store.mark_ended(r.id, "interrupted", code, reason);
+      // Resumed next, unless it keeps being stopped without progress (then the next run does it).
+      if (!stops_sent && attempts[r.id] < failures[r.id] + 2 * st.max_attempts) queue.insert(queue.begin(), r.id);
+      std::cout << fmt::format("{}interrupted {} ({}): {}\n", tty ? "\r\033[K" : "", r.id, r.label, reason);
+      return;
+    }
+    const std::string reason = failure_reason(folder, code);
+    store.mark_ended(r.id, "failed", code, reason);
+    ++failures[r.id];
+    std::cout << fmt::format("{}FAILED {} ({}), failure {} of {} allowed: {}\n", tty ? "\r\033[K" : "", r.id,
+                             r.label, failures[r.id], st.max_attempts, reason);
+    if (!stops_sent && failures[r.id] < st.max_attempts && code != 2) queue.push_back(r.id);
+    else ++failed_now;
+  };
+
+  auto progress = [&] {
+    double eta_work = 0;
+    std::string parts;
+    for (const auto& r : running) {
+      const double t = simulated_time_of(store.folder(r.id));
+      const double el = std::chrono::duration<double>(Clock::now() - r.started).count();
+      const double frac = r.end_time > 0 ? std::min(1.0, t / r.end_time) : 0.0;
+      if (frac > 0.02) eta_work += el * (1 - frac) / frac;
+      parts += fmt::format(" | {} t={:.3g}/{:.3g}s", r.label, t, r.end_time);
+    }
+    for (const auto& id : queue) {  // queued: scaled by expected cost from the running ones
+      double rate = 0, n = 0;
+      for (const auto& r : running) {
+        const double el = std::chrono::duration<double>(Clock::now() - r.started).count();
+        const double frac = r.end_time > 0 ? simulated_time_of(store.folder(r.id)) / r.end_time : 0.0;
+        if (frac > 0.02 && by_id[r.id].cost > 0) rate += el / frac / by_id[r.id].cost, n += 1;
+      }
+      if (n > 0) eta_work += by_id[id].cost * rate / n;
+    }
+    const std::string line = fmt::format("[{} done, {} running, {} queued, {} failed, {} elapsed, ETA {}]{}", done_now,
+                                         running.size(), queue.size(), failed_now,
+                                         duration_text(std::chrono::duration<double>(Clock::now() - t0).count()),
+                                         duration_text(eta_work / jobs), parts);
+    if (tty) std::cout << "\r\033[K" << line.substr(0, 200) << std::flush;
+    else std::cout << line << "\n" << std::flush;
+  };
+
+  while (true) {
+    const int signals = runner_signals();
+    if (signals > stops_sent) {
+      for (const auto& r : running) kill(r.pid, signals >= 2 ? SIGKILL : SIGTERM);
+      if (stops_sent == 0)
+        std::cout << fmt::format("\nstopping: {} running case{} checkpoint and stop (Ctrl-C again to kill them)\n",
+                                 running.size(), running.size() == 1 ? "" : "s");
+      stops_sent = signals;
+    }
+    while (!stops_sent && static_cast<int>(running.size()) < jobs && !queue.empty()) {
+      const std::string id = queue.front();
+      queue.erase(queue.begin());
+      try {
+        launch(id);
+      } catch (const std::exception& e) {
+        store.mark_ended(id, "failed", -1, e.what());
+        ++failed_now;
+      }
+    }
+    if (running.empty() && (queue.empty() || stops_sent)) break;
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      const auto it = std::find_if(running.begin(), running.end(), [&](const Running& r) { return r.pid == pid; });
+      if (it != running.end()) {
+        const Running r = *it;
+        running.erase(it);
+        finished(r, status);
+      }
+      continue;
+    }
+    const auto now = Clock::now();
+    if (now - last_heartbeat > std::chrono::seconds(15)) {
+      std::vector<std::string> ids;
+      for (const auto& r : running) ids.push_back(r.id);
+      store.heartbeat(ids);
+      last_heartbeat = now;
+    }
+    if (now - last_progress > std::chrono::seconds(tty ? 1 : 30)) {
+      progress();
+      last_progress = now;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (tty) std::cout << "\r\033[K";
+  const double makespan = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::map<std::string, int> counts;
+  for (const auto& row : store.cases()) ++counts[row.state];
+  std::cout << fmt::format("study {}: {} done, {} failed, {} interrupted, {} new, in {}\n", st.name, counts["done"],
+                           counts["failed"], counts["interrupted"], counts["new"], duration_text(makespan));
+  const bool jets = std::any_of(st.cases.begin(), st.cases.end(), [](const Case& c) {
+    return c.resolved.find("scene.kind = \"jet\"") != std::string::npos;
+  });
+  if (settings.print_table && jets) print_pinch_off(db, st.name, "table", std::cout);
+  if (stops_sent) return 4;
+  return counts["failed"] > 0 ? 1 : 0;
+}
+
+}  // namespace jetsweep

@@ -1,0 +1,46 @@
+// A study file (studies/*.toml) and its expansion into cases.
+//   [study]  name, scene (relative to the study file), description, threads_per_case (default 1),
+//            max_attempts (default 3: a case that fails is run again until it has failed this often)
+//   [set]    dotted scene keys applied to every case
+//   [axes]   dotted scene keys with arrays of values: combined as a product
+//   [zip]    arrays of equal length, paired element by element, then a product with [axes];
+//            several groups as [zip.NAME] subtables
+// Every case is the base scene with the overrides applied, resolved by the solver's own scene
+// code (solver/scene.hpp): its identity is the hash of the fully resolved scene, so the order of
+// keys in the file, or which table sets a key, cannot change it, and adding a value to an axis
+// adds only the new cases. Everything is checked before anything runs (InputError, naming the
+// study file, the key and the value).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace jetsweep {
+
+struct Case {
+  std::string id;                      // scene hash (16 hex digits)
+  std::vector<std::string> overrides;  // KEY=VALUE, [set] first, then axes and zip in key order
+  std::string label;                   // the varying part: "jet.mean_velocity=0.3"
+  std::string resolved;                // the resolved scene text
+  double cost = 0;                     // expected particle-steps (for longest-first)
+  double end_time = 0;
+};
+
+struct Study {
+  std::string file;        // the study file as given
+  std::string name;
+  std::string scene;       // absolute path of the base scene
+  std::string description;
+  int threads_per_case = 1;
+  int max_attempts = 3;
+  std::vector<std::string> set;                                // KEY=VALUE
+  std::vector<std::pair<std::string, std::vector<std::string>>> axes;  // key, TOML values
+  std::vector<std::vector<std::pair<std::string, std::vector<std::string>>>> zips;
+  std::vector<Case> cases;
+};
+
+// Parses and expands; validates every case with the solver (unknown keys, bad values, geometry
+// the particle diameter cannot resolve). Throws jetsph::InputError.
+Study load_study(const std::string& path);
+
+}  // namespace jetsweep
