@@ -28,7 +28,10 @@ std::string value_text(const toml::node& node, const std::string& file, const st
   }
   if (const auto* a = node.as_array()) {
     std::string out = "[";
-    for (std::size_t i = 0; i < a->size(); ++i) out += (i ? "," : "") + value_text(*a->get(i), file, key);
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      if (i) out += ',';
+      out += value_text(*a->get(i), file, key);
+    }
     return out + "]";
   }
   throw InputError(fmt::format("{}: key '{}': a value must be a number, a boolean, a string or an array", file, key));
