@@ -2,7 +2,7 @@ add_library(jetsph_core STATIC
   cell_grid.cpp neighbours.cpp scene.cpp surface.cpp homogenise.cpp solver.cpp output.cpp run.cpp
   effects/registry.cpp effects/viscosity.cpp effects/surface_tension.cpp kernel_correction.cpp effects/surface_velocity_filter.cpp
   kinds/kind.cpp kinds/registry.cpp kinds/tank.cpp kinds/channel.cpp kinds/drop.cpp kinds/column.cpp kinds/jet.cpp
-  kinds/nozzle_inflow.cpp kinds/pinch_off.cpp
+  kinds/nozzle_inflow.cpp kinds/pinch_off.cpp kinds/collision.cpp
   clusters.cpp series_analysis.cpp archive.cpp checkpoint.cpp resume.cpp frames.cpp signals.cpp)
 target_include_directories(jetsph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(jetsph_core PUBLIC JETSPH_VERSION="${PROJECT_VERSION}")

@@ -1,5 +1,7 @@
 #include "checkpoint.hpp"
 
+#include "fault.hpp"
+
 #include <H5Cpp.h>
 #include <fcntl.h>
 #include <unistd.h>
@@ -30,10 +32,8 @@ void fsync_path(const std::string& path, int flags) {
 bool fault_now() {
   static int writes = 0;
   ++writes;
-  const char* fault = std::getenv("JETSPH_FAULT");
-  if (!fault) return false;
-  const std::string f = fault, tag = "kill-in-checkpoint:";
-  return f.rfind(tag, 0) == 0 && std::atoi(f.c_str() + tag.size()) == writes;
+  const auto k = test_fault("kill-in-checkpoint");
+  return k && static_cast<int>(*k) == writes;
 }
 
 template <class T>

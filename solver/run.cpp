@@ -16,6 +16,7 @@
 #include "checkpoint.hpp"
 #include "effects/registry.hpp"
 #include "errors.hpp"
+#include "fault.hpp"
 #include "frames.hpp"
 #include "kinds/registry.hpp"
 #include "output.hpp"
@@ -48,15 +49,34 @@ Setup set_up(const RunOptions& o) {
 
 std::string seconds_text(double t) { return std::isfinite(t) ? fmt::format("{:.4g} s", t) : "none"; }
 
-// First particle with a non-finite position or velocity, or -1.
-std::int64_t first_non_finite(const State& s) {
+// One pass over the particles after a step: the first with a non-finite position or velocity
+// (-1 if none), and the fastest.
+struct Scan {
+  std::int64_t non_finite = -1, fastest = -1;
+  double vmax = 0;
+};
+Scan scan(const State& s) {
   const auto& f = s.fluid;
   std::int64_t first = std::numeric_limits<std::int64_t>::max();
-#pragma omp parallel for schedule(static) reduction(min : first)
-  for (std::size_t i = 0; i < f.size(); ++i)
+  double v2 = 0;
+#pragma omp parallel for schedule(static) reduction(min : first) reduction(max : v2)
+  for (std::size_t i = 0; i < f.size(); ++i) {
     if (!f.x[i].allFinite() || !f.v[i].allFinite()) first = std::min<std::int64_t>(first, static_cast<std::int64_t>(i));
-  return first == std::numeric_limits<std::int64_t>::max() ? -1 : first;
+    else v2 = std::max(v2, f.v[i].squaredNorm());
+  }
+  Scan out;
+  out.non_finite = first == std::numeric_limits<std::int64_t>::max() ? -1 : first;
+  out.vmax = std::sqrt(v2);
+  for (std::size_t i = 0; i < f.size() && out.vmax > 0; ++i)
+    if (f.v[i].squaredNorm() == v2) {
+      out.fastest = static_cast<std::int64_t>(i);
+      break;
+    }
+  return out;
 }
+
+// Which limit set dt, counted over the steps (metrics "dt_binding").
+const std::vector<std::string> kBindings = {"cfl", "force", "viscous", "capillary", "effect", "max_dt", "output"};
 
 // The run loop's own state: totals behind the metrics and the output schedule. Checkpoints carry
 // it, so that the metrics of a resumed run equal those of an uninterrupted one.
@@ -73,21 +93,26 @@ struct Progress {
   std::int64_t resumes = 0;
   double wall_seconds = 0;            // of the earlier segments of a resumed run
   std::uintmax_t series_bytes = 0;    // series.csv up to the checkpoint
+  double max_speed = 0;               // over every step
+  std::vector<std::int64_t> binding = std::vector<std::int64_t>(kBindings.size(), 0);
 
   void save(Archive& ar) const {
     ar.put_ints("run/counters", {particle_steps, iterations, linear_iterations, unconverged_steps,
                                  consecutive_unconverged, particles_max, fluid_initial, next_observation, resumes,
                                  static_cast<std::int64_t>(series_bytes)});
-    ar.put_reals("run/reals", {density_error_max, wall_seconds});
+    ar.put_reals("run/reals", {density_error_max, wall_seconds, max_speed});
+    ar.put_ints("run/dt_binding", binding);
   }
   void load(const Archive& ar) {
     const auto& c = ar.ints("run/counters");
     const auto& r = ar.reals("run/reals");
-    if (c.size() != 10 || r.size() != 2) throw CheckpointError("checkpoint entries 'run/*' have the wrong size");
+    if (c.size() != 10 || r.size() != 3) throw CheckpointError("checkpoint entries 'run/*' have the wrong size");
     particle_steps = c[0], iterations = c[1], linear_iterations = c[2], unconverged_steps = c[3];
     consecutive_unconverged = c[4], particles_max = c[5], fluid_initial = c[6], next_observation = c[7];
     resumes = c[8], series_bytes = static_cast<std::uintmax_t>(c[9]);
-    density_error_max = r[0], wall_seconds = r[1];
+    density_error_max = r[0], wall_seconds = r[1], max_speed = r[2];
+    binding = ar.ints("run/dt_binding");
+    if (binding.size() != kBindings.size()) throw CheckpointError("checkpoint entry 'run/dt_binding' has the wrong size");
   }
 };
 
@@ -172,6 +197,12 @@ nlohmann::json run_metrics(const Scene& scene, const Solver& solver, Kind& kind,
   double vmax = 0;
   for (const auto& v : s.fluid.v) vmax = std::max(vmax, v.norm());
   m["max_speed_final"] = vmax;
+  m["max_speed_any_step"] = p.max_speed;
+  m["speed_bound"] = kind.speed_bound(scene);
+  nlohmann::json binding = nlohmann::json::object();
+  for (std::size_t k = 0; k < kBindings.size(); ++k)
+    if (p.binding[k]) binding[kBindings[k]] = p.binding[k];
+  m["dt_binding"] = binding;
   m["state_checksum"] = state_checksum(s);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
@@ -300,6 +331,9 @@ int run_scene(const RunOptions& o) {
   const double checkpoint_interval = scene.real("output.checkpoint_interval");
   const double checkpoint_wall_interval = scene.real("output.checkpoint_wall_interval");
   const int checkpoint_keep = static_cast<int>(scene.integer("output.checkpoint_keep"));
+  const double speed_limit =
+      scene.real("time.max_speed") > 0 ? scene.real("time.max_speed") : 3 * kind.speed_bound(scene);
+  const auto kick_after = test_fault("kick-after");
   StepReport last;
   last.homogenise.max_error = std::nan("");
   std::string stop_reason = "end_time";
@@ -399,7 +433,23 @@ int run_scene(const RunOptions& o) {
                             "error {:.3g} > tolerance",
                             s.step, s.t, last.homogenise.iterations, last.homogenise.max_error));
     }
-    if (const auto bad = first_non_finite(s); bad >= 0) {
+    if (kick_after && s.step == static_cast<std::int64_t>(*kick_after) && s.fluid.size() > 0)
+      s.fluid.v[0] += Vec3(1000.0, 0.0, 0.0);  // JETSPH_FAULT=kick-after:K (fault.hpp)
+    const auto bind = std::find(kBindings.begin(), kBindings.end(), solver.binding_limit());
+    if (bind != kBindings.end()) ++p.binding[static_cast<std::size_t>(bind - kBindings.begin())];
+    const Scan sc = scan(s);
+    p.max_speed = std::max(p.max_speed, sc.vmax);
+    if (sc.non_finite < 0 && speed_limit > 0 && sc.vmax > speed_limit) {
+      const auto i = static_cast<std::size_t>(sc.fastest);
+      failure = {{"step", s.step}, {"time", s.t}, {"particle", s.fluid.id[i]},
+                 {"reason", fmt::format("speed {:.4g} m/s beyond the bound {:.4g} m/s (time.max_speed)", sc.vmax,
+                                        speed_limit)},
+                 {"x", {s.fluid.x[i].x(), s.fluid.x[i].y(), s.fluid.x[i].z()}},
+                 {"v", {s.fluid.v[i].x(), s.fluid.v[i].y(), s.fluid.v[i].z()}}};
+      exit_code = kNumericalFailure;
+      break;
+    }
+    if (const auto bad = sc.non_finite; bad >= 0) {
       const auto i = static_cast<std::size_t>(bad);
       failure = {{"step", s.step}, {"time", s.t}, {"particle", s.fluid.id[i]},
                  {"reason", "non-finite position or velocity"},

@@ -183,6 +183,8 @@ const std::vector<KeySpec>& common_schema() {
       {"time.cfl", Type::Real, Value{0.2}, in_range(0.0, 1.0, true),
        "dt <= cfl d0 / |v|max (and cfl sqrt(d0/|a|max)); above 1 particles jump a diameter"},
       {"time.max_dt", Type::Real, Value{1.0}, positive(), "upper bound on dt [s]"},
+      {"time.max_speed", Type::Real, Value{0.0}, non_negative(),
+       "a faster particle ends the run as diverged (exit 3) [m/s]; 0 = 3 x the kind's physical bound"},
       {"output.observe_interval", Type::Real, Value{0.0}, non_negative(),
        "simulated seconds between rows of series.csv; 0 = end_time/100"},
       {"output.checkpoint_interval", Type::Real, Value{0.0}, non_negative(),

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "fault.hpp"
 #include "surface.hpp"
 
 namespace jetsph {
@@ -31,6 +32,7 @@ Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effe
       cfl_(scene.real("time.cfl")),
       max_dt_(scene.real("time.max_dt")),
       project_velocity_(scene.boolean("incompressibility.project_velocity")) {
+  if (const auto f = test_fault("dt-times")) dt_fault_ = *f;
   for (const auto& e : effects_)
     if (e->needs_wall_fluid_lists()) nb_.request_wall_fluid();
   t_emit_ = timer_.slot("emit");
@@ -208,7 +210,10 @@ double Solver::choose_dt(double t_stop) {
   };
   take(l.cfl, "cfl");
   take(l.force, "force");
-  for (const auto& e : effects_) take(e->time_step_limit(s_), e->name() == "viscosity" ? "viscous" : "effect");
+  for (const auto& e : effects_) take(e->time_step_limit(s_), e->name() == "viscosity"         ? "viscous"
+                                        : e->name() == "surface_tension" ? "capillary"
+                                                                         : "effect");
+  dt *= dt_fault_;
   const double remaining = t_stop - s_.t;
   // Land exactly on output times; avoid a sliver step just before one.
   if (remaining <= dt * 1.000001) {

@@ -61,6 +61,7 @@ class Solver {
   Homogeniser homogeniser_;
   StageTimer timer_;
   double cfl_, max_dt_;
+  double dt_fault_ = 1.0;  // JETSPH_FAULT=dt-times:F (fault.hpp), 1 in every normal run
   bool project_velocity_;
   std::string binding_;
   std::vector<Vec3> x_old_;

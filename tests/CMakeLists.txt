@@ -39,3 +39,9 @@ target_compile_definitions(runner_tests PRIVATE JETSWEEP_BIN="$<TARGET_FILE:jets
   JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes" JETSPH_STUDIES="${PROJECT_SOURCE_DIR}/studies")
 add_dependencies(runner_tests jetsweep jetsph)
 gtest_discover_tests(runner_tests PROPERTIES LABELS runner TIMEOUT 600)
+
+# Stability suite (label "stability", in the default run): hard cases at coarse resolutions.
+add_executable(stability_tests stability/test_stability.cpp)
+target_link_libraries(stability_tests PRIVATE jetsph_core GTest::gtest_main)
+target_compile_definitions(stability_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
+gtest_discover_tests(stability_tests PROPERTIES LABELS stability TIMEOUT 900)

@@ -76,4 +76,6 @@ void Channel::metrics(const State& s, const EffectList&, nlohmann::json& out, st
   out["gap_effective"] = gap_;
 }
 
+double Channel::speed_bound(const Scene& scene) const { return 1.5 * velocity_scale(scene); }  // Poiseuille peak + 50 %
+
 }  // namespace jetsph

@@ -15,6 +15,7 @@ class Channel final : public Kind {
   void build(const Scene& scene, State& s) override;
   std::vector<std::unique_ptr<Effect>> own_effects(const Scene& scene, const State& s) override;
   double velocity_scale(const Scene& scene) const override;
+  double speed_bound(const Scene& scene) const override;
   std::vector<std::string> series_columns() const override { return {"u_max", "profile_error"}; }
   std::vector<double> observe(const State& s, const EffectList&, const Neighbours&) override;
   void metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>&) const override;

@@ -175,4 +175,6 @@ void Column::load(const Archive& ar, const std::string& p) {
   stray_ = static_cast<std::size_t>(v[1]);
 }
 
+double Column::speed_bound(const Scene& scene) const { return 3 * velocity_scale(scene) + capillary_margin(scene); }
+
 }  // namespace jetsph

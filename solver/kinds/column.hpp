@@ -20,6 +20,7 @@ class Column final : public Kind {
   static std::vector<KeySpec> schema();
   void build(const Scene& scene, State& s) override;
   double velocity_scale(const Scene& scene) const override;
+  double speed_bound(const Scene& scene) const override;
   std::vector<std::string> series_columns() const override { return {"amplitude", "drops", "stray_particles"}; }
   std::vector<double> observe(const State& s, const EffectList&, const Neighbours& nb) override;
   void metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const override;

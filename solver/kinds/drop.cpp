@@ -44,6 +44,8 @@ void Drop::build(const Scene& scene, State& s) {
     if (amplitude_ != 0.0) scene.fail("drop.amplitude", "must be 0 with drop.shape = \"cube\" (the cube is the deformation)");
     // A cube of the sphere's volume, edge a = (4 pi / 3)^(1/3) R, on the lattice.
     const long edge = std::lround(std::cbrt(4 * std::numbers::pi / 3) * R_ / d0);
+    const double a = static_cast<double>(edge) * d0, r_eq = std::cbrt(3 * a * a * a / (4 * std::numbers::pi));
+    excess_energy_ = gamma_ * (6 * a * a - 4 * std::numbers::pi * r_eq * r_eq);
     for (long k = 0; k < edge; ++k)
       for (long j = 0; j < edge; ++j)
         for (long i = 0; i < edge; ++i)
@@ -62,6 +64,18 @@ void Drop::build(const Scene& scene, State& s) {
   }
   integral *= (2.0 / steps) / 3.0;  // integral over cos theta of r^3 / R^3
   const double scale = std::cbrt(2.0 / integral);  // sphere: integral = 2
+  // Excess surface energy gamma (A - 4 pi R^2), A = 2 pi int r sqrt(r^2 + r'^2) sin(theta) dtheta
+  // (the energy an unforced drop has to spend: its kinetic energy can never exceed it).
+  double area = 0;
+  for (int k = 0; k <= steps; ++k) {
+    const double th = std::numbers::pi * k / steps, c = std::cos(th), h = 1e-6;
+    const double r = R_ * scale * shape(c);
+    const double dr = R_ * scale * (shape(std::cos(th + h)) - shape(std::cos(th - h))) / (2 * h);
+    const double w = (k == 0 || k == steps) ? 1 : (k % 2 ? 4 : 2);
+    area += w * r * std::sqrt(r * r + dr * dr) * std::sin(th);
+  }
+  area *= 2 * std::numbers::pi * (std::numbers::pi / steps) / 3.0;
+  excess_energy_ = gamma_ * std::max(0.0, area - 4 * std::numbers::pi * R_ * R_);
   const long reach = static_cast<long>(std::ceil(n * (1 + std::abs(amplitude_)) * scale)) + 1;
   for (long k = -reach; k < reach; ++k)
     for (long j = -reach; j < reach; ++j)
@@ -140,6 +154,7 @@ void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::ve
   out["rayleigh_period"] = rayleigh_period();
   out["lamb_decay_rate"] = (mode_ - 1) * (2 * mode_ + 1) * nu_ / (R_ * R_);
   out["max_speed_run"] = max_speed_;
+  out["excess_surface_energy"] = excess_energy_;
   if (amplitude_ == 0.0) out["max_spurious_speed"] = max_speed_;
   // Period: mean spacing of successive extrema of the extent, times two.
   // The extent swings by about +-2 amplitude R; turns smaller than a quarter of that are noise.
@@ -173,6 +188,11 @@ void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::ve
     log.push_back(fmt::format("drop: only {} extremum of the extent: run longer than half a period ({:.4g} s) "
                               "for oscillation_period", ext.size(), 0.5 * rayleigh_period()));
   }
+}
+
+double Drop::speed_bound(const Scene& scene) const {
+  // A few capillary speeds (a mode-2 drop of amplitude 0.5 peaks below 1.5 of them), plus recoil.
+  return 3 * velocity_scale(scene) + capillary_margin(scene);
 }
 
 }  // namespace jetsph

@@ -7,7 +7,8 @@
 // 2 gamma / R), oscillation_period (from the extremes of the extent along z, 2 sqrt(5 <dz^2>)),
 // amplitude_decay_per_period, volume_change (ellipsoid of equal second moments, end vs start),
 // max_spurious_speed (amplitude 0: the largest speed over the run); reach_start/end (farthest
-// particle from the centre, in R). drop.shape = "cube": a cube of the same volume instead
+// particle from the centre, in R), excess_surface_energy (gamma (A - 4 pi R^2) of the initial
+// shape: an upper bound on the kinetic energy). drop.shape = "cube": a cube of the same volume instead
 // (sharp corners relaxing towards a sphere, a hard case).
 #pragma once
 #include "kind.hpp"
@@ -19,6 +20,7 @@ class Drop final : public Kind {
   static std::vector<KeySpec> schema();
   void build(const Scene& scene, State& s) override;
   double velocity_scale(const Scene& scene) const override;
+  double speed_bound(const Scene& scene) const override;
   std::vector<std::string> series_columns() const override {
     return {"extent_z", "extent_x", "volume", "laplace_pressure_mean", "reach"};
   }
@@ -36,6 +38,7 @@ class Drop final : public Kind {
   std::vector<double> t_, extent_;
   double volume0_ = 0, volume_ = 0, pl_mean0_ = 0, pl_std0_ = 0, max_speed_ = 0, reach0_ = 0, reach_ = 0;
   bool first_ = true, cube_ = false;
+  double excess_energy_ = 0;  // gamma (A - A_sphere) of the initial shape
 };
 
 // Legendre polynomial P_l(x) by the three-term recurrence.

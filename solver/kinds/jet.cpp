@@ -75,12 +75,18 @@ double Jet::velocity_scale(const Scene& scene) const {
   return std::sqrt(u * u + 2 * 9.8 * scene.real("jet.domain_length"));
 }
 
-std::vector<double> Jet::observe(const State& s, const EffectList&, const Neighbours& nb) {
+std::vector<double> Jet::observe(const State& s, const EffectList& effects, const Neighbours& nb) {
   const double H = observer_.observe(s, find_clusters(s, nb, 1.5 * s.d0));
   t_.push_back(s.t);
   H_.push_back(H);
+  double emitted = 0, removed = 0;  // the particle count must change only by these
+  for (const auto& e : effects)
+    if (const auto* inflow = dynamic_cast<const NozzleInflow*>(e.get())) {
+      emitted = static_cast<double>(inflow->emitted());
+      removed = static_cast<double>(inflow->removed());
+    }
   return {H, static_cast<double>(observer_.attached_particles()), static_cast<double>(observer_.events().size()),
-          pulsation_.at(s.t)};
+          pulsation_.at(s.t), emitted, removed};
 }
 
 void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out, std::vector<std::string>& log) const {
@@ -155,6 +161,11 @@ void Jet::load(const Archive& ar, const std::string& p) {
   t_ = ar.reals(p + "t");
   H_ = ar.reals(p + "column_length");
   observer_.load(ar, p + "pinch_off/");
+}
+
+double Jet::speed_bound(const Scene& scene) const {
+  // sqrt(u_max^2 + 2 g z) at the end of the domain, plus the recoil of a pinched ligament.
+  return velocity_scale(scene) + capillary_margin(scene);
 }
 
 }  // namespace jetsph

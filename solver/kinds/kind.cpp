@@ -15,6 +15,10 @@ long particles_across(const Scene& scene, const std::string& key, double d0, lon
   return n;
 }
 
+double capillary_margin(const Scene& scene) {
+  return std::sqrt(2 * scene.real("fluid.surface_tension") / (scene.real("fluid.density") * scene.real("particles.diameter")));
+}
+
 int wall_layers(const State& s) { return static_cast<int>(std::ceil(s.kernel.support / s.d0 - 1e-9)); }
 
 }  // namespace jetsph

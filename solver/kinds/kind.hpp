@@ -26,6 +26,9 @@ class Kind {
   virtual std::vector<std::unique_ptr<Effect>> own_effects(const Scene&, const State&) { return {}; }
   // Expected speed scale, for the time-step limits `jetsph check` prints.
   virtual double velocity_scale(const Scene&) const { return 0.0; }
+  // The largest speed the physics of this scene allows (the stability suite asserts it; the
+  // run stops with exit 3 beyond time.max_speed, by default 3 times this); 0: no bound known.
+  virtual double speed_bound(const Scene&) const { return 0.0; }
   virtual std::vector<std::string> series_columns() const { return {}; }
   // One row of the kind's columns; called at t = 0 and every observe_interval.
   virtual std::vector<double> observe(const State&, const EffectList&, const Neighbours&) { return {}; }
@@ -40,5 +43,8 @@ class Kind {
 inline double cell_centre(long i, double d0) { return (static_cast<double>(i) + 0.5) * d0; }
 long particles_across(const Scene& scene, const std::string& key, double d0, long at_least);
 int wall_layers(const State& s);  // enough layers that a wall particle's support is full
+// Margin for capillary recoil: the Taylor-Culick speed sqrt(2 gamma / (rho d0)) of a sheet one
+// particle thick (the fastest retraction the resolution can show: a ligament snapping back).
+double capillary_margin(const Scene& scene);
 
 }  // namespace jetsph

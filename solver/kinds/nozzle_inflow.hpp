@@ -37,6 +37,8 @@ class NozzleInflow final : public Effect {
   double expected_volume() const { return expected_volume_; }  // integral ubar pi R^2 dt
   double removed_volume(const State& s) const { return static_cast<double>(removed_) * s.m / s.rho0; }
   double flux_scale() const { return scale_; }
+  std::int64_t emitted() const { return emitted_; }  // particles injected so far
+  std::int64_t removed() const { return removed_; }  // particles removed past domain_length
 
  private:
   double R_, d0_, inlet_z_, domain_length_, scale_ = 1;

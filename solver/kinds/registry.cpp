@@ -1,6 +1,7 @@
 #include "registry.hpp"
 
 #include "channel.hpp"
+#include "collision.hpp"
 #include "column.hpp"
 #include "drop.hpp"
 #include "jet.hpp"
@@ -9,7 +10,7 @@
 namespace jetsph {
 
 const std::vector<std::string>& kind_names() {
-  static const std::vector<std::string> names = {"tank", "channel", "drop", "column", "jet"};
+  static const std::vector<std::string> names = {"tank", "channel", "drop", "column", "jet", "collision"};
   return names;
 }
 
@@ -19,6 +20,7 @@ std::vector<KeySpec> kind_schema(const std::string& kind) {
   if (kind == "drop") return Drop::schema();
   if (kind == "column") return Column::schema();
   if (kind == "jet") return Jet::schema();
+  if (kind == "collision") return Collision::schema();
   return {};
 }
 
@@ -28,6 +30,7 @@ std::unique_ptr<Kind> make_kind(const std::string& kind) {
   if (kind == "drop") return std::make_unique<Drop>();
   if (kind == "column") return std::make_unique<Column>();
   if (kind == "jet") return std::make_unique<Jet>();
+  if (kind == "collision") return std::make_unique<Collision>();
   return nullptr;
 }
 

@@ -82,4 +82,9 @@ void Tank::metrics(const State& s, const EffectList&, nlohmann::json& out, std::
   out["surface_settling"] = (top_initial_ - surf.mean) / s.d0;  // in particle diameters
 }
 
+double Tank::speed_bound(const Scene& scene) const {
+  // Free fall over the whole liquid height: nothing in a tank at rest can move faster.
+  return std::sqrt(2 * scene.vec3("effects.gravity.acceleration").norm() * scene.real("tank.height"));
+}
+
 }  // namespace jetsph

@@ -14,6 +14,7 @@ class Tank final : public Kind {
   static std::vector<KeySpec> schema();
   void build(const Scene& scene, State& s) override;
   double velocity_scale(const Scene& scene) const override;
+  double speed_bound(const Scene& scene) const override;
   std::vector<std::string> series_columns() const override { return {"surface_height", "surface_flatness"}; }
   std::vector<double> observe(const State& s, const EffectList&, const Neighbours&) override;
   void metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>&) const override;
