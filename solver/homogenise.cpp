@@ -67,11 +67,35 @@ void Homogeniser::size_workspace(std::size_t n) {
   y_.resize(n);
 }
 
+// The scalar of every kernel gradient, grad_i W_ij = (dW/dr / r) x_ij, for the positions of one
+// linear solve: the CG products reuse it instead of a square root and two divisions per pair and
+// product (the same values, bit for bit). Valid until the positions move (cached_ = false).
+void Homogeniser::cache_gradients(const State& s, const Neighbours& nb) {
+  const auto& f = s.fluid;
+  const auto& F = nb.fluid();
+  const auto& Wl = nb.wall();
+  gF_.resize(F.index.size());
+  gW_.resize(Wl.index.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+      const double r = s.box.minimum_image(f.x[i] - f.x[F.index[k]]).norm();
+      gF_[k] = r > 0.0 ? s.kernel.dWdr(r) / r : 0.0;
+    }
+    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+      const double r = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]).norm();
+      gW_[k] = r > 0.0 ? s.kernel.dWdr(r) / r : 0.0;
+    }
+  }
+  cached_ = true;
+}
+
 // Preconditioned CG on (J J^T + eps) lambda = r from the r_, z_ = r_/diag_, p_ = z_, lambda_ set up
 // by the caller, until max |r| <= target or max_products; returns the products used.
 int Homogeniser::conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products) {
   const std::size_t n = s.fluid.size();
   int products = 0;
+  cache_gradients(s, nb);
   double rz = dot(r_, z_);
   for (int k = 0; k < max_products && rz > 0; ++k) {
     apply_A(s, nb, p_, Ap_);
@@ -114,12 +138,12 @@ void Homogeniser::apply_JT(const State& s, const Neighbours& nb, const std::vect
       for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
         const std::uint32_t j = F.index[k];
         const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-        d += (Li + lambda[j] * L_[j]) * s.kernel.gradW(xij, xij.norm());
+        d += (Li + lambda[j] * L_[j]) * grad_fluid(s, xij, k);
       }
       if (lambda[i] != 0.0)
         for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
           const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-          d += Li * s.kernel.gradW(xiw, xiw.norm());
+          d += Li * grad_wall(s, xiw, k);
         }
       y[i] = c * d;
       continue;
@@ -127,12 +151,12 @@ void Homogeniser::apply_JT(const State& s, const Neighbours& nb, const std::vect
     for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
       const std::uint32_t j = F.index[k];
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-      d += (lambda[i] + lambda[j]) * s.kernel.gradW(xij, xij.norm());
+      d += (lambda[i] + lambda[j]) * grad_fluid(s, xij, k);
     }
     if (lambda[i] != 0.0)
       for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
         const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-        d += lambda[i] * s.kernel.gradW(xiw, xiw.norm());
+        d += lambda[i] * grad_wall(s, xiw, k);
       }
     y[i] = c * d;
   }
@@ -158,13 +182,13 @@ void Homogeniser::apply_A(const State& s, const Neighbours& nb, const std::vecto
     for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
       const std::uint32_t j = F.index[k];
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-      const Vec3 g = s.kernel.gradW(xij, xij.norm());
+      const Vec3 g = grad_fluid(s, xij, k);
       if (corrected_) P += (y_[i] - y_[j]) * g.transpose();
       else sum += g.dot(y_[i] - y_[j]);
     }
     for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
       const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-      const Vec3 g = s.kernel.gradW(xiw, xiw.norm());
+      const Vec3 g = grad_wall(s, xiw, k);
       if (corrected_) P += y_[i] * g.transpose();
       else sum += g.dot(y_[i]);
     }
@@ -223,6 +247,7 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
     // lambda was measured: no fewer products on a tank at rest, and 3x its residual speed.)
     result.linear_iterations += conjugate_gradients(s, nb, linear_target, kMaxLinear);
     apply_JT(s, nb, lambda_, y_);
+    cached_ = false;  // the positions move now
     // Trust region: no particle moves more than kMaxShift d0 per correction. The linearisation
     // holds only for small moves; two particles squeezed almost onto each other (a pinch-off,
     // an impact) make grad C tiny and lambda huge, and an unclamped step threw them apart to
@@ -287,6 +312,7 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
   }
   const int products = conjugate_gradients(s, nb, target, 50);
   apply_JT(s, nb, lambda_, y_);
+  cached_ = false;
   corrected_ = false;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) f.v[i] += y_[i];

@@ -55,6 +55,13 @@ class Homogeniser {
   void apply_A(const State& s, const Neighbours& nb, const std::vector<double>& p, std::vector<double>& Ap);
   void size_workspace(std::size_t n);  // no allocation once the particle count is reached
   int conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products);
+  void cache_gradients(const State& s, const Neighbours& nb);
+  Vec3 grad_fluid(const State& s, const Vec3& xij, std::uint32_t k) const {
+    return cached_ ? Vec3(gF_[k] * xij) : s.kernel.gradW(xij, xij.norm());
+  }
+  Vec3 grad_wall(const State& s, const Vec3& xiw, std::uint32_t k) const {
+    return cached_ ? Vec3(gW_[k] * xiw) : s.kernel.gradW(xiw, xiw.norm());
+  }
 
   double tolerance_;
   int max_iterations_;
@@ -63,6 +70,8 @@ class Homogeniser {
   std::vector<Vec3> y_;
   std::vector<Eigen::Matrix3d> L_;  // kernel-gradient correction of the rate rows
   bool corrected_ = false;           // apply_JT / apply_A use L_ (velocity projection only)
+  std::vector<double> gF_, gW_;      // dW/dr / r per fluid and wall pair (cache_gradients)
+  bool cached_ = false;
 };
 
 // Mass per particle so that a particle inside a full cubic lattice of spacing d0 has rho0.

@@ -68,6 +68,7 @@ TEST(Checkpoint, ResumeIsBitIdenticalForEveryKind) {
       {"drop", "drop.toml", "", 15},
       {"column", "column.toml", "", 10},
       {"jet", "jet-steady-coarse.toml", "", 60},
+      {"collision", "collision.toml", "", 20},
   };
   for (const auto& c : cases) {
     const std::string scene = kScenes + "/" + c.scene + " --quiet --set output.observe_interval=0";

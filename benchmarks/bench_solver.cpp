@@ -1,0 +1,195 @@
+// Solver benchmarks (issue 8), each at 1 and 2 OpenMP threads (the argument):
+//   BM_NeighbourSearch  Verlet lists of a 50,653-particle lattice (37^3) at the solver's radius
+//                       (support 2h = 2.6 d0 plus the 0.3 d0 skin: about 100 neighbours);
+//   BM_Homogenise       one Gauss-Newton position correction of that block, its positions
+//                       perturbed by 0.05 d0 (the CG solve inside included);
+//   BM_StepCollision    one full step of the collision scene at ~40k particles (two 1 mm drops,
+//                       d0 = 0.0595 mm, surface tension and viscosity, no gravity);
+//   BM_StepJet          one full step of the paper's steady jet at d0 = 0.2 mm grown to ~50k
+//                       particles (the nozzle plus a 53 mm liquid column below it, moving at u).
+// Counters: particles, particle-steps (or particle-searches) per second, ns per particle per
+// stage of the step (the solver's own timing), bytes per particle (peak RSS / particles).
+// `benchmarks/run` runs them all and writes results/benchmarks/.
+#include <benchmark/benchmark.h>
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <memory>
+#include <random>
+
+#include "effects/registry.hpp"
+#include "homogenise.hpp"
+#include "kinds/registry.hpp"
+#include "solver.hpp"
+
+namespace {
+
+using jetsph::Vec3;
+
+struct Built {
+  jetsph::Scene scene;
+  std::unique_ptr<jetsph::Kind> kind;
+  std::unique_ptr<jetsph::Solver> solver;
+};
+
+// Builds a scene as `jetsph run` would; `grow` may add particles before the solver is made.
+template <class Grow>
+Built build(const std::string& text, Grow&& grow) {
+  Built b{jetsph::Scene::parse(text, "benchmark"), nullptr, nullptr};
+  b.kind = jetsph::make_kind(b.scene.kind());
+  jetsph::State s = jetsph::initial_state(b.scene);
+  b.kind->build(b.scene, s);
+  grow(s);
+  auto effects = jetsph::make_effects(b.scene, s);
+  for (auto& e : b.kind->own_effects(b.scene, s)) effects.push_back(std::move(e));
+  b.solver = std::make_unique<jetsph::Solver>(b.scene, std::move(s), std::move(effects));
+  b.solver->initialise();
+  return b;
+}
+
+double bytes_per_particle(std::size_t particles) {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) * 1024.0 / static_cast<double>(particles);
+}
+
+const char* kBlock = R"(
+[scene]
+kind = "drop"
+end_time = 1.0
+[fluid]
+density = 999.4
+kinematic_viscosity = 1.0e-6
+surface_tension = 0.0728
+[particles]
+diameter = 1.0e-4
+[drop]
+radius = 2.3e-3
+shape = "cube"
+[effects.surface_tension]
+)";  // a cube of 37^3 = 50,653 particles
+
+void BM_NeighbourSearch(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  static Built b = build(kBlock, [](jetsph::State&) {});
+  jetsph::State& s = b.solver->state();
+  jetsph::Neighbours nb(s, jetsph::kSkinRatio * s.d0);
+  for (auto _ : state) nb.build(s);
+  const double n = static_cast<double>(s.fluid.size());
+  state.counters["particles"] = n;
+  state.counters["neighbours"] = static_cast<double>(nb.fluid().pairs()) / n;
+  state.counters["ns_per_particle"] =
+      benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_NeighbourSearch)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Homogenise(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  static Built b = build(kBlock, [](jetsph::State&) {});
+  jetsph::State& s = b.solver->state();
+  std::vector<Vec3> x0 = s.fluid.x;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  for (auto& x : x0) x += s.d0 * Vec3(u(rng), u(rng), u(rng));
+  jetsph::Neighbours nb(s, jetsph::kSkinRatio * s.d0);
+  jetsph::Homogeniser h(1e-9, 1);  // exactly one correction per call
+  for (auto _ : state) {
+    state.PauseTiming();
+    s.fluid.x = x0;
+    nb.build(s);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(h.run(s, nb));
+  }
+  const double n = static_cast<double>(s.fluid.size());
+  state.counters["particles"] = n;
+  state.counters["ns_per_particle"] =
+      benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Homogenise)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void report_step(benchmark::State& state, const jetsph::Solver& solver, std::int64_t steps) {
+  const double n = static_cast<double>(solver.state().fluid.size());
+  state.counters["particles"] = n;
+  state.counters["particle_steps_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
+  for (const auto& [name, sec] : solver.timer().report())
+    if (sec > 0) state.counters["ns_" + name] = 1e9 * sec / (n * static_cast<double>(steps));
+  state.counters["bytes_per_particle"] = bytes_per_particle(solver.state().fluid.size() + solver.state().walls.size());
+}
+
+const char* kCollision = R"(
+[scene]
+kind = "collision"
+end_time = 1.0
+[fluid]
+density = 999.4
+kinematic_viscosity = 1.0e-6
+surface_tension = 0.0728
+[particles]
+diameter = 0.0595e-3
+[collision]
+radius = 1.0e-3
+speed = 0.5
+gap = 0.2e-3
+[effects.surface_tension]
+[effects.viscosity]
+)";
+
+void BM_StepCollision(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  Built b = build(kCollision, [](jetsph::State&) {});
+  for (int k = 0; k < 3; ++k) b.solver->step(1.0);  // warm: workspaces sized, lists built
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    b.solver->step(1.0);
+    ++steps;
+  }
+  report_step(state, *b.solver, steps + 3);
+}
+BENCHMARK(BM_StepCollision)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
+
+const char* kJet = R"(
+[scene]
+kind = "jet"
+end_time = 1.0
+[fluid]
+density = 999.4
+kinematic_viscosity = 1.207e-6
+surface_tension = 73.77e-3
+[particles]
+diameter = 0.2e-3
+[jet]
+nozzle_diameter = 3e-3
+nozzle_length = 4e-3
+mean_velocity = 0.38
+domain_length = 0.15
+[effects.gravity]
+[effects.viscosity]
+[effects.surface_tension]
+)";
+
+void BM_StepJet(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  Built b = build(kJet, [](jetsph::State& s) {
+    // The jet grown: a liquid column of the nozzle's radius below the exit, moving down at u.
+    const double d0 = s.d0, R = 1.5e-3;
+    const long across = static_cast<long>(R / d0) + 1;
+    for (long k = 0; k < 263; ++k)
+      for (long j = -across; j < across; ++j)
+        for (long i = -across; i < across; ++i) {
+          const Vec3 x((i + 0.5) * d0, (j + 0.5) * d0, -(k + 0.5) * d0);
+          if (std::hypot(x.x(), x.y()) < R) s.fluid.add(x, Vec3(0, 0, -0.38), s.next_id++);
+        }
+  });
+  for (int k = 0; k < 3; ++k) b.solver->step(1.0);
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    b.solver->step(1.0);
+    ++steps;
+  }
+  report_step(state, *b.solver, steps + 3);
+}
+BENCHMARK(BM_StepJet)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
