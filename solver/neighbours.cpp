@@ -1,5 +1,7 @@
 #include "neighbours.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 
 namespace jetsph {
@@ -64,19 +66,33 @@ void Neighbours::fill(const State& s, const std::vector<Vec3>& x, const CellGrid
           }
         }
   };
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t count = 0;
-    visit(i, [&](std::uint32_t) { ++count; });
-    out.offset[i + 1] = count;
+  // One pass: each thread fills the rows of its contiguous block into its own buffer, then the
+  // blocks are copied in order. Every row is sorted, so the lists do not depend on the threads.
+  const int threads = omp_get_max_threads();
+  if (scratch_.size() < static_cast<std::size_t>(threads)) scratch_.resize(static_cast<std::size_t>(threads));
+  std::vector<std::size_t> block(static_cast<std::size_t>(threads) + 1, n);
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t i0 = n * t / nt, i1 = n * (t + 1) / nt;
+    block[t] = i0;
+    auto& buf = scratch_[t];
+    buf.clear();
+    for (std::size_t i = i0; i < i1; ++i) {
+      const std::size_t start = buf.size();
+      visit(i, [&](std::uint32_t j) { buf.push_back(j); });
+      std::sort(buf.begin() + static_cast<std::ptrdiff_t>(start), buf.end());
+      out.offset[i + 1] = static_cast<std::uint32_t>(buf.size() - start);
+    }
   }
   for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
   out.index.resize(out.offset[n]);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t at = out.offset[i];
-    visit(i, [&](std::uint32_t j) { out.index[at++] = j; });
-    std::sort(out.index.begin() + out.offset[i], out.index.begin() + out.offset[i + 1]);
+#pragma omp parallel for schedule(static, 1) num_threads(threads)
+  for (int t = 0; t < threads; ++t) {
+    const auto k = static_cast<std::size_t>(t);
+    if (block[k] >= n) continue;
+    std::copy(scratch_[k].begin(), scratch_[k].end(), out.index.begin() + out.offset[block[k]]);
   }
 }
 

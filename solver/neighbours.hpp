@@ -51,6 +51,7 @@ class Neighbours {
   void build_from(const State& s, const std::vector<Vec3>& x);
   void fill(const State& s, const std::vector<Vec3>& xi, const CellGrid& grid, const std::vector<Vec3>& xj,
             bool same_set, NeighbourList& out) const;
+  mutable std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread rows of fill()
 
   double skin_ = 0;
   double radius_ = 0;
