@@ -136,6 +136,11 @@ bool CaseStore::ingest(const std::string& id, int exit_code, std::string& why) {
     why = fmt::format("metrics.json says not finished (stop_reason {})", m.value("stop_reason", std::string("?")));
     return false;
   }
+  if (m.value("version", std::string()) != JETSPH_VERSION) {
+    why = fmt::format("metrics.json was written by jetsph {}, not {}", m.value("version", std::string("?")),
+                      JETSPH_VERSION);
+    return false;
+  }
   if (m.value("scene_hash", std::string()) != id) {
     why = fmt::format("metrics.json is of scene {}, not {}", m.value("scene_hash", std::string("?")), id);
     return false;

@@ -60,7 +60,12 @@ class Database {
       f();
       exec("COMMIT");
     } catch (...) {
-      exec("ROLLBACK");
+      if (!sqlite3_get_autocommit(db_)) {  // SQLite may have rolled back by itself (SQLITE_FULL, IOERR)
+        try {
+          exec("ROLLBACK");
+        } catch (...) {  // keep the original error
+        }
+      }
       throw;
     }
   }

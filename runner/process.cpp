@@ -30,8 +30,9 @@ pid_t spawn_case(const std::vector<std::string>& argv, const std::string& output
   if (fd >= 0) {
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
-    close(fd);
+    if (fd > STDERR_FILENO) close(fd);
   }
+  for (int other = STDERR_FILENO + 1; other < 1024; ++other) close(other);  // the lock, the database
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -55,6 +56,12 @@ std::string process_start_time(pid_t pid) {
 bool process_alive(pid_t pid, const std::string& start_time) {
   if (pid <= 0) return false;
   if (kill(pid, 0) != 0 && errno != EPERM) return false;
+  std::ifstream in(fmt::format("/proc/{}/stat", pid));
+  std::string line;
+  if (std::getline(in, line)) {  // a zombie (state Z) has exited: only its exit status is left
+    const auto close = line.rfind(')');
+    if (close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z') return false;
+  }
   return start_time.empty() || process_start_time(pid) == start_time;
 }
 
@@ -65,7 +72,7 @@ std::string host_name() {
 }
 
 StudyLock::StudyLock(const std::string& path) {
-  fd_ = open(path.c_str(), O_RDWR | O_CREAT, 0644);
+  fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);  // never inherited by a case
   if (fd_ < 0) throw jetsph::InputError(fmt::format("{}: cannot open the lock file: {}", path, std::strerror(errno)));
   if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     std::ifstream in(path);
@@ -87,7 +94,7 @@ StudyLock::~StudyLock() {
 }
 
 bool StudyLock::held_by_other(const std::string& path) {
-  const int fd = open(path.c_str(), O_RDWR | O_CREAT, 0644);
+  const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) return false;
   const bool held = flock(fd, LOCK_EX | LOCK_NB) != 0;
   close(fd);

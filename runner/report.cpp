@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "case_store.hpp"
+#include "errors.hpp"
 #include "process.hpp"
 
 namespace jetsweep {
@@ -79,11 +80,14 @@ int print_status(const std::string& results, const std::string& study, std::ostr
     const std::string dir = (fs::path(results) / name).string();
     Database db(path);
     CaseStore store(db, fs::absolute(dir).string());
-    const bool runner_alive = StudyLock::held_by_other(dir + "/runner.lock");
-    if (!runner_alive) {  // nobody else writes: stale leases may be settled now
+    bool runner_alive = true;
+    try {  // holding the study's lock, nobody else writes: stale leases may be settled now
+      StudyLock lock(dir + "/runner.lock");
+      runner_alive = false;
       std::vector<std::string> notes;
       store.reconcile(notes);
       for (const auto& n : notes) out << n << "\n";
+    } catch (const jetsph::InputError&) {  // a runner holds it: report what it recorded
     }
     std::map<std::string, int> counts;
     const auto rows = store.cases();

@@ -10,7 +10,9 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <iostream>
+#include <cstring>
 #include <map>
+#include <set>
 #include <thread>
 
 #include "case_store.hpp"
@@ -84,11 +86,19 @@ int run_study(const Study& st, const RunSettings& settings) {
   store.sync(st);
   std::vector<std::string> notes;
   // Orphans of a runner that died: they got SIGTERM from PR_SET_PDEATHSIG and are checkpointing.
+  // They are waited for first (a second SIGTERM would make jetsph exit before its checkpoint);
+  // one that is still running after 30 s gets its SIGTERM, and 60 s more.
   for (const auto& [id, pid] : store.reconcile(notes)) {
-    notes.push_back(fmt::format("reconcile: case {} is still running as pid {} without its runner: stopping it", id, pid));
-    kill(static_cast<pid_t>(pid), SIGTERM);
-    for (int k = 0; k < 600 && kill(static_cast<pid_t>(pid), 0) == 0; ++k)
+    notes.push_back(fmt::format("reconcile: case {} is still running as pid {} without its runner: waiting for its "
+                                "checkpoint", id, pid));
+    const auto p = static_cast<pid_t>(pid);
+    const std::string start = process_start_time(p);
+    for (int k = 0; k < 900 && process_alive(p, start); ++k) {
+      if (k == 300) kill(p, SIGTERM);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (process_alive(p, start))
+      notes.push_back(fmt::format("reconcile: pid {} of case {} does not stop: left as running", pid, id));
   }
   if (!notes.empty()) store.reconcile(notes);
   for (const auto& n : notes) std::cout << n << "\n";
@@ -104,10 +114,12 @@ int run_study(const Study& st, const RunSettings& settings) {
   for (const auto& c : st.cases) by_id[c.id] = c;
   std::vector<std::string> queue;
   std::map<std::string, int> attempts, failures;
+  std::set<std::string> fresh_start;  // done by another version: run again from t = 0
   for (const auto& row : store.cases()) {
     attempts[row.id] = row.attempts;
     failures[row.id] = row.failures;
     const bool outdated = row.state == "done" && settings.rerun_outdated && row.code_version != version;
+    if (outdated) fresh_start.insert(row.id);
     if (row.state == "new" || row.state == "interrupted" || outdated ||
         (row.state == "failed" && row.failures < st.max_attempts))
       queue.push_back(row.id);
@@ -133,13 +145,21 @@ int run_study(const Study& st, const RunSettings& settings) {
                             {"scene", st.scene}, {"overrides", c.overrides}, {"resolved", c.resolved}};
     std::ofstream(folder + "/case.json") << about.dump(2) << "\n";
     std::vector<std::string> argv = {settings.jetsph, "run", st.scene, "--out", folder, "--threads",
-                                     std::to_string(threads), "--quiet", "--resume"};
+                                     std::to_string(threads), "--quiet",
+                                     fresh_start.erase(id) ? "--overwrite" : "--resume"};
     for (const auto& o : c.overrides) {
       argv.push_back("--set");
       argv.push_back(o);
     }
     const pid_t pid = spawn_case(argv, folder + "/jetsph.out");
-    store.mark_running(id, pid, process_start_time(pid), version, bin_hash);
+    try {
+      store.mark_running(id, pid, process_start_time(pid), version, bin_hash);
+    } catch (...) {  // an untracked case must not run on: stop and reap it
+      kill(pid, SIGTERM);
+      int status = 0;
+      waitpid(pid, &status, 0);
+      throw;
+    }
     ++attempts[id];
     running.push_back({id, c.label, pid, Clock::now(), c.end_time});
   };
@@ -148,6 +168,11 @@ int run_study(const Study& st, const RunSettings& settings) {
     const std::string folder = store.folder(r.id);
     const bool signalled = WIFSIGNALED(status);
     const int code = signalled ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
+    // Stopped from outside (a stop request, a kill, a lost terminal; 128 + n: jetsph's exit on a
+    // second stop signal) is an interruption; a crash (SIGSEGV, SIGABRT, ...) is a failure.
+    const int sig = signalled ? WTERMSIG(status) : (code > 128 && code < 160 ? code - 128 : 0);
+    const bool stopped = code == 4 || sig == SIGTERM || sig == SIGINT || sig == SIGKILL || sig == SIGHUP ||
+                         sig == SIGUSR1 || (signalled && stops_sent);
     std::string why;
     if (code == 0 && store.ingest(r.id, 0, why)) {
       ++done_now;
@@ -156,9 +181,9 @@ int run_study(const Study& st, const RunSettings& settings) {
                                duration_text(std::chrono::duration<double>(Clock::now() - r.started).count()));
       return;
     }
-    if (code == 4 || signalled || (code == 0 && !why.empty())) {
+    if (stopped || (code == 0 && !why.empty())) {
       const std::string reason = code == 4 ? "checkpointed and stopped (exit 4)"
-                                 : signalled ? fmt::format("killed by signal {}", WTERMSIG(status))
+                                 : sig       ? fmt::format("stopped by signal {} ({})", sig, strsignal(sig))
                                              : "exit 0 but " + why;
       store.mark_ended(r.id, "interrupted", code, reason);
       // Resumed next, unless it keeps being stopped without progress (then the next run does it).
@@ -166,7 +191,8 @@ int run_study(const Study& st, const RunSettings& settings) {
       std::cout << fmt::format("{}interrupted {} ({}): {}\n", tty ? "\r\033[K" : "", r.id, r.label, reason);
       return;
     }
-    const std::string reason = failure_reason(folder, code);
+    const std::string reason = signalled ? fmt::format("crashed: signal {} ({})", sig, strsignal(sig))
+                                         : failure_reason(folder, code);
     store.mark_ended(r.id, "failed", code, reason);
     ++failures[r.id];
     std::cout << fmt::format("{}FAILED {} ({}), failure {} of {} allowed: {}\n", tty ? "\r\033[K" : "", r.id,
@@ -256,7 +282,7 @@ int run_study(const Study& st, const RunSettings& settings) {
     return c.resolved.find("scene.kind = \"jet\"") != std::string::npos;
   });
   if (settings.print_table && jets) print_pinch_off(db, st.name, "table", std::cout);
-  if (stops_sent) return 4;
+  if (stops_sent || counts["interrupted"] > 0 || counts["new"] > 0) return 4;  // resume with the same command
   return counts["failed"] > 0 ? 1 : 0;
 }
 

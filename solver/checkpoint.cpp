@@ -24,9 +24,10 @@ constexpr int kFormatVersion = 1;
 
 void fsync_path(const std::string& path, int flags) {
   const int fd = ::open(path.c_str(), flags);
-  if (fd < 0) return;
-  ::fsync(fd);
+  if (fd < 0) throw CheckpointError(fmt::format("{}: cannot open to fsync", path));
+  const int rc = ::fsync(fd);
   ::close(fd);
+  if (rc != 0) throw CheckpointError(fmt::format("{}: fsync failed (disk full or I/O error)", path));
 }
 
 bool fault_now() {
@@ -146,7 +147,12 @@ std::string write_checkpoint(const std::string& run_folder, std::int64_t step, c
     fs::remove(tmp);
     throw CheckpointError(fmt::format("{}: cannot write the checkpoint: {}", tmp.string(), e.getDetailMsg()));
   }
-  fsync_path(tmp.string(), O_RDONLY);
+  try {
+    fsync_path(tmp.string(), O_RDONLY);
+  } catch (...) {
+    fs::remove(tmp);
+    throw;
+  }
   fs::rename(tmp, final_path);
   fsync_path(dir.string(), O_RDONLY | O_DIRECTORY);
   const auto all = list_checkpoints(run_folder);

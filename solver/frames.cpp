@@ -75,9 +75,13 @@ FrameWriter::FrameWriter(const std::string& run_folder) : dir_((fs::path(run_fol
 void FrameWriter::write_walls(const State& s) const {
   H5::Exception::dontPrint();
   const auto n = static_cast<std::int64_t>(s.walls.size());
-  H5::H5File file((fs::path(dir_) / "walls.h5").string(), H5F_ACC_TRUNC);
-  write_dataset(file, "position", flat(s.walls.x), 3, H5::PredType::NATIVE_FLOAT);
-  file.close();
+  try {
+    H5::H5File file((fs::path(dir_) / "walls.h5").string(), H5F_ACC_TRUNC);
+    write_dataset(file, "position", flat(s.walls.x), 3, H5::PredType::NATIVE_FLOAT);
+    file.close();
+  } catch (const H5::Exception& e) {
+    throw InputError(fmt::format("{}/walls.h5: cannot write: {}", dir_, e.getDetailMsg()));
+  }
   write_text_atomically(fs::path(dir_) / "walls.xdmf",
                         std::string(kHeader) + grid("walls", "walls.h5", n, "") + "   </Grid>\n" + kFooter);
 }

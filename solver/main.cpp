@@ -1,5 +1,6 @@
 // jetsph: the solver executable. `jetsph run SCENE --out DIR`, `jetsph check SCENE`.
-// Exit codes: 0 finished, 2 bad input, 3 numerical failure, 4 checkpointed (signal, --max-steps).
+// Exit codes: 0 finished, 1 unexpected error (I/O: a full disk), 2 bad input, 3 numerical failure,
+// 4 checkpointed (signal, --max-steps).
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 
@@ -38,6 +39,14 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : jetsph::kBadInput;
   }
-  if (*run) return jetsph::run_scene(o);
-  return jetsph::check_scene(o);
+  try {
+    if (*run) return jetsph::run_scene(o);
+    return jetsph::check_scene(o);
+  } catch (const std::exception& e) {  // a full disk, an unwritable folder: not the physics
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << "error: unexpected failure (an HDF5 error?)\n";
+    return 1;
+  }
 }

@@ -1,6 +1,7 @@
 #include "output.hpp"
 
 #include <cstdio>
+#include <stdexcept>
 #include <filesystem>
 #include <fmt/format.h>
 #include <iostream>
@@ -54,6 +55,7 @@ void SeriesWriter::row(const std::vector<double>& values) {
   line += '\n';
   out_ << line;
   out_.flush();
+  if (!out_) throw std::runtime_error("series.csv: write failed (disk full?)");
   bytes_ += line.size();
 }
 

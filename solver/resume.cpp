@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <map>
 #include <sstream>
 
@@ -18,6 +19,10 @@ std::optional<Resumable> newest_valid_checkpoint(const std::string& run_folder,
     } catch (const CheckpointError& e) {
       log(fmt::format("resume: {}; {}", e.what(),
                       k + 1 < files.size() ? "falling back to the previous checkpoint" : "no older checkpoint left"));
+      // Set aside (kept for a post-mortem), so that it no longer sorts first nor takes a slot of
+      // output.checkpoint_keep.
+      std::error_code ec;
+      std::filesystem::rename(files[k], files[k] + ".unusable", ec);
     }
   }
   return std::nullopt;

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <optional>
+#include <sstream>
 
 #include "checkpoint.hpp"
 #include "effects/registry.hpp"
@@ -250,9 +251,28 @@ int run_scene(const RunOptions& o) {
   if (o.threads > 0) omp_set_num_threads(o.threads);
   const int threads = omp_get_max_threads();
 
+  // --extend keeps the observation schedule of the run it continues: its observe_interval (by
+  // default end_time / 100, which a new end_time would change) unless set on the command line.
+  RunOptions opts = o;
+  if (o.resume && o.extend) {
+    const bool set_here = std::any_of(o.overrides.begin(), o.overrides.end(), [](const std::string& s) {
+      return s.rfind("output.observe_interval", 0) == 0 && std::atof(s.c_str() + s.find('=') + 1) != 0.0;  // 0: default
+    });
+    if (!set_here)
+      for (const auto& file : list_checkpoints(o.out)) {  // the one --resume will take (read only)
+        try {
+          std::istringstream lines(read_checkpoint(file).text("meta/scene"));
+          for (std::string line; std::getline(lines, line);)
+            if (line.rfind("output.observe_interval = ", 0) == 0)
+              opts.overrides.push_back("output.observe_interval=" + line.substr(std::string("output.observe_interval = ").size()));
+          break;
+        } catch (const CheckpointError&) {
+        }
+      }
+  }
   Setup u;
   try {
-    u = set_up(o);
+    u = set_up(opts);
   } catch (const InputError& e) {
     log.line(std::string("error: ") + e.what());
     return kBadInput;
@@ -357,6 +377,7 @@ int run_scene(const RunOptions& o) {
   auto wall_now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
   double last_checkpoint_wall = 0;
   std::string last_checkpoint = from ? from->path : "";
+  bool checkpoint_failed = false;
   auto checkpoint = [&](const std::string& why) {
     const auto t0 = std::chrono::steady_clock::now();
     Archive ar;
@@ -377,8 +398,11 @@ int run_scene(const RunOptions& o) {
       last_checkpoint = write_checkpoint(o.out, s.step, ar, checkpoint_keep);
     } catch (const std::exception& e) {  // a full disk must not end the run: the physics goes on
       log.line(fmt::format("warning: checkpoint at step {} failed: {}", s.step, e.what()));
+      last_checkpoint_wall = wall_now();  // retried after the next wall interval, not every step
+      checkpoint_failed = true;
       return;
     }
+    checkpoint_failed = false;
     last_checkpoint_wall = wall_now();
     std::error_code size_ec;
     const auto bytes = fs::file_size(last_checkpoint, size_ec);
@@ -387,6 +411,9 @@ int run_scene(const RunOptions& o) {
                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
   };
 
+  // From here on this segment computes: a metrics.json of an earlier segment must not be taken
+  // for its result (the runner ingests a finished one), so it goes until this one writes its own.
+  fs::remove(dir + "metrics.json", ec);
   install_stop_handlers();
   if (!from) {
     observe();
@@ -520,6 +547,9 @@ int run_scene(const RunOptions& o) {
     report += fmt::format(" {} {:.1f}%", name, wall > 0 ? 100 * sec / wall : 0.0);
   const std::string outcome =
       exit_code == kNumericalFailure ? "NUMERICAL FAILURE"
+      : exit_code == kCheckpointed && checkpoint_failed
+          ? fmt::format("stopped ({}) but its checkpoint FAILED: --resume continues from {}", stop_reason,
+                        last_checkpoint.empty() ? std::string("t = 0") : last_checkpoint)
       : exit_code == kCheckpointed   ? fmt::format("stopped ({}), checkpointed: resume with --resume", stop_reason)
                                      : "finished";
   log.line(fmt::format("{} after {} steps, t = {:.6g} s, {:.2f} s wall, {:.3g} particle-steps/s, mean iterations {:.2f}",

@@ -165,6 +165,13 @@ TEST(Checkpoint, WrongSceneIsRefusedAndEndTimeNeedsExtend) {
   EXPECT_NE(slurp(out / "log.txt").find("--extend"), std::string::npos);
   ASSERT_EQ(run("run " + tank + " --out " + out.string() + " --resume --extend --set scene.end_time=0.03"), 0);
   EXPECT_DOUBLE_EQ(metrics(out)["simulated_time"].get<double>(), 0.03);
+  // --extend with the default observe_interval (end_time / 100, which the new end time would
+  // change) keeps the observation schedule of the run it continues.
+  const fs::path dflt = fresh("ckpt-extend-default");
+  const std::string base = kTank + " --quiet --set output.observe_interval=0 --out " + dflt.string();
+  ASSERT_EQ(run("run " + base + " --set scene.end_time=0.02"), 0);
+  ASSERT_EQ(run("run " + base + " --set scene.end_time=0.04 --resume --extend"), 0);
+  EXPECT_DOUBLE_EQ(metrics(dflt)["simulated_time"].get<double>(), 0.04);
   // Output keys are not physics: a different checkpoint or frame schedule may resume.
   ASSERT_EQ(run("run " + tank + " --out " + out.string() + " --max-steps 5 --overwrite"), 4);
   EXPECT_EQ(run("run " + tank + " --out " + out.string() + " --resume --set output.checkpoint_keep=5"), 0);
