@@ -3,6 +3,7 @@
 //   kill-in-checkpoint:K  raise SIGKILL half-way through the K-th checkpoint write (checkpoint.cpp)
 //   dt-times:F            multiply every time step by F (a scheme broken on purpose, solver.cpp)
 //   kick-after:K          after step K, give the first fluid particle 1000 m/s (a forced divergence)
+//   abort-after:K         after step K, abort() (a crash: SIGABRT, as a bug would)
 #pragma once
 #include <cstdlib>
 #include <optional>

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -354,6 +355,7 @@ int run_scene(const RunOptions& o) {
   const double speed_limit =
       scene.real("time.max_speed") > 0 ? scene.real("time.max_speed") : 3 * kind.speed_bound(scene);
   const auto kick_after = test_fault("kick-after");
+  const auto abort_after = test_fault("abort-after");
   StepReport last;
   last.homogenise.max_error = std::nan("");
   std::string stop_reason = "end_time";
@@ -460,6 +462,7 @@ int run_scene(const RunOptions& o) {
                             "error {:.3g} > tolerance",
                             s.step, s.t, last.homogenise.iterations, last.homogenise.max_error));
     }
+    if (abort_after && s.step == static_cast<std::int64_t>(*abort_after)) std::abort();
     if (kick_after && s.step == static_cast<std::int64_t>(*kick_after) && s.fluid.size() > 0)
       s.fluid.v[0] += Vec3(1000.0, 0.0, 0.0);  // JETSPH_FAULT=kick-after:K (fault.hpp)
     const auto bind = std::find(kBindings.begin(), kBindings.end(), solver.binding_limit());

@@ -187,3 +187,20 @@ TEST(Jetsweep, ASecondRunnerRefusesAndABadStudyLeavesTheDatabaseAlone) {
     EXPECT_EQ(sql(db, "SELECT id, state, attempts, finished FROM cases ORDER BY id"), before);
   }
 }
+
+TEST(Jetsweep, ACrashIsAFailureNotAnInterruption) {
+  // A case that dies by SIGABRT (JETSPH_FAULT=abort-after:5, fault.hpp) must be recorded as failed,
+  // with the signal named, and counted against max_attempts, not resumed forever as interrupted.
+  const fs::path dir = fresh("abort"), out = dir / "out.txt";
+  const fs::path study = dir / "abort.toml";
+  std::ofstream(study) << "[study]\nname = \"abort\"\nscene = \"" << kScenes << "/tank.toml\"\nmax_attempts = 2\n"
+                       << "[set]\n\"scene.end_time\" = 0.01\n";
+  const std::string results = " --results " + (dir / "results").string();
+  const std::string cmd = "JETSPH_FAULT=abort-after:5 " + kSweep + " run " + study.string() + results + " > " +
+                          out.string() + " 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 1) << slurp(out);
+  const fs::path db = dir / "results" / "abort" / "study.sqlite";
+  EXPECT_EQ(sql(db, "SELECT state, failures, attempts FROM cases"), "failed|2|2\n");
+  EXPECT_NE(sql(db, "SELECT error FROM cases").find("crashed: signal 6"), std::string::npos)
+      << sql(db, "SELECT error FROM cases");
+}
