@@ -141,6 +141,7 @@ int run_study(const Study& st, const RunSettings& settings) {
     const Case& c = by_id[id];
     const std::string folder = store.folder(id);
     fs::create_directories(folder);
+    fs::remove(folder + "/metrics.json");  // an earlier attempt's: never read as this one's result
     nlohmann::json about = {{"study", st.name}, {"study_file", st.file}, {"id", id}, {"label", c.label},
                             {"scene", st.scene}, {"overrides", c.overrides}, {"resolved", c.resolved}};
     std::ofstream(folder + "/case.json") << about.dump(2) << "\n";

@@ -52,7 +52,6 @@ void Neighbours::fill(const State& s, const std::vector<Vec3>& x, const CellGrid
   const auto& sorted = grid.sorted();
   out.offset.assign(n + 1, 0);
 
-  // Two passes (count, then fill) keep the result independent of the thread count.
   auto visit = [&](std::size_t i, auto&& emit) {
     const auto c = grid.cell_of(x[i]);
     for (std::int64_t dx = -1; dx <= 1; ++dx)

@@ -96,24 +96,29 @@ struct Progress {
   double wall_seconds = 0;            // of the earlier segments of a resumed run
   std::uintmax_t series_bytes = 0;    // series.csv up to the checkpoint
   double max_speed = 0;               // over every step
+  double ke_max = 0;                  // kinetic energy, over every step
   std::vector<std::int64_t> binding = std::vector<std::int64_t>(kBindings.size(), 0);
 
   void save(Archive& ar) const {
     ar.put_ints("run/counters", {particle_steps, iterations, linear_iterations, unconverged_steps,
                                  consecutive_unconverged, particles_max, fluid_initial, next_observation, resumes,
                                  static_cast<std::int64_t>(series_bytes)});
-    ar.put_reals("run/reals", {density_error_max, wall_seconds, max_speed});
+    ar.put_reals("run/reals", {density_error_max, wall_seconds, max_speed, ke_max});
     ar.put_ints("run/dt_binding", binding);
   }
   void load(const Archive& ar) {
     const auto& c = ar.ints("run/counters");
     const auto& r = ar.reals("run/reals");
-    if (c.size() != 10 || r.size() != 3) throw CheckpointError("checkpoint entries 'run/*' have the wrong size");
+    if (c.size() != 10 || r.size() < 2) throw CheckpointError("checkpoint entries 'run/*' have the wrong size");
     particle_steps = c[0], iterations = c[1], linear_iterations = c[2], unconverged_steps = c[3];
     consecutive_unconverged = c[4], particles_max = c[5], fluid_initial = c[6], next_observation = c[7];
     resumes = c[8], series_bytes = static_cast<std::uintmax_t>(c[9]);
-    density_error_max = r[0], wall_seconds = r[1], max_speed = r[2];
-    binding = ar.ints("run/dt_binding");
+    density_error_max = r[0], wall_seconds = r[1];
+    // Checkpoints of 0.1.0 have neither the speed nor the binding counts: they start from zero.
+    max_speed = r.size() > 2 ? r[2] : 0.0;
+    ke_max = r.size() > 3 ? r[3] : 0.0;
+    binding.assign(kBindings.size(), 0);
+    if (ar.has("run/dt_binding")) binding = ar.ints("run/dt_binding");
     if (binding.size() != kBindings.size()) throw CheckpointError("checkpoint entry 'run/dt_binding' has the wrong size");
   }
 };
@@ -200,6 +205,7 @@ nlohmann::json run_metrics(const Scene& scene, const Solver& solver, Kind& kind,
   for (const auto& v : s.fluid.v) vmax = std::max(vmax, v.norm());
   m["max_speed_final"] = vmax;
   m["max_speed_any_step"] = p.max_speed;
+  m["kinetic_energy_max_any_step"] = p.ke_max;
   m["speed_bound"] = kind.speed_bound(scene);
   nlohmann::json binding = nlohmann::json::object();
   for (std::size_t k = 0; k < kBindings.size(); ++k)
@@ -469,6 +475,9 @@ int run_scene(const RunOptions& o) {
     if (bind != kBindings.end()) ++p.binding[static_cast<std::size_t>(bind - kBindings.begin())];
     const Scan sc = scan(s);
     p.max_speed = std::max(p.max_speed, sc.vmax);
+    double ke = 0;  // serial: the same sum for any thread count
+    for (const auto& v : s.fluid.v) ke += 0.5 * s.m * v.squaredNorm();
+    p.ke_max = std::max(p.ke_max, ke);
     if (sc.non_finite < 0 && speed_limit > 0 && sc.vmax > speed_limit) {
       const auto i = static_cast<std::size_t>(sc.fastest);
       failure = {{"step", s.step}, {"time", s.t}, {"particle", s.fluid.id[i]},

@@ -221,6 +221,7 @@ double Solver::choose_dt(double t_stop) {
     binding_ = "output";
   } else if (remaining < 2 * dt) {
     dt = 0.5 * remaining;
+    binding_ = "output";
   }
   return dt;
 }

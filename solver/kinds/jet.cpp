@@ -72,7 +72,8 @@ std::vector<std::unique_ptr<Effect>> Jet::own_effects(const Scene&, const State&
 double Jet::velocity_scale(const Scene& scene) const {
   // Free fall from the exit to the end of the domain, on top of the Poiseuille peak speed.
   const double u = 2 * (scene.real("jet.mean_velocity") + scene.real("jet.pulsation_amplitude"));
-  return std::sqrt(u * u + 2 * 9.8 * scene.real("jet.domain_length"));
+  const double g = scene.has_effect("gravity") ? scene.vec3("effects.gravity.acceleration").norm() : 0.0;
+  return std::sqrt(u * u + 2 * g * scene.real("jet.domain_length"));
 }
 
 std::vector<double> Jet::observe(const State& s, const EffectList& effects, const Neighbours& nb) {

@@ -1,16 +1,18 @@
 // Stability suite (issue 7): the hard cases of a study, each for a bounded stretch at a coarse
 // resolution, asserting at every step or observation:
-//   * no NaN or Inf in any observed quantity, and the run ends with exit 0;
+//   * no NaN or Inf in any observed quantity after the first row (where the density error is
+//     not defined yet), and the run ends with exit 0;
 //   * the largest speed of any step below the kind's physical bound (metrics speed_bound):
 //     jets sqrt(u_max^2 + 2 g L) + sqrt(2 gamma / (rho d0)) with u_max = 2 (u + A) the Poiseuille
 //     peak; drops and columns 3 sqrt(gamma / (rho R)) + sqrt(2 gamma / (rho d0)); the collision
 //     its speed on top of that (kinds/*.cpp);
 //   * every homogenisation converged within its tolerance (no unconverged step);
 //   * the particle count changed only by injection and removal (jets), or not at all;
-//   * unforced cases: kinetic energy never above the initial excess surface energy (plus, for the
-//     collision, the initial kinetic energy).
+//   * unforced cases: kinetic energy, at every step, never above the initial excess surface
+//     energy (plus, for the collision, the initial kinetic energy).
 // And the safety nets: a scheme broken on purpose (dt x 10) and a forced divergence end with exit
-// 3 and a diagnostic, keeping the previous checkpoint; a CFL number above 1 is refused.
+// 3 and a diagnostic (the forced one also keeps its previous checkpoint, tested); a CFL number
+// above 1 is refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -64,21 +66,25 @@ void expect_stable(const Outcome& o, double tolerance, const std::string& what) 
   const double bound = o.m["speed_bound"].get<double>();
   ASSERT_GT(bound, 0.0) << what;
   EXPECT_LT(o.m["max_speed_any_step"].get<double>(), bound) << what << ": the fastest particle of any step";
-  EXPECT_EQ(o.m["homogenise_unconverged_steps"].get<int>(), 0) << what;
-  EXPECT_LE(o.m["density_error_max"].get<double>(), tolerance) << what;
+  EXPECT_EQ(o.m["homogenise_unconverged_steps"].get<int>(), 0) << what << ": every step converged";
+  for (std::size_t r = 1; r < rows; ++r)  // the error each observed step ended with, converged or not
+    ASSERT_LE(o.series.at("density_error")[r], tolerance) << what << ": row " << r;
   const auto& n = o.series.at("fluid_particles");
   const bool jet = o.series.count("emitted_particles") != 0;
   for (std::size_t r = 0; r < rows; ++r) {
     const double expected =
-        n[0] + (jet ? o.series.at("emitted_particles")[r] - o.series.at("removed_particles")[r] : 0.0);
+        n[0] + (jet ? (o.series.at("emitted_particles")[r] - o.series.at("emitted_particles")[0]) -
+                          (o.series.at("removed_particles")[r] - o.series.at("removed_particles")[0])
+                    : 0.0);
     ASSERT_EQ(n[r], expected) << what << ": particles created or lost at row " << r;
   }
 }
 
 void expect_energy_below(const Outcome& o, double bound, const std::string& what) {
   ASSERT_GT(bound, 0.0) << what;
-  for (std::size_t r = 0; r < o.series.at("kinetic_energy").size(); ++r)
-    ASSERT_LE(o.series.at("kinetic_energy")[r], bound) << what << ": kinetic energy above the energy available, row " << r;
+  EXPECT_LE(o.m["kinetic_energy_max_any_step"].get<double>(), bound) << what << ": kinetic energy above the energy "
+                                                                                 "available, at some step";
+  EXPECT_GT(o.m["kinetic_energy_max_any_step"].get<double>(), 0.0) << what;
 }
 
 const std::string kSteady = "jet-steady-coarse.toml", kPulsating = "jet-pulsating-coarse.toml";
@@ -96,7 +102,8 @@ TEST(Stability, SlowestSteadyJetNearDripping) {
 }
 
 TEST(Stability, StrongestPulsationDipsTo019) {
-  // u(t) = 0.39 + 0.2 sin(2 pi t / 50 ms): 0.19 m/s at t = 37.5 ms.
+  // u(t) = 0.39 + 0.2 sin(2 pi t / 50 ms): 0.19 m/s at t = 37.5 ms; the check below only shows
+  // that the run went through the dip (the column is the prescribed exit speed).
   const auto o = run(kPulsating, "a0.2", {"jet.pulsation_amplitude=0.2", "scene.end_time=0.05"});
   expect_stable(o, 0.01, "A = 0.2 m/s");
   const auto& u = o.series.at("mean_velocity");
@@ -146,6 +153,7 @@ TEST(Stability, TwoDropsCollidingHeadOn) {
   // We = rho (2U)^2 2R / gamma = 27: the drops touch, coalesce briefly and separate again
   // (reflexive separation above We ~ 19, Ashgriz & Poo 1990).
   EXPECT_TRUE(o.m["touched"].get<bool>()) << "the drops meet";
+  EXPECT_FALSE(o.m["merged"].get<bool>()) << "and separate again by 4 ms";
 }
 
 TEST(Stability, OscillatingDropAndCubeStayBelowTheirSurfaceEnergy) {
