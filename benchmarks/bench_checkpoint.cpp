@@ -8,18 +8,12 @@
 #include <memory>
 
 #include "checkpoint.hpp"
-#include "effects/registry.hpp"
-#include "kinds/registry.hpp"
-#include "solver.hpp"
+#include "built_scene.hpp"
 
 namespace {
 
 struct Tank100k {
-  jetsph::Scene scene;
-  std::unique_ptr<jetsph::Kind> kind;
-  std::unique_ptr<jetsph::Solver> solver;
-  Tank100k()
-      : scene(jetsph::Scene::parse(R"(
+  bench::Built b = bench::build(R"(
 [scene]
 kind = "tank"
 end_time = 1.0
@@ -34,19 +28,11 @@ depth = 4.968e-3
 height = 4.968e-3
 [effects.gravity]
 [effects.viscosity]
-)",
-                                   "bench-tank")) {
-    kind = jetsph::make_kind(scene.kind());
-    jetsph::State s = jetsph::initial_state(scene);
-    kind->build(scene, s);
-    auto effects = jetsph::make_effects(scene, s);
-    solver = std::make_unique<jetsph::Solver>(scene, std::move(s), std::move(effects));
-    solver->initialise();
-  }
+)");
   jetsph::Archive archive() const {
     jetsph::Archive ar;
-    solver->save(ar);
-    kind->save(ar, "kind/");
+    b.solver->save(ar);
+    b.kind->save(ar, "kind/");
     return ar;
   }
 };
@@ -57,7 +43,7 @@ void BM_CheckpointWrite(benchmark::State& state) {
   static Tank100k tank;
   std::string path;
   for (auto _ : state) path = jetsph::write_checkpoint(kFolder, 1, tank.archive(), 1);
-  const double n = static_cast<double>(tank.solver->state().fluid.size());
+  const double n = static_cast<double>(tank.b.solver->state().fluid.size());
   state.counters["particles"] = n;
   state.counters["bytes_per_particle"] = static_cast<double>(std::filesystem::file_size(path)) / n;
 }
@@ -67,7 +53,7 @@ void BM_CheckpointRead(benchmark::State& state) {
   static Tank100k tank;
   const std::string path = jetsph::write_checkpoint(kFolder, 1, tank.archive(), 1);
   for (auto _ : state) benchmark::DoNotOptimize(jetsph::read_checkpoint(path));
-  state.counters["particles"] = static_cast<double>(tank.solver->state().fluid.size());
+  state.counters["particles"] = static_cast<double>(tank.b.solver->state().fluid.size());
 }
 BENCHMARK(BM_CheckpointRead)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 

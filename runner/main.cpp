@@ -88,14 +88,8 @@ int main(int argc, char** argv) {
       return jetsweep::print_status(results, study_name, std::cout);
     }
     // query pinch-off
-    std::vector<std::string> studies;
-    if (!study_name.empty()) {
-      studies.push_back(study_name);
-    } else if (fs::is_directory(results)) {
-      for (const auto& e : fs::directory_iterator(results))
-        if (fs::exists(e.path() / "study.sqlite")) studies.push_back(e.path().filename().string());
-      std::sort(studies.begin(), studies.end());
-    }
+    const std::vector<std::string> studies =
+        study_name.empty() ? jetsweep::studies_under(results) : std::vector<std::string>{study_name};
     bool first = true;
     for (const auto& name : studies) {
       const std::string path = jetsweep::database_of(results, name);

@@ -40,29 +40,36 @@ pid_t spawn_case(const std::vector<std::string>& argv, const std::string& output
   _exit(127);
 }
 
-std::string process_start_time(pid_t pid) {
+namespace {
+// Fields 3 (state) and 22 (start time) of /proc/PID/stat; empty if there is no such process.
+struct ProcStat {
+  std::string state, start;
+};
+ProcStat proc_stat(pid_t pid) {
   std::ifstream in(fmt::format("/proc/{}/stat", pid));
   std::string line;
-  if (!std::getline(in, line)) return "";
+  if (!std::getline(in, line)) return {};
   const auto close = line.rfind(')');  // the command name may contain spaces
-  if (close == std::string::npos) return "";
+  if (close == std::string::npos) return {};
   std::istringstream rest(line.substr(close + 2));
+  ProcStat out;
   std::string field;
-  for (int k = 3; k <= 22 && rest >> field; ++k)
-    if (k == 22) return field;
-  return "";
+  for (int k = 3; k <= 22 && rest >> field; ++k) {
+    if (k == 3) out.state = field;
+    if (k == 22) out.start = field;
+  }
+  return out;
 }
+}  // namespace
+
+std::string process_start_time(pid_t pid) { return proc_stat(pid).start; }
 
 bool process_alive(pid_t pid, const std::string& start_time) {
   if (pid <= 0) return false;
   if (kill(pid, 0) != 0 && errno != EPERM) return false;
-  std::ifstream in(fmt::format("/proc/{}/stat", pid));
-  std::string line;
-  if (std::getline(in, line)) {  // a zombie (state Z) has exited: only its exit status is left
-    const auto close = line.rfind(')');
-    if (close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z') return false;
-  }
-  return start_time.empty() || process_start_time(pid) == start_time;
+  const ProcStat st = proc_stat(pid);
+  if (st.state == "Z") return false;  // a zombie has exited: only its exit status is left
+  return start_time.empty() || st.start == start_time;
 }
 
 std::string host_name() {
@@ -91,14 +98,6 @@ StudyLock::StudyLock(const std::string& path) {
 
 StudyLock::~StudyLock() {
   if (fd_ >= 0) close(fd_);  // releases the flock
-}
-
-bool StudyLock::held_by_other(const std::string& path) {
-  const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) return false;
-  const bool held = flock(fd, LOCK_EX | LOCK_NB) != 0;
-  close(fd);
-  return held;
 }
 
 namespace {

@@ -28,7 +28,6 @@ class StudyLock {
   ~StudyLock();
   StudyLock(const StudyLock&) = delete;
   StudyLock& operator=(const StudyLock&) = delete;
-  static bool held_by_other(const std::string& path);  // probe without keeping it
 
  private:
   int fd_ = -1;

@@ -1,5 +1,6 @@
 #include "report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -17,6 +18,16 @@ namespace fs = std::filesystem;
 std::string database_of(const std::string& results, const std::string& study) {
   const fs::path p = fs::path(results) / study / "study.sqlite";
   return fs::exists(p) ? p.string() : "";
+}
+
+std::vector<std::string> studies_under(const std::string& results) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (fs::is_directory(results, ec))
+    for (const auto& e : fs::directory_iterator(results))
+      if (fs::exists(e.path() / "study.sqlite")) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 int print_plan(const Study& st, const std::string& results, bool rerun_outdated, std::ostream& out) {
@@ -62,11 +73,7 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
 }
 
 int print_status(const std::string& results, const std::string& study, std::ostream& out) {
-  std::vector<std::string> studies;
-  if (!study.empty()) studies.push_back(study);
-  else if (fs::is_directory(results))
-    for (const auto& e : fs::directory_iterator(results))
-      if (fs::exists(e.path() / "study.sqlite")) studies.push_back(e.path().filename().string());
+  const std::vector<std::string> studies = study.empty() ? studies_under(results) : std::vector<std::string>{study};
   if (studies.empty()) {
     out << fmt::format("no studies under {}\n", results);
     return study.empty() ? 0 : 2;

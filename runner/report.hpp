@@ -4,6 +4,7 @@
 #pragma once
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "database.hpp"
 #include "study.hpp"
@@ -12,6 +13,8 @@ namespace jetsweep {
 
 // results/<study>/study.sqlite of a study name, "" if there is none.
 std::string database_of(const std::string& results, const std::string& study);
+// The names of the studies with a database under `results`, sorted.
+std::vector<std::string> studies_under(const std::string& results);
 
 int print_plan(const Study& st, const std::string& results, bool rerun_outdated, std::ostream& out);
 int print_status(const std::string& results, const std::string& study, std::ostream& out);

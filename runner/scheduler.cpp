@@ -17,6 +17,7 @@
 
 #include "case_store.hpp"
 #include "errors.hpp"
+#include "fnv1a.hpp"
 #include "process.hpp"
 #include "report.hpp"
 
@@ -26,15 +27,10 @@ namespace fs = std::filesystem;
 
 std::string binary_hash(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  std::uint64_t h = 1469598103934665603ULL;
+  jetsph::Fnv1a h;
   char buf[65536];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 1099511628211ULL;
-    }
-  }
-  return fmt::format("{:016x}", h);
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) h.feed(buf, static_cast<std::size_t>(in.gcount()));
+  return h.hex();
 }
 
 namespace {
@@ -203,24 +199,20 @@ int run_study(const Study& st, const RunSettings& settings) {
   };
 
   auto progress = [&] {
-    double eta_work = 0;
+    double eta_work = 0, rate = 0, rates = 0;  // rate: wall seconds per unit of expected cost
     std::string parts;
     for (const auto& r : running) {
       const double t = simulated_time_of(store.folder(r.id));
       const double el = std::chrono::duration<double>(Clock::now() - r.started).count();
       const double frac = r.end_time > 0 ? std::min(1.0, t / r.end_time) : 0.0;
-      if (frac > 0.02) eta_work += el * (1 - frac) / frac;
+      if (frac > 0.02) {
+        eta_work += el * (1 - frac) / frac;
+        if (by_id[r.id].cost > 0) rate += el / frac / by_id[r.id].cost, rates += 1;
+      }
       parts += fmt::format(" | {} t={:.3g}/{:.3g}s", r.label, t, r.end_time);
     }
-    for (const auto& id : queue) {  // queued: scaled by expected cost from the running ones
-      double rate = 0, n = 0;
-      for (const auto& r : running) {
-        const double el = std::chrono::duration<double>(Clock::now() - r.started).count();
-        const double frac = r.end_time > 0 ? simulated_time_of(store.folder(r.id)) / r.end_time : 0.0;
-        if (frac > 0.02 && by_id[r.id].cost > 0) rate += el / frac / by_id[r.id].cost, n += 1;
-      }
-      if (n > 0) eta_work += by_id[id].cost * rate / n;
-    }
+    if (rates > 0)  // queued cases: their expected cost at the running ones' mean rate
+      for (const auto& id : queue) eta_work += by_id[id].cost * rate / rates;
     const std::string line = fmt::format("[{} done, {} running, {} queued, {} failed, {} elapsed, ETA {}]{}", done_now,
                                          running.size(), queue.size(), failed_now,
                                          duration_text(std::chrono::duration<double>(Clock::now() - t0).count()),

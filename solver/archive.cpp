@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "fnv1a.hpp"
+
 namespace jetsph {
 
 void Archive::put_vec3s(const std::string& key, const std::vector<Vec3>& v) {
@@ -58,25 +60,18 @@ const std::string& Archive::text(const std::string& key) const {
 }
 
 std::string Archive::checksum() const {
-  std::uint64_t h = 1469598103934665603ULL;
-  auto feed = [&](const void* data, std::size_t bytes) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < bytes; ++i) {
-      h ^= p[i];
-      h *= 1099511628211ULL;
-    }
-  };
+  Fnv1a h;
   for (const auto& [key, e] : entries_) {
-    feed(key.data(), key.size());
+    h.feed(key);
     std::visit(
         [&](const auto& v) {
           using T = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<T, std::string>) feed(v.data(), v.size());
-          else feed(v.data(), v.size() * sizeof(typename T::value_type));
+          if constexpr (std::is_same_v<T, std::string>) h.feed(v);
+          else h.feed(v.data(), v.size() * sizeof(typename T::value_type));
         },
         e.data);
   }
-  return fmt::format("{:016x}", h);
+  return h.hex();
 }
 
 }  // namespace jetsph

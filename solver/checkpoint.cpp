@@ -1,6 +1,7 @@
 #include "checkpoint.hpp"
 
 #include "fault.hpp"
+#include "hdf5_array.hpp"
 
 #include <H5Cpp.h>
 #include <fcntl.h>
@@ -35,15 +36,6 @@ bool fault_now() {
   ++writes;
   const auto k = test_fault("kill-in-checkpoint");
   return k && static_cast<int>(*k) == writes;
-}
-
-template <class T>
-void write_array(H5::H5File& file, const std::string& key, const std::vector<T>& v, std::size_t columns,
-                 const H5::PredType& type) {
-  const hsize_t dims[2] = {v.size() / columns, columns};
-  const H5::DataSpace space(columns == 1 ? 1 : 2, dims);
-  H5::DataSet ds = file.createDataSet(key, type, space);
-  if (!v.empty()) ds.write(v.data(), type);
 }
 
 void write_string_attribute(H5::H5File& file, const std::string& name, const std::string& value) {
@@ -124,11 +116,11 @@ std::string write_checkpoint(const std::string& run_folder, std::int64_t step, c
               const H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
               file.createDataSet(key, type, H5::DataSpace(H5S_SCALAR)).write(v, type);
             } else if constexpr (std::is_same_v<T, std::vector<double>>) {
-              write_array(file, key, v, e.columns, H5::PredType::NATIVE_DOUBLE);
+              write_hdf5_array(file, key, v, e.columns, H5::PredType::NATIVE_DOUBLE);
             } else if constexpr (std::is_same_v<T, std::vector<std::int64_t>>) {
-              write_array(file, key, v, e.columns, H5::PredType::NATIVE_INT64);
+              write_hdf5_array(file, key, v, e.columns, H5::PredType::NATIVE_INT64);
             } else {
-              write_array(file, key, v, e.columns, H5::PredType::NATIVE_UINT8);
+              write_hdf5_array(file, key, v, e.columns, H5::PredType::NATIVE_UINT8);
             }
           },
           e.data);

@@ -8,6 +8,7 @@
 
 #include "effects/surface_tension.hpp"
 #include "errors.hpp"
+#include "hdf5_array.hpp"
 
 namespace jetsph {
 
@@ -16,14 +17,6 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string frame_name(std::size_t k) { return fmt::format("frame_{:06d}.h5", k); }
-
-template <class T>
-void write_dataset(H5::H5File& file, const std::string& name, const std::vector<T>& v, std::size_t columns,
-                   const H5::PredType& type) {
-  const hsize_t dims[2] = {v.size() / columns, columns};
-  H5::DataSet ds = file.createDataSet(name, type, H5::DataSpace(columns == 1 ? 1 : 2, dims));
-  if (!v.empty()) ds.write(v.data(), type);
-}
 
 std::vector<float> flat(const std::vector<Vec3>& v) {
   std::vector<float> out;
@@ -77,7 +70,7 @@ void FrameWriter::write_walls(const State& s) const {
   const auto n = static_cast<std::int64_t>(s.walls.size());
   try {
     H5::H5File file((fs::path(dir_) / "walls.h5").string(), H5F_ACC_TRUNC);
-    write_dataset(file, "position", flat(s.walls.x), 3, H5::PredType::NATIVE_FLOAT);
+    write_hdf5_array(file, "position", flat(s.walls.x), 3, H5::PredType::NATIVE_FLOAT);
     file.close();
   } catch (const H5::Exception& e) {
     throw InputError(fmt::format("{}/walls.h5: cannot write: {}", dir_, e.getDetailMsg()));
@@ -97,17 +90,17 @@ void FrameWriter::write(const State& s, const std::vector<std::unique_ptr<Effect
   const std::string name = frame_name(times_.size());
   try {
     H5::H5File file((fs::path(dir_) / name).string(), H5F_ACC_TRUNC);
-    write_dataset(file, "position", flat(f.x), 3, H5::PredType::NATIVE_FLOAT);
-    write_dataset(file, "velocity", flat(f.v), 3, H5::PredType::NATIVE_FLOAT);
-    write_dataset(file, "density", std::vector<float>(f.rho.begin(), f.rho.end()), 1, H5::PredType::NATIVE_FLOAT);
-    write_dataset(file, "surface", f.surface, 1, H5::PredType::NATIVE_UINT8);
-    write_dataset(file, "id", f.id, 1, H5::PredType::NATIVE_INT64);
+    write_hdf5_array(file, "position", flat(f.x), 3, H5::PredType::NATIVE_FLOAT);
+    write_hdf5_array(file, "velocity", flat(f.v), 3, H5::PredType::NATIVE_FLOAT);
+    write_hdf5_array(file, "density", std::vector<float>(f.rho.begin(), f.rho.end()), 1, H5::PredType::NATIVE_FLOAT);
+    write_hdf5_array(file, "surface", f.surface, 1, H5::PredType::NATIVE_UINT8);
+    write_hdf5_array(file, "id", f.id, 1, H5::PredType::NATIVE_INT64);
     if (with_pl_) {
       // P_L of the last step's surface particles; after a removal the indices moved: zeros then.
       std::vector<float> pl(n, 0.0f);
       if (st && st->laplace_pressure().size() == n)
         for (std::size_t i = 0; i < n; ++i) pl[i] = static_cast<float>(st->laplace_pressure()[i]);
-      write_dataset(file, "laplace_pressure", pl, 1, H5::PredType::NATIVE_FLOAT);
+      write_hdf5_array(file, "laplace_pressure", pl, 1, H5::PredType::NATIVE_FLOAT);
     }
     const double t = s.t;
     file.createAttribute("time", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR))

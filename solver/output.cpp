@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "errors.hpp"
+#include "fnv1a.hpp"
 
 namespace jetsph {
 
@@ -72,20 +73,13 @@ void write_json_atomically(const std::string& path, const nlohmann::json& j) {
 }
 
 std::string state_checksum(const State& s) {
-  std::uint64_t h = 1469598103934665603ULL;
-  auto feed = [&](const void* data, std::size_t bytes) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < bytes; ++i) {
-      h ^= p[i];
-      h *= 1099511628211ULL;
-    }
-  };
+  Fnv1a h;
   const auto& f = s.fluid;
-  feed(f.id.data(), f.id.size() * sizeof(std::int64_t));
-  for (const auto& x : f.x) feed(x.data(), 3 * sizeof(double));
-  for (const auto& v : f.v) feed(v.data(), 3 * sizeof(double));
-  feed(f.rho.data(), f.rho.size() * sizeof(double));
-  return fmt::format("{:016x}", h);
+  h.feed(f.id.data(), f.id.size() * sizeof(std::int64_t));
+  for (const auto& x : f.x) h.feed(x.data(), 3 * sizeof(double));
+  for (const auto& v : f.v) h.feed(v.data(), 3 * sizeof(double));
+  h.feed(f.rho.data(), f.rho.size() * sizeof(double));
+  return h.hex();
 }
 
 }  // namespace jetsph

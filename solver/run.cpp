@@ -52,9 +52,9 @@ Setup set_up(const RunOptions& o) {
 std::string seconds_text(double t) { return std::isfinite(t) ? fmt::format("{:.4g} s", t) : "none"; }
 
 // One pass over the particles after a step: the first with a non-finite position or velocity
-// (-1 if none), and the fastest.
+// (-1 if none), and the largest speed.
 struct Scan {
-  std::int64_t non_finite = -1, fastest = -1;
+  std::int64_t non_finite = -1;
   double vmax = 0;
 };
 Scan scan(const State& s) {
@@ -69,12 +69,15 @@ Scan scan(const State& s) {
   Scan out;
   out.non_finite = first == std::numeric_limits<std::int64_t>::max() ? -1 : first;
   out.vmax = std::sqrt(v2);
-  for (std::size_t i = 0; i < f.size() && out.vmax > 0; ++i)
-    if (f.v[i].squaredNorm() == v2) {
-      out.fastest = static_cast<std::int64_t>(i);
-      break;
-    }
   return out;
+}
+
+// The particle with the largest speed (for the diagnostic of a run that went too fast).
+std::size_t fastest(const State& s) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < s.fluid.size(); ++i)
+    if (s.fluid.v[i].squaredNorm() > s.fluid.v[best].squaredNorm()) best = i;
+  return best;
 }
 
 // Which limit set dt, counted over the steps (metrics "dt_binding").
@@ -479,7 +482,7 @@ int run_scene(const RunOptions& o) {
     for (const auto& v : s.fluid.v) ke += 0.5 * s.m * v.squaredNorm();
     p.ke_max = std::max(p.ke_max, ke);
     if (sc.non_finite < 0 && speed_limit > 0 && sc.vmax > speed_limit) {
-      const auto i = static_cast<std::size_t>(sc.fastest);
+      const std::size_t i = fastest(s);
       failure = {{"step", s.step}, {"time", s.t}, {"particle", s.fluid.id[i]},
                  {"reason", fmt::format("speed {:.4g} m/s beyond the bound {:.4g} m/s (time.max_speed)", sc.vmax,
                                         speed_limit)},

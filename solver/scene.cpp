@@ -1,5 +1,7 @@
 #include "scene.hpp"
 
+#include "fnv1a.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -338,12 +340,9 @@ std::string Scene::resolved_text() const {
 
 namespace {
 std::string fnv1a(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return fmt::format("{:016x}", h);
+  Fnv1a h;
+  h.feed(text);
+  return h.hex();
 }
 }  // namespace
 

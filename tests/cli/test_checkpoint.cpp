@@ -11,6 +11,7 @@
 #include <regex>
 #include <set>
 
+#include "checkpoint.hpp"
 #include "cli_helper.hpp"
 
 namespace {
@@ -28,13 +29,10 @@ void expect_same_run(const fs::path& a, const fs::path& b, const std::string& wh
   EXPECT_EQ(slurp(a / "series.csv"), slurp(b / "series.csv")) << what << ": series.csv";
 }
 
+// The solver's own listing (checkpoint.hpp): complete-named checkpoints, newest first.
 std::vector<fs::path> list_checkpoint_files(const fs::path& run_folder) {
-  std::vector<fs::path> out;
-  if (!fs::is_directory(run_folder / "checkpoints")) return out;
-  for (const auto& e : fs::directory_iterator(run_folder / "checkpoints"))
-    if (e.path().filename().string().rfind("step_", 0) == 0 && e.path().extension() == ".h5") out.push_back(e.path());
-  std::sort(out.rbegin(), out.rend());
-  return out;
+  const auto files = jetsph::list_checkpoints(run_folder.string());
+  return {files.begin(), files.end()};
 }
 
 // Runs `args` in the background, sends `signals` (e.g. "TERM" or "TERM TERM" or "KILL") after
