@@ -1,4 +1,5 @@
-add_library(jetsweep_core STATIC study.cpp database.cpp process.cpp case_store.cpp scheduler.cpp report.cpp)
+add_library(jetsweep_core STATIC study.cpp database.cpp process.cpp case_store.cpp scheduler.cpp report.cpp
+  slurm.cpp cluster.cpp exec.cpp)
 target_include_directories(jetsweep_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(jetsweep_core PRIVATE -Wall -Wextra)
 target_link_libraries(jetsweep_core PUBLIC jetsph_core SQLite::SQLite3)

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "output.hpp"
 #include "process.hpp"
 
 namespace jetsweep {
@@ -50,7 +51,7 @@ constexpr const char* kColumns =
     "id, label, state, COALESCE(error, ''), COALESCE(host, ''), COALESCE(pid_start, ''), COALESCE(started, ''), "
     "COALESCE(finished, ''), COALESCE(heartbeat, ''), COALESCE(code_version, ''), COALESCE(slurm_job, ''), "
     "overrides, attempts, timeouts, COALESCE(exit_code, -1), COALESCE(pid, 0), COALESCE(cost, 0), "
-    "COALESCE(end_time, 0), COALESCE(simulated_time, 0), COALESCE(wall_seconds, 0), failures";
+    "COALESCE(end_time, 0), COALESCE(simulated_time, 0), COALESCE(wall_seconds, 0), failures, slurm_restarts";
 
 CaseRow row_of(const Statement& s) {
   CaseRow r;
@@ -61,7 +62,7 @@ CaseRow row_of(const Statement& s) {
   r.attempts = static_cast<int>(s.integer(12)), r.timeouts = static_cast<int>(s.integer(13));
   r.exit_code = static_cast<int>(s.integer(14)), r.pid = s.integer(15);
   r.cost = s.real(16), r.end_time = s.real(17), r.simulated_time = s.real(18), r.wall_seconds = s.real(19);
-  r.failures = static_cast<int>(s.integer(20));
+  r.failures = static_cast<int>(s.integer(20)), r.slurm_restarts = static_cast<int>(s.integer(21));
   return r;
 }
 }  // namespace
@@ -88,7 +89,8 @@ void CaseStore::mark_running(const std::string& id, std::int64_t pid, const std:
                              const std::string& code_version, const std::string& binary_hash) {
   db_.transaction([&] {
     db_.prepare("UPDATE cases SET state = 'running', attempts = attempts + 1, pid = ?, pid_start = ?, host = ?, "
-                "started = ?, heartbeat = ?, finished = NULL, code_version = ?, binary_hash = ? WHERE id = ?")
+                "started = ?, heartbeat = ?, finished = NULL, code_version = ?, binary_hash = ?, slurm_job = NULL "
+                "WHERE id = ?")
         .bind(1, pid).bind(2, pid_start).bind(3, host_name()).bind(4, now_text()).bind(5, now_text())
         .bind(6, code_version).bind(7, binary_hash).bind(8, id)
         .run();
@@ -114,36 +116,34 @@ void CaseStore::heartbeat(const std::vector<std::string>& ids) {
   });
 }
 
-void CaseStore::set_slurm_job(const std::string& id, const std::string& job) {
-  db_.transaction([&] { db_.prepare("UPDATE cases SET slurm_job = ? WHERE id = ?").bind(1, job).bind(2, id).run(); });
+void CaseStore::mark_queued(const std::vector<std::string>& ids, const std::vector<std::string>& jobs,
+                            bool new_attempt) {
+  db_.transaction([&] {
+    auto s = db_.prepare("UPDATE cases SET state = 'queued', slurm_job = ?, attempts = attempts + ?, error = NULL, "
+                         "host = NULL, pid = NULL, pid_start = NULL, started = ?, finished = NULL, code_version = ? "
+                         "WHERE id = ?");
+    for (std::size_t k = 0; k < ids.size(); ++k)
+      s.bind(1, jobs[k]).bind(2, new_attempt ? 1 : 0).bind(3, now_text()).bind(4, JETSPH_VERSION).bind(5, ids[k]).run();
+  });
+}
+
+void CaseStore::set_slurm_state(const std::string& id, const std::string& state, const std::string& job,
+                                const std::string& host, int restarts, int timeouts) {
+  db_.transaction([&] {
+    db_.prepare("UPDATE cases SET state = ?, slurm_job = ?, host = ?, heartbeat = ?, simulated_time = ?, "
+                "slurm_restarts = ?, timeouts = ? WHERE id = ?")
+        .bind(1, state).bind(2, job).bind(3, host).bind(4, now_text()).bind(5, simulated_time_of(folder(id)))
+        .bind(6, restarts).bind(7, timeouts).bind(8, id)
+        .run();
+  });
 }
 
 bool CaseStore::ingest(const std::string& id, int exit_code, std::string& why) {
-  const fs::path file = fs::path(folder(id)) / "metrics.json";
+  if (!finished_result(folder(id), id, &why)) return false;
   nlohmann::json m;
-  try {
-    std::ifstream in(file);
-    if (!in) {
-      why = "no metrics.json";
-      return false;
-    }
+  {
+    std::ifstream in(fs::path(folder(id)) / "metrics.json");
     m = nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
-    why = fmt::format("metrics.json unreadable: {}", e.what());
-    return false;
-  }
-  if (!m.value("finished", false)) {
-    why = fmt::format("metrics.json says not finished (stop_reason {})", m.value("stop_reason", std::string("?")));
-    return false;
-  }
-  if (m.value("version", std::string()) != JETSPH_VERSION) {
-    why = fmt::format("metrics.json was written by jetsph {}, not {}", m.value("version", std::string("?")),
-                      JETSPH_VERSION);
-    return false;
-  }
-  if (m.value("scene_hash", std::string()) != id) {
-    why = fmt::format("metrics.json is of scene {}, not {}", m.value("scene_hash", std::string("?")), id);
-    return false;
   }
   db_.transaction([&] {
     db_.prepare("DELETE FROM metrics WHERE case_id = ?").bind(1, id).run();
@@ -175,11 +175,11 @@ std::vector<std::pair<std::string, std::int64_t>> CaseStore::reconcile(std::vect
   std::vector<std::pair<std::string, std::int64_t>> alive;
   for (const auto& c : cases(false)) {
     if (c.state != "running") continue;
+    if (!c.slurm_job.empty()) continue;  // a SLURM task's: settled by reconcile_slurm (cluster.hpp)
     if (c.host == host_name() && process_alive(static_cast<pid_t>(c.pid), c.pid_start)) {
       alive.emplace_back(c.id, c.pid);
       continue;
     }
-    if (!c.slurm_job.empty()) continue;  // the cluster's (issue 10): reconciled with SLURM
     std::string why;
     if (ingest(c.id, 0, why)) {
       log.push_back(fmt::format("reconcile: {} ({}) had finished: recorded as done", c.id, c.label));
@@ -190,6 +190,70 @@ std::vector<std::pair<std::string, std::int64_t>> CaseStore::reconcile(std::vect
     }
   }
   return alive;
+}
+
+void write_case_file(const std::string& folder, const Study& st, const Case& c) {
+  fs::create_directories(folder);
+  const nlohmann::json about = {{"study", st.name}, {"study_file", st.file}, {"id", c.id}, {"label", c.label},
+                                {"scene", st.scene}, {"overrides", c.overrides}, {"resolved", c.resolved}};
+  jetsph::write_json_atomically(folder + "/case.json", about);
+}
+
+std::vector<std::string> jetsph_argv(const std::string& jetsph, const std::string& folder, int threads,
+                                     const std::string& mode) {
+  std::ifstream in(fs::path(folder) / "case.json");
+  if (!in) throw std::runtime_error(fmt::format("{}/case.json: missing (the case folder is incomplete)", folder));
+  const auto about = nlohmann::json::parse(in);
+  std::vector<std::string> argv = {jetsph, "run", about.at("scene").get<std::string>(), "--out", folder,
+                                   "--threads", std::to_string(threads), "--quiet", mode};
+  for (const auto& o : about.at("overrides")) {
+    argv.push_back("--set");
+    argv.push_back(o.get<std::string>());
+  }
+  return argv;
+}
+
+std::string failure_reason(const std::string& folder, int code) {
+  try {
+    std::ifstream in(fs::path(folder) / "metrics.json");
+    if (in) {
+      const auto m = nlohmann::json::parse(in);
+      if (m.contains("failure")) {
+        const auto& f = m["failure"];
+        return fmt::format("exit {}: {} (step {}, t = {} s)", code, f.value("reason", std::string("?")),
+                           f.value("step", 0), f.value("time", 0.0));
+      }
+    }
+  } catch (const std::exception&) {
+  }
+  std::ifstream log(fs::path(folder) / "log.txt");
+  std::string line, error;
+  while (std::getline(log, line))
+    if (line.rfind("error: ", 0) == 0) error = line;
+  return fmt::format("exit {}{}", code, error.empty() ? "" : ": " + error);
+}
+
+bool finished_result(const std::string& folder, const std::string& id, std::string* why) {
+  auto fail = [&](std::string r) {
+    if (why) *why = std::move(r);
+    return false;
+  };
+  nlohmann::json m;
+  try {
+    std::ifstream in(fs::path(folder) / "metrics.json");
+    if (!in) return fail("no metrics.json");
+    m = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    return fail(fmt::format("metrics.json unreadable: {}", e.what()));
+  }
+  if (!m.value("finished", false))
+    return fail(fmt::format("metrics.json says not finished (stop_reason {})", m.value("stop_reason", std::string("?"))));
+  if (m.value("version", std::string()) != JETSPH_VERSION)
+    return fail(fmt::format("metrics.json was written by jetsph {}, not {}", m.value("version", std::string("?")),
+                            JETSPH_VERSION));
+  if (m.value("scene_hash", std::string()) != id)
+    return fail(fmt::format("metrics.json is of scene {}, not {}", m.value("scene_hash", std::string("?")), id));
+  return true;
 }
 
 double simulated_time_of(const std::string& case_folder) {

@@ -19,7 +19,7 @@ namespace jetsweep {
 struct CaseRow {
   std::string id, label, state, error, host, pid_start, started, finished, heartbeat, code_version, slurm_job;
   std::vector<std::string> overrides;
-  int attempts = 0, failures = 0, timeouts = 0, exit_code = -1;
+  int attempts = 0, failures = 0, timeouts = 0, slurm_restarts = 0, exit_code = -1;
   std::int64_t pid = 0;
   double cost = 0, end_time = 0, simulated_time = 0, wall_seconds = 0;
 };
@@ -39,7 +39,11 @@ class CaseStore {
                     const std::string& code_version, const std::string& binary_hash);
   void mark_ended(const std::string& id, const std::string& state, int exit_code, const std::string& error);
   void heartbeat(const std::vector<std::string>& ids);
-  void set_slurm_job(const std::string& id, const std::string& job);
+  // Handed to SLURM: state queued, the task "ARRAY_INDEX" (or "submitting:TOKEN:INDEX" until
+  // sbatch has answered); one more attempt when `new_attempt`.
+  void mark_queued(const std::vector<std::string>& ids, const std::vector<std::string>& jobs, bool new_attempt);
+  void set_slurm_state(const std::string& id, const std::string& state, const std::string& job,
+                       const std::string& host, int restarts, int timeouts);
   // Reads metrics.json of the case folder; if it is a finished run of this very scene, stores the
   // metrics and pinch-off events and marks the case done, all in one transaction. Returns false
   // (and changes nothing) otherwise, with the reason in `why`.
@@ -52,6 +56,18 @@ class CaseStore {
   Database& db_;
   std::string study_dir_;
 };
+
+// case.json: the study, label, overrides and resolved scene, so that a case folder describes itself
+// and a worker on a compute node needs nothing but the folder (never the database).
+void write_case_file(const std::string& folder, const Study& st, const Case& c);
+// `jetsph run SCENE --out FOLDER --threads T --quiet MODE --set ...` from the folder's case.json;
+// MODE is --resume (continue from the newest valid checkpoint, or start at t = 0) or --overwrite.
+std::vector<std::string> jetsph_argv(const std::string& jetsph, const std::string& folder, int threads,
+                                     const std::string& mode);
+// Why a case failed, in a line: metrics.json's failure, else the log's last error line.
+std::string failure_reason(const std::string& folder, int code);
+// metrics.json in the folder is a finished run of scene `id` by this code version.
+bool finished_result(const std::string& folder, const std::string& id, std::string* why = nullptr);
 
 // The case's folder, its simulated time so far (last row of series.csv), and disk use.
 double simulated_time_of(const std::string& case_folder);

@@ -16,11 +16,11 @@ CREATE TABLE IF NOT EXISTS cases(
   id TEXT PRIMARY KEY, study TEXT NOT NULL, label TEXT, overrides TEXT, resolved TEXT,
   in_study INTEGER NOT NULL DEFAULT 1,
   state TEXT NOT NULL DEFAULT 'new'
-    CHECK (state IN ('new', 'running', 'interrupted', 'done', 'failed')),
+    CHECK (state IN ('new', 'queued', 'running', 'interrupted', 'done', 'failed')),
   attempts INTEGER NOT NULL DEFAULT 0, failures INTEGER NOT NULL DEFAULT 0, timeouts INTEGER NOT NULL DEFAULT 0,
   exit_code INTEGER, error TEXT, started TEXT, finished TEXT,
   host TEXT, pid INTEGER, pid_start TEXT, heartbeat TEXT, slurm_job TEXT,
-  folder TEXT, cost REAL, end_time REAL, simulated_time REAL, wall_seconds REAL,
+  slurm_restarts INTEGER NOT NULL DEFAULT 0, folder TEXT, cost REAL, end_time REAL, simulated_time REAL, wall_seconds REAL,
   code_version TEXT, binary_hash TEXT);
 CREATE TABLE IF NOT EXISTS params(
   case_id TEXT NOT NULL REFERENCES cases(id), key TEXT NOT NULL, value TEXT, real REAL,
@@ -52,6 +52,27 @@ CREATE VIEW IF NOT EXISTS pinch_off_by_re AS
   WHERE c.in_study = 1
   ORDER BY reynolds, pulsation_amplitude, c.id;
 )sql";
+
+// A database of jetsweep 0.1/0.2 has no state 'queued' (SLURM) and no slurm_restarts: its cases
+// table is rebuilt with the current schema (SQLite cannot alter a CHECK), the rows copied over.
+void migrate(Database& db) {
+  auto s = db.prepare("SELECT sql FROM sqlite_master WHERE type = 'table' AND name = 'cases'");
+  std::string sql;
+  while (s.step()) sql = s.text(0);
+  if (sql.empty() || sql.find("'queued'") != std::string::npos) return;
+  db.exec("PRAGMA foreign_keys = OFF");
+  db.transaction([&] {
+    db.exec("DROP VIEW IF EXISTS pinch_off_by_re; ALTER TABLE cases RENAME TO cases_old");
+    db.exec(kSchema);
+    db.exec("INSERT INTO cases(id, study, label, overrides, resolved, in_study, state, attempts, failures, timeouts, "
+            "exit_code, error, started, finished, host, pid, pid_start, heartbeat, slurm_job, folder, cost, end_time, "
+            "simulated_time, wall_seconds, code_version, binary_hash) SELECT id, study, label, overrides, resolved, "
+            "in_study, state, attempts, failures, timeouts, exit_code, error, started, finished, host, pid, pid_start, "
+            "heartbeat, slurm_job, folder, cost, end_time, simulated_time, wall_seconds, code_version, binary_hash "
+            "FROM cases_old; DROP TABLE cases_old");
+  });
+  db.exec("PRAGMA foreign_keys = ON");
+}
 
 }  // namespace
 
@@ -104,6 +125,7 @@ Database::Database(const std::string& path) : path_(path) {
   exec("PRAGMA synchronous = NORMAL");
   exec("PRAGMA foreign_keys = ON");
   exec(kSchema);
+  migrate(*this);
 }
 Database::~Database() { sqlite3_close(db_); }
 

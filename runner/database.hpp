@@ -2,8 +2,8 @@
 // One writer: the runner. WAL journal, synchronous = NORMAL, a 30 s busy timeout and short
 // BEGIN IMMEDIATE transactions (RUNNER-NOTES 4), so that readers (`status`, `query`, sqlite3)
 // never block it.
-// Tables: studies, cases (state new | running | interrupted | done | failed, attempts (launches),
-// failures, timeouts,
+// Tables: studies, cases (state new | queued (on SLURM, waiting) | running | interrupted | done |
+// failed, attempts (launches), failures, timeouts (SLURM time limits), slurm_job, slurm_restarts,
 // exit code, error, start/end, host, pid, process start time, heartbeat: the lease), params (every
 // resolved scene key of a case), metrics (case, name, value or text), pinch_off_events (case, t,
 // L, volume). View pinch_off_by_re: per case Re = ū d / ν, ū, amplitude, L mean and std, events,

@@ -3,6 +3,9 @@
 //   jetsweep run STUDY [--jobs N] [--threads-per-case N]
 //   jetsweep status [STUDY]         counts, running cases, failures, disk use
 //   jetsweep query pinch-off [--study NAME] [--format table|csv|json]
+//   jetsweep submit STUDY [--partition P] [--time T] [--throttle N] [--cases-per-task K] [--wait]
+//   jetsweep cancel STUDY           cancel the study's SLURM jobs: its cases become interrupted
+//   jetsweep exec TASKS.json        (in a SLURM batch script) run one array task's cases
 // Every command takes --results DIR (default ./results): results/<study>/study.sqlite and
 // results/<study>/cases/<id>/. Exit codes: 0 fine, 1 some cases failed, 2 bad input or another
 // runner on the study, 4 interrupted (resume with the same command).
@@ -13,7 +16,10 @@
 #include <fmt/format.h>
 #include <iostream>
 
+#include "case_store.hpp"
+#include "cluster.hpp"
 #include "errors.hpp"
+#include "process.hpp"
 #include "report.hpp"
 #include "scheduler.hpp"
 #include "study.hpp"
@@ -65,7 +71,41 @@ int main(int argc, char** argv) {
   query->add_option("--study", study_name, "study name (default: every study under --results)");
   query->add_option("--format", format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
 
-  for (auto* sub : {plan, run, status, query}) sub->add_option("--results", results, "results tree (default ./results)");
+  jetsweep::SubmitSettings submit_settings;
+  submit_settings.jetsph = settings.jetsph;
+  auto* submit = app.add_subcommand("submit", "submit the cases that need work as SLURM job arrays");
+  submit->add_option("study", study_file, "study file (TOML)")->required();
+  submit->add_option("--partition", submit_settings.partition, "sbatch --partition");
+  submit->add_option("--time", submit_settings.time, "sbatch --time (per task), e.g. 2:00:00");
+  submit->add_option("--throttle", submit_settings.throttle, "at most N tasks at once (the array's %N)")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--cases-per-task", submit_settings.cases_per_task, "cases run one after the other by each task")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--threads-per-case", submit_settings.threads_per_case, "OpenMP threads (--cpus-per-task)")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--max-array-size", submit_settings.max_array_size,
+                     "tasks per array (default and upper bound: the cluster's MaxArraySize)")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--max-timeouts", submit_settings.max_timeouts, "requeues after a time limit, per task (10)")
+      ->check(CLI::NonNegativeNumber);
+  submit->add_option("--signal-margin", submit_settings.signal_margin,
+                     "seconds before the time limit at which a task checkpoints (120)")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--jetsph", submit_settings.jetsph, "the solver executable (as the compute nodes see it)");
+  submit->add_flag("--rerun-outdated", submit_settings.rerun_outdated, "re-run cases done by another code version");
+  submit->add_flag("--keep-checkpoints", submit_settings.keep_checkpoints, "keep the checkpoints of finished cases");
+  submit->add_flag("--wait", submit_settings.wait, "stay until SLURM holds no case of the study, ingesting results");
+
+  auto* cancel = app.add_subcommand("cancel", "cancel the study's SLURM jobs (its cases become interrupted)");
+  cancel->add_option("study", study_name, "study name or file")->required();
+
+  std::string tasks_file;
+  int task_index = -1;
+  auto* exec = app.add_subcommand("exec", "run one SLURM array task's cases (used by the batch scripts of submit)");
+  exec->add_option("tasks", tasks_file, "the task file written by submit")->required();
+  exec->add_option("--index", task_index, "task index (default: $SLURM_ARRAY_TASK_ID)")->check(CLI::NonNegativeNumber);
+
+  for (auto* sub : {plan, run, status, query, submit, cancel}) sub->add_option("--results", results, "results tree (default ./results)");
 
   try {
     app.parse(argc, argv);
@@ -83,6 +123,22 @@ int main(int argc, char** argv) {
       }
       return jetsweep::run_study(jetsweep::load_study(study_file), settings);
     }
+    if (*submit) {
+      submit_settings.results = results;
+      submit_settings.jetsph = fs::absolute(submit_settings.jetsph).string();
+      submit_settings.jetsweep = fs::canonical("/proc/self/exe").string();
+      if (!fs::exists(submit_settings.jetsph)) {
+        std::cerr << fmt::format("error: the solver {} does not exist (--jetsph PATH or $JETSPH_BIN)\n",
+                                 submit_settings.jetsph);
+        return 2;
+      }
+      return jetsweep::submit_study(jetsweep::load_study(study_file), submit_settings);
+    }
+    if (*cancel) {
+      if (study_name.size() > 5 && study_name.ends_with(".toml")) study_name = jetsweep::load_study(study_name).name;
+      return jetsweep::cancel_study(results, study_name);
+    }
+    if (*exec) return jetsweep::exec_task(tasks_file, task_index);
     if (*status) {
       if (study_name.size() > 5 && study_name.ends_with(".toml")) study_name = jetsweep::load_study(study_name).name;
       return jetsweep::print_status(results, study_name, std::cout);
@@ -97,6 +153,7 @@ int main(int argc, char** argv) {
         std::cerr << fmt::format("error: --study {}: no database at {}/{}/study.sqlite\n", name, results, name);
         return 2;
       }
+      jetsweep::settle_study(results, name, std::cerr);
       jetsweep::Database db(path);
       std::ostringstream text;
       jetsweep::print_pinch_off(db, name, format, text);

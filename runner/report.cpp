@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "case_store.hpp"
+#include "cluster.hpp"
 #include "errors.hpp"
 #include "process.hpp"
 
@@ -57,19 +58,38 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
         state = r.failures < st.max_attempts ? "to retry" : "failed";
         why = fmt::format("failed {} of {} allowed times: {}{}", r.failures, st.max_attempts, r.error,
                           r.failures < st.max_attempts ? "; retried from its newest checkpoint" : "; no attempts left");
+      } else if (r.state == "queued") {
+        state = "queued";
+        why = fmt::format("on SLURM, task {}: not submitted again", r.slurm_job);
       } else if (r.state == "interrupted" || r.state == "running") {
         state = r.state == "running" ? "running" : "to resume";
         why = fmt::format("{} at t = {:.4g} of {:.4g} s ({}): resumes from its newest checkpoint",
                           r.state, t, c.end_time, r.error.empty() ? "lease" : r.error);
       }
     }
-    if (state != "done" && state != "running" && !(state == "failed" && why.find("no attempts") != std::string::npos))
+    if (state != "done" && state != "running" && state != "queued" && !(state == "failed" && why.find("no attempts") != std::string::npos))
       ++to_run;
     out << fmt::format("{:<16}  {:<11}  {:>11.3g}  {}\n{:<16}  {:<11}  {:>11}  {}\n", c.id, state, c.cost, c.label, "", "",
                        "", why);
   }
   out << fmt::format("{} of {} cases would run (cost: expected particle-steps)\n", to_run, st.cases.size());
   return 0;
+}
+
+void settle_study(const std::string& results, const std::string& study, std::ostream& out) {
+  const std::string path = database_of(results, study);
+  if (path.empty()) return;
+  const std::string dir = (fs::path(results) / study).string();
+  try {
+    StudyLock lock(dir + "/runner.lock");
+    Database db(path);
+    CaseStore store(db, fs::absolute(dir).string());
+    std::vector<std::string> notes;
+    store.reconcile(notes);
+    reconcile_slurm(store, study, notes);
+    for (const auto& n : notes) out << n << "\n";
+  } catch (const jetsph::InputError&) {  // a runner holds it and keeps the database current
+  }
 }
 
 int print_status(const std::string& results, const std::string& study, std::ostream& out) {
@@ -93,25 +113,32 @@ int print_status(const std::string& results, const std::string& study, std::ostr
       runner_alive = false;
       std::vector<std::string> notes;
       store.reconcile(notes);
+      reconcile_slurm(store, name, notes);
       for (const auto& n : notes) out << n << "\n";
     } catch (const jetsph::InputError&) {  // a runner holds it: report what it recorded
     }
     std::map<std::string, int> counts;
     const auto rows = store.cases();
     for (const auto& r : rows) ++counts[r.state];
-    out << fmt::format("study {}: {} cases: {} done, {} running, {} interrupted, {} failed, {} new; runner {}; disk {:.1f} MB\n",
-                       name, rows.size(), counts["done"], counts["running"], counts["interrupted"], counts["failed"],
-                       counts["new"], runner_alive ? "running" : "not running",
+    out << fmt::format("study {}: {} cases: {} done, {} running, {} queued, {} interrupted, {} failed, {} new; runner {}; "
+                       "disk {:.1f} MB\n",
+                       name, rows.size(), counts["done"], counts["running"], counts["queued"], counts["interrupted"],
+                       counts["failed"], counts["new"], runner_alive ? "running" : "not running",
                        static_cast<double>(disk_use(dir)) / 1e6);
     for (const auto& r : rows) {
       if (r.state == "running") {
         const double t = simulated_time_of(store.folder(r.id));
-        out << fmt::format("  running {} ({}): t = {:.4g} of {:.4g} s ({:.0f} %), {} pid {}{}, since {}, heartbeat {}\n",
-                           r.id, r.label, t, r.end_time, r.end_time > 0 ? 100 * t / r.end_time : 0.0, r.host, r.pid,
-                           r.slurm_job.empty() ? "" : ", SLURM job " + r.slurm_job, r.started, r.heartbeat);
+        out << fmt::format("  running {} ({}): t = {:.4g} of {:.4g} s ({:.0f} %), {}, since {}, heartbeat {}\n", r.id,
+                           r.label, t, r.end_time, r.end_time > 0 ? 100 * t / r.end_time : 0.0,
+                           r.slurm_job.empty() ? fmt::format("{} pid {}", r.host, r.pid)
+                                               : fmt::format("SLURM task {} on {} (restart {})", r.slurm_job, r.host,
+                                                             r.slurm_restarts),
+                           r.started, r.heartbeat);
+      } else if (r.state == "queued") {
+        out << fmt::format("  queued {} ({}): SLURM task {}, submitted {}\n", r.id, r.label, r.slurm_job, r.started);
       } else if (r.state == "failed" || r.state == "interrupted") {
-        out << fmt::format("  {} {} ({}), {} launches, {} failures: {}\n", r.state, r.id, r.label, r.attempts,
-                           r.failures, r.error);
+        out << fmt::format("  {} {} ({}), {} launches, {} failures{}: {}\n", r.state, r.id, r.label, r.attempts,
+                           r.failures, r.slurm_job.empty() ? "" : ", SLURM task " + r.slurm_job, r.error);
       }
     }
   }

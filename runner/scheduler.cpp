@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "case_store.hpp"
+#include "cluster.hpp"
 #include "errors.hpp"
 #include "fnv1a.hpp"
 #include "process.hpp"
@@ -43,27 +44,6 @@ struct Running {
   Clock::time_point started;
   double end_time;
 };
-
-// Why a case failed, in a line: metrics.json's failure, else the log's error line.
-std::string failure_reason(const std::string& folder, int code) {
-  try {
-    std::ifstream in(fs::path(folder) / "metrics.json");
-    if (in) {
-      const auto m = nlohmann::json::parse(in);
-      if (m.contains("failure")) {
-        const auto& f = m["failure"];
-        return fmt::format("exit {}: {} (step {}, t = {} s)", code, f.value("reason", std::string("?")),
-                           f.value("step", 0), f.value("time", 0.0));
-      }
-    }
-  } catch (const std::exception&) {
-  }
-  std::ifstream log(fs::path(folder) / "log.txt");
-  std::string line, error;
-  while (std::getline(log, line))
-    if (line.rfind("error: ", 0) == 0) error = line;
-  return fmt::format("exit {}{}", code, error.empty() ? "" : ": " + error);
-}
 
 std::string duration_text(double s) {
   if (!(s >= 0) || s > 1e7) return "?";
@@ -97,6 +77,7 @@ int run_study(const Study& st, const RunSettings& settings) {
       notes.push_back(fmt::format("reconcile: pid {} of case {} does not stop: left as running", pid, id));
   }
   if (!notes.empty()) store.reconcile(notes);
+  reconcile_slurm(store, st.name, notes);  // cases SLURM holds (queued, running) are not run here
   for (const auto& n : notes) std::cout << n << "\n";
 
   const std::string version = JETSPH_VERSION;
@@ -136,18 +117,9 @@ int run_study(const Study& st, const RunSettings& settings) {
   auto launch = [&](const std::string& id) {
     const Case& c = by_id[id];
     const std::string folder = store.folder(id);
-    fs::create_directories(folder);
+    write_case_file(folder, st, c);
     fs::remove(folder + "/metrics.json");  // an earlier attempt's: never read as this one's result
-    nlohmann::json about = {{"study", st.name}, {"study_file", st.file}, {"id", id}, {"label", c.label},
-                            {"scene", st.scene}, {"overrides", c.overrides}, {"resolved", c.resolved}};
-    std::ofstream(folder + "/case.json") << about.dump(2) << "\n";
-    std::vector<std::string> argv = {settings.jetsph, "run", st.scene, "--out", folder, "--threads",
-                                     std::to_string(threads), "--quiet",
-                                     fresh_start.erase(id) ? "--overwrite" : "--resume"};
-    for (const auto& o : c.overrides) {
-      argv.push_back("--set");
-      argv.push_back(o);
-    }
+    const auto argv = jetsph_argv(settings.jetsph, folder, threads, fresh_start.erase(id) ? "--overwrite" : "--resume");
     const pid_t pid = spawn_case(argv, folder + "/jetsph.out");
     try {
       store.mark_running(id, pid, process_start_time(pid), version, bin_hash);
@@ -269,13 +241,16 @@ int run_study(const Study& st, const RunSettings& settings) {
   const double makespan = std::chrono::duration<double>(Clock::now() - t0).count();
   std::map<std::string, int> counts;
   for (const auto& row : store.cases()) ++counts[row.state];
-  std::cout << fmt::format("study {}: {} done, {} failed, {} interrupted, {} new, in {}\n", st.name, counts["done"],
-                           counts["failed"], counts["interrupted"], counts["new"], duration_text(makespan));
+  const int on_slurm = counts["queued"] + counts["running"];
+  std::cout << fmt::format("study {}: {} done, {} failed, {} interrupted, {} new{}, in {}\n", st.name, counts["done"],
+                           counts["failed"], counts["interrupted"], counts["new"],
+                           on_slurm ? fmt::format(", {} on SLURM (jetsweep status)", on_slurm) : "",
+                           duration_text(makespan));
   const bool jets = std::any_of(st.cases.begin(), st.cases.end(), [](const Case& c) {
     return c.resolved.find("scene.kind = \"jet\"") != std::string::npos;
   });
   if (settings.print_table && jets) print_pinch_off(db, st.name, "table", std::cout);
-  if (stops_sent || counts["interrupted"] > 0 || counts["new"] > 0) return 4;  // resume with the same command
+  if (stops_sent || counts["interrupted"] > 0 || counts["new"] > 0 || on_slurm > 0) return 4;  // not all done yet
   return counts["failed"] > 0 ? 1 : 0;
 }
 

@@ -12,7 +12,8 @@
 //    records them as interrupted and exits 4. A second Ctrl-C kills the cases at once (they stay
 //    resumable from their previous checkpoint).
 //  * Finished cases lose their checkpoints (retention), unless --keep-checkpoints.
-// Exit: 0 all done, 1 some failed, 2 bad input or another runner holds the study, 4 interrupted.
+// Exit: 0 all done, 1 some failed, 2 bad input or another runner holds the study, 4 interrupted (or
+// cases still on SLURM, which `run` leaves to it: cluster.hpp).
 #pragma once
 #include <string>
 

@@ -45,3 +45,21 @@ add_executable(stability_tests stability/test_stability.cpp)
 target_link_libraries(stability_tests PRIVATE jetsph_core GTest::gtest_main)
 target_compile_definitions(stability_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(stability_tests PROPERTIES LABELS stability TIMEOUT 900)
+
+# jetsweep on a real single-node SLURM (label "slurm", in the default run): the fixture starts
+# slurmctld, slurmd and munge on localhost (tests/slurm/start-slurm.sh, root; it installs the
+# Debian packages when they are missing) and stops them afterwards.
+set(SLURM_CI_ROOT /tmp/jetsph-slurm-ci)
+add_test(NAME slurm_start COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/start-slurm.sh)
+add_test(NAME slurm_stop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/stop-slurm.sh)
+set_tests_properties(slurm_start PROPERTIES FIXTURES_SETUP slurm LABELS slurm TIMEOUT 600
+  ENVIRONMENT "SLURM_CI_ROOT=${SLURM_CI_ROOT};SLURM_CI_PORT=6917")
+set_tests_properties(slurm_stop PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm
+  ENVIRONMENT "SLURM_CI_ROOT=${SLURM_CI_ROOT}")
+add_executable(slurm_tests slurm/test_slurm.cpp)
+target_link_libraries(slurm_tests PRIVATE GTest::gtest_main SQLite::SQLite3 nlohmann_json::nlohmann_json)
+target_compile_definitions(slurm_tests PRIVATE JETSWEEP_BIN="$<TARGET_FILE:jetsweep>"
+  JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
+add_dependencies(slurm_tests jetsweep jetsph)
+gtest_discover_tests(slurm_tests PROPERTIES LABELS slurm TIMEOUT 600 FIXTURES_REQUIRED slurm
+  ENVIRONMENT "SLURM_CONF=${SLURM_CI_ROOT}/etc/slurm.conf")

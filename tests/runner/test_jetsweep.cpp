@@ -15,65 +15,7 @@
 
 namespace fs = std::filesystem;
 
-namespace {
-
-const std::string kSweep = JETSWEEP_BIN;
-const std::string kScenes = JETSPH_SCENES;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path fresh(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("jetsweep-" + name);
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-// A 4-case study: two velocities times two (zipped) fluids, coarse jets of end_time seconds.
-fs::path tiny_study(const fs::path& dir, double end_time, const std::string& extra = "") {
-  const fs::path p = dir / "tiny.toml";
-  std::ofstream(p) << "[study]\nname = \"tiny\"\nscene = \"" << kScenes << "/jet-steady-coarse.toml\"\n" << extra
-                   << "[set]\n\"scene.end_time\" = " << end_time
-                   << "\n\"output.checkpoint_interval\" = 0.005\n"
-                      "[axes]\n\"jet.mean_velocity\" = [0.3, 0.38]\n"
-                      "[zip]\n\"fluid.kinematic_viscosity\" = [1.207e-6, 1.315e-6]\n"
-                      "\"fluid.surface_tension\" = [73.77e-3, 74.20e-3]\n";
-  return p;
-}
-
-int sweep(const std::string& args, const fs::path& capture) {
-  const std::string cmd = kSweep + " " + args + " > " + capture.string() + " 2>&1";
-  return WEXITSTATUS(std::system(cmd.c_str()));
-}
-
-std::string sql(const fs::path& db, const std::string& query) {
-  sqlite3* h = nullptr;
-  sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr);
-  std::string out;
-  auto cb = [](void* o, int n, char** v, char**) {
-    auto& s = *static_cast<std::string*>(o);
-    for (int i = 0; i < n; ++i) s += std::string(i ? "|" : "") + (v[i] ? v[i] : "NULL");
-    s += "\n";
-    return 0;
-  };
-  char* err = nullptr;
-  if (sqlite3_exec(h, query.c_str(), cb, &out, &err) != SQLITE_OK) out = std::string("ERROR ") + err;
-  sqlite3_close(h);
-  return out;
-}
-
-int count_of(const std::string& text, const std::string& what) {
-  int n = 0;
-  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
-
-}  // namespace
+#include "sweep_helper.hpp"
 
 TEST(Jetsweep, FourCasesRunAndTheQueryAgreesWithEachCasesMetrics) {
   const fs::path dir = fresh("e2e"), out = dir / "out.txt";
@@ -203,4 +145,35 @@ TEST(Jetsweep, ACrashIsAFailureNotAnInterruption) {
   EXPECT_EQ(sql(db, "SELECT state, failures, attempts FROM cases"), "failed|2|2\n");
   EXPECT_NE(sql(db, "SELECT error FROM cases").find("crashed: signal 6"), std::string::npos)
       << sql(db, "SELECT error FROM cases");
+}
+
+TEST(Jetsweep, ADatabaseOfTheLastVersionIsMigratedWithItsRows) {
+  // jetsweep 0.2.0's cases table had no state 'queued' (SLURM) and no slurm_restarts: opening such
+  // a database rebuilds the table with the current schema and keeps every row.
+  const fs::path dir = fresh("migrate"), out = dir / "out.txt";
+  fs::create_directories(dir / "results" / "old");
+  const fs::path db = dir / "results" / "old" / "study.sqlite";
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+  const char* old_schema =
+      "CREATE TABLE studies(name TEXT PRIMARY KEY, file TEXT, scene TEXT, description TEXT, updated TEXT);"
+      "CREATE TABLE cases(id TEXT PRIMARY KEY, study TEXT NOT NULL, label TEXT, overrides TEXT, resolved TEXT,"
+      " in_study INTEGER NOT NULL DEFAULT 1, state TEXT NOT NULL DEFAULT 'new'"
+      " CHECK (state IN ('new', 'running', 'interrupted', 'done', 'failed')),"
+      " attempts INTEGER NOT NULL DEFAULT 0, failures INTEGER NOT NULL DEFAULT 0, timeouts INTEGER NOT NULL DEFAULT 0,"
+      " exit_code INTEGER, error TEXT, started TEXT, finished TEXT, host TEXT, pid INTEGER, pid_start TEXT,"
+      " heartbeat TEXT, slurm_job TEXT, folder TEXT, cost REAL, end_time REAL, simulated_time REAL,"
+      " wall_seconds REAL, code_version TEXT, binary_hash TEXT);"
+      "INSERT INTO studies(name) VALUES ('old');"
+      "INSERT INTO cases(id, study, label, overrides, state, attempts, error) VALUES"
+      " ('00000000000000aa', 'old', 'a', '[]', 'interrupted', 2, 'stopped');";
+  ASSERT_EQ(sqlite3_exec(h, old_schema, nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(h);
+  ASSERT_EQ(sweep("status old --results " + (dir / "results").string(), out), 0) << slurp(out);
+  EXPECT_NE(slurp(out).find("1 interrupted"), std::string::npos) << slurp(out);
+  EXPECT_EQ(sql(db, "SELECT id, state, attempts, error, slurm_restarts FROM cases"),
+            "00000000000000aa|interrupted|2|stopped|0\n");
+  EXPECT_NE(sql(db, "SELECT sql FROM sqlite_master WHERE name = 'cases'").find("'queued'"), std::string::npos);
+  EXPECT_EQ(sql(db, "SELECT count(*) FROM pinch_off_by_re"), "1\n") << "the view is back";
+  EXPECT_EQ(sql(db, "PRAGMA integrity_check"), "ok\n");
 }
