@@ -125,7 +125,9 @@ void BM_StepCollision(benchmark::State& state) {
   }
   report_step(state, *b.solver, steps + 3);
 }
-BENCHMARK(BM_StepCollision)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
+// A fixed number of steps: the scene evolves as it steps (the drops meet), so a time-based count
+// would give 1 and 2 threads different work.
+BENCHMARK(BM_StepCollision)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(12);
 
 const char* kJet = R"(
 [scene]
@@ -168,7 +170,7 @@ void BM_StepJet(benchmark::State& state) {
   }
   report_step(state, *b.solver, steps + 3);
 }
-BENCHMARK(BM_StepJet)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
+BENCHMARK(BM_StepJet)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(6);
 
 }  // namespace
 

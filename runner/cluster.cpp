@@ -42,6 +42,16 @@ nlohmann::json exec_record(const std::string& folder, const std::string& job) {
 
 std::string array_of(const std::string& job) { return job.substr(0, job.find('_')); }
 
+// An sbatch that failed or was interrupted may still have been accepted (a timeout on the reply):
+// its cases stay "submitting" until SLURM has had this long to show the array.
+constexpr double kSubmitGrace = 120;
+
+double seconds_since(const std::string& iso) {
+  std::tm tm{};
+  if (!strptime(iso.c_str(), "%Y-%m-%dT%H:%M:%SZ", &tm)) return 1e9;
+  return std::difftime(std::time(nullptr), timegm(&tm));
+}
+
 // A case handed over with "submitting:TOKEN:INDEX": its sbatch had not answered when the runner
 // stopped. The array is found by its token (squeue's %k, or an exec.json written by one of its
 // tasks); if there is none, sbatch never took it.
@@ -80,8 +90,14 @@ void reconcile_slurm(CaseStore& store, const std::string& study, std::vector<std
     const std::string folder = store.folder(r.id);
     if (r.slurm_job.rfind("submitting:", 0) == 0) {
       const std::string job = settle_submission(store, r, live);
+      if (job.empty() && seconds_since(r.started) < kSubmitGrace) {
+        log.push_back(fmt::format("slurm: {} ({}): its submission is not confirmed yet: asked again later", r.id,
+                                  r.label));
+        continue;
+      }
       if (job.empty()) {
-        store.mark_ended(r.id, "interrupted", -1, "its submission was not confirmed by sbatch");
+        store.mark_ended(r.id, "interrupted", -1,
+                         fmt::format("its submission was not confirmed by sbatch within {} s", kSubmitGrace));
         log.push_back(fmt::format("slurm: {} ({}): sbatch never took it: interrupted", r.id, r.label));
         continue;
       }
@@ -91,6 +107,13 @@ void reconcile_slurm(CaseStore& store, const std::string& study, std::vector<std
     const nlohmann::json e = exec_record(folder, r.slurm_job);
     const int restarts = e.is_null() ? r.slurm_restarts : e.value("restart_count", 0);
     const int timeouts = e.is_null() ? r.timeouts : e.value("timeouts", 0);
+    std::string why;
+    if (finished_result(folder, r.id) && store.ingest(r.id, 0, why)) {  // also while its task runs on
+      store.set_slurm_state(r.id, "done", r.slurm_job, e.is_null() ? r.host : e.value("host", r.host), restarts,
+                            timeouts);
+      log.push_back(fmt::format("slurm: {} ({}) done (task {})", r.id, r.label, r.slurm_job));
+      continue;
+    }
     if (const auto it = live.find(r.slurm_job); it != live.end()) {
       const bool running = it->second.state == "RUNNING" && !e.is_null() && e.value("state", "") == "running";
       const std::string state = running ? "running" : "queued";
@@ -98,11 +121,8 @@ void reconcile_slurm(CaseStore& store, const std::string& study, std::vector<std
       store.set_slurm_state(r.id, state, r.slurm_job, host, restarts, timeouts);
       continue;
     }
-    // The task has ended: the case folder says how.
-    std::string why;
-    if (store.ingest(r.id, 0, why)) {
-      log.push_back(fmt::format("slurm: {} ({}) done (task {})", r.id, r.label, r.slurm_job));
-    } else if (!e.is_null() && e.value("state", "") == "failed") {
+    // The task has ended and the case is not done: the case folder says why.
+    if (!e.is_null() && e.value("state", "") == "failed") {
       store.mark_ended(r.id, "failed", e.value("exit_code", -1), e.value("error", std::string("failed")));
       log.push_back(fmt::format("slurm: {} ({}) FAILED (task {}): {}", r.id, r.label, r.slurm_job, e.value("error", "")));
     } else {
@@ -124,6 +144,12 @@ std::string new_token() {
   return fmt::format("{:08x}{:08x}{:x}", rd(), rd(), static_cast<unsigned>(getpid()));
 }
 
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 std::string sbatch_script(const SubmitSettings& s, const Study& st, const std::string& tasks_file,
                           const std::string& log_pattern, const std::string& token, std::size_t tasks, int threads) {
   std::string script = "#!/bin/bash\n# written by jetsweep submit: one task per line of " + tasks_file + "\n";
@@ -134,8 +160,9 @@ std::string sbatch_script(const SubmitSettings& s, const Study& st, const std::s
   script += fmt::format("#SBATCH --requeue\n#SBATCH --signal=B:USR1@{}\n", s.signal_margin);
   if (!s.time.empty()) script += fmt::format("#SBATCH --time={}\n", s.time);
   if (!s.partition.empty()) script += fmt::format("#SBATCH --partition={}\n", s.partition);
+  for (const auto& a : s.sbatch_args) script += fmt::format("#SBATCH {}\n", a);
   // exec: the worker is the batch shell's own process, so --signal=B: reaches it.
-  script += fmt::format("exec '{}' exec '{}'\n", s.jetsweep, tasks_file);
+  script += fmt::format("exec {} exec {}\n", shell_quote(s.jetsweep), shell_quote(tasks_file));
   return script;
 }
 
@@ -143,11 +170,16 @@ int wait_for_slurm(CaseStore& store, Database& db, const Study& st, const Submit
   auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
   while (true) {
     std::vector<std::string> log;
+    store.reconcile(log);  // a local case whose process is gone (the lock is ours: nobody else settles it)
     reconcile_slurm(store, st.name, log);
     for (const auto& l : log) std::cout << l << "\n";
     std::map<std::string, int> counts;
-    for (const auto& r : store.cases()) ++counts[r.state];
-    const bool on_slurm = counts["queued"] + counts["running"] > 0;
+    int held = 0;  // by SLURM: queued, or running as a task
+    for (const auto& r : store.cases()) {
+      ++counts[r.state];
+      if (r.state == "queued" || (r.state == "running" && !r.slurm_job.empty())) ++held;
+    }
+    const bool on_slurm = held > 0;
     if (!on_slurm || std::chrono::steady_clock::now() - last > std::chrono::seconds(60)) {
       std::cout << fmt::format("study {}: {} done, {} running, {} queued, {} interrupted, {} failed, {} new\n", st.name,
                                counts["done"], counts["running"], counts["queued"], counts["interrupted"],
@@ -244,10 +276,23 @@ int submit_study(const Study& st, const SubmitSettings& s) {
     try {
       array = sbatch(base + ".sh");
     } catch (const std::exception& e) {
-      for (const auto& id : ids) store.mark_ended(id, "interrupted", -1, fmt::format("not submitted: {}", e.what()));
+      // A failed sbatch may still have been accepted (its reply timed out): asked by the token.
       std::cout << fmt::format("error: {}\n", e.what());
       ++failed_submissions;
-      continue;
+      try {
+        for (const auto& [key, t] : live_tasks(slurm_job_name(st.name)))
+          if (t.token == token) array = t.array;
+      } catch (const std::exception& again) {  // SLURM cannot be asked: the cases stay "submitting"
+        std::cout << fmt::format("  and SLURM cannot be asked ({}): the cases are settled by the next submit, run "
+                                 "or status\n", again.what());
+        continue;
+      }
+      if (array.empty()) {
+        for (const auto& id : ids) store.mark_ended(id, "interrupted", -1, fmt::format("not submitted: {}", e.what()));
+        continue;
+      }
+      std::cout << fmt::format("  but SLURM has the array (job {}): kept\n", array);
+      --failed_submissions;
     }
     // Test hook: the runner dies after sbatch took the array and before the database knows its id.
     if (const char* f = std::getenv("JETSWEEP_FAULT"); f && std::string(f) == "die-after-sbatch") _exit(137);

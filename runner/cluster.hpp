@@ -35,7 +35,8 @@ struct SubmitSettings {
   std::string results = "results";
   std::string jetsph, jetsweep;  // absolute paths of the executables the tasks run
   std::string partition, time;   // sbatch --partition, --time (empty: the cluster's defaults)
-  int throttle = 0;              // at most this many tasks at once (0: no limit)
+  std::vector<std::string> sbatch_args;  // more #SBATCH lines: --account=A, --qos=Q, --mem=4G, ...
+  int throttle = 0;              // at most this many tasks of each array at once (0: no limit)
   int cases_per_task = 1;
   int threads_per_case = 0;      // 0: the study's
   int max_array_size = 0;        // 0: the cluster's MaxArraySize

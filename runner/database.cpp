@@ -9,10 +9,7 @@ namespace jetsweep {
 
 namespace {
 
-constexpr const char* kSchema = R"sql(
-CREATE TABLE IF NOT EXISTS studies(
-  name TEXT PRIMARY KEY, file TEXT, scene TEXT, description TEXT, updated TEXT);
-CREATE TABLE IF NOT EXISTS cases(
+constexpr const char* kCasesColumns = R"sql((
   id TEXT PRIMARY KEY, study TEXT NOT NULL, label TEXT, overrides TEXT, resolved TEXT,
   in_study INTEGER NOT NULL DEFAULT 1,
   state TEXT NOT NULL DEFAULT 'new'
@@ -21,7 +18,11 @@ CREATE TABLE IF NOT EXISTS cases(
   exit_code INTEGER, error TEXT, started TEXT, finished TEXT,
   host TEXT, pid INTEGER, pid_start TEXT, heartbeat TEXT, slurm_job TEXT,
   slurm_restarts INTEGER NOT NULL DEFAULT 0, folder TEXT, cost REAL, end_time REAL, simulated_time REAL, wall_seconds REAL,
-  code_version TEXT, binary_hash TEXT);
+  code_version TEXT, binary_hash TEXT))sql";
+
+constexpr const char* kOtherTables = R"sql(
+CREATE TABLE IF NOT EXISTS studies(
+  name TEXT PRIMARY KEY, file TEXT, scene TEXT, description TEXT, updated TEXT);
 CREATE TABLE IF NOT EXISTS params(
   case_id TEXT NOT NULL REFERENCES cases(id), key TEXT NOT NULL, value TEXT, real REAL,
   PRIMARY KEY (case_id, key));
@@ -53,6 +54,8 @@ CREATE VIEW IF NOT EXISTS pinch_off_by_re AS
   ORDER BY reynolds, pulsation_amplitude, c.id;
 )sql";
 
+std::string schema() { return std::string("CREATE TABLE IF NOT EXISTS cases") + kCasesColumns + ";" + kOtherTables; }
+
 // A database of jetsweep 0.1/0.2 has no state 'queued' (SLURM) and no slurm_restarts: its cases
 // table is rebuilt with the current schema (SQLite cannot alter a CHECK), the rows copied over.
 void migrate(Database& db) {
@@ -60,16 +63,22 @@ void migrate(Database& db) {
   std::string sql;
   while (s.step()) sql = s.text(0);
   if (sql.empty() || sql.find("'queued'") != std::string::npos) return;
+  // SQLite's procedure for a schema change (https://www.sqlite.org/lang_altertable.html): a new
+  // table, the rows copied, the old one dropped, the new one renamed. Renaming the *old* table
+  // instead would rewrite the other tables' REFERENCES cases(id) to the dropped name.
   db.exec("PRAGMA foreign_keys = OFF");
   db.transaction([&] {
-    db.exec("DROP VIEW IF EXISTS pinch_off_by_re; ALTER TABLE cases RENAME TO cases_old");
-    db.exec(kSchema);
-    db.exec("INSERT INTO cases(id, study, label, overrides, resolved, in_study, state, attempts, failures, timeouts, "
+    db.exec("DROP VIEW IF EXISTS pinch_off_by_re");
+    db.exec(std::string("CREATE TABLE cases_new") + kCasesColumns);
+    db.exec("INSERT INTO cases_new(id, study, label, overrides, resolved, in_study, state, attempts, failures, timeouts, "
             "exit_code, error, started, finished, host, pid, pid_start, heartbeat, slurm_job, folder, cost, end_time, "
             "simulated_time, wall_seconds, code_version, binary_hash) SELECT id, study, label, overrides, resolved, "
             "in_study, state, attempts, failures, timeouts, exit_code, error, started, finished, host, pid, pid_start, "
             "heartbeat, slurm_job, folder, cost, end_time, simulated_time, wall_seconds, code_version, binary_hash "
-            "FROM cases_old; DROP TABLE cases_old");
+            "FROM cases; DROP TABLE cases; ALTER TABLE cases_new RENAME TO cases");
+    db.exec(schema());  // the view again
+    auto check = db.prepare("PRAGMA foreign_key_check");
+    if (check.step()) throw std::runtime_error(fmt::format("{}: migration broke a foreign key ({})", db.path(), check.text(0)));
   });
   db.exec("PRAGMA foreign_keys = ON");
 }
@@ -124,7 +133,7 @@ Database::Database(const std::string& path) : path_(path) {
   exec("PRAGMA journal_mode = WAL");
   exec("PRAGMA synchronous = NORMAL");
   exec("PRAGMA foreign_keys = ON");
-  exec(kSchema);
+  exec(schema());
   migrate(*this);
 }
 Database::~Database() { sqlite3_close(db_); }

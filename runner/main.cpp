@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   submit->add_option("study", study_file, "study file (TOML)")->required();
   submit->add_option("--partition", submit_settings.partition, "sbatch --partition");
   submit->add_option("--time", submit_settings.time, "sbatch --time (per task), e.g. 2:00:00");
-  submit->add_option("--throttle", submit_settings.throttle, "at most N tasks at once (the array's %N)")
+  submit->add_option("--throttle", submit_settings.throttle, "at most N tasks of each array at once (the array's %N)")
       ->check(CLI::PositiveNumber);
   submit->add_option("--cases-per-task", submit_settings.cases_per_task, "cases run one after the other by each task")
       ->check(CLI::PositiveNumber);
@@ -92,6 +92,9 @@ int main(int argc, char** argv) {
                      "seconds before the time limit at which a task checkpoints (120)")
       ->check(CLI::PositiveNumber);
   submit->add_option("--jetsph", submit_settings.jetsph, "the solver executable (as the compute nodes see it)");
+  submit->add_option("--jetsweep", submit_settings.jetsweep, "this executable as the compute nodes see it (default: this one)");
+  submit->add_option("--sbatch-arg", submit_settings.sbatch_args,
+                     "one more sbatch option for the script, e.g. --sbatch-arg=--account=A (repeatable)");
   submit->add_flag("--rerun-outdated", submit_settings.rerun_outdated, "re-run cases done by another code version");
   submit->add_flag("--keep-checkpoints", submit_settings.keep_checkpoints, "keep the checkpoints of finished cases");
   submit->add_flag("--wait", submit_settings.wait, "stay until SLURM holds no case of the study, ingesting results");
@@ -126,7 +129,7 @@ int main(int argc, char** argv) {
     if (*submit) {
       submit_settings.results = results;
       submit_settings.jetsph = fs::absolute(submit_settings.jetsph).string();
-      submit_settings.jetsweep = fs::canonical("/proc/self/exe").string();
+      if (submit_settings.jetsweep.empty()) submit_settings.jetsweep = fs::canonical("/proc/self/exe").string();
       if (!fs::exists(submit_settings.jetsph)) {
         std::cerr << fmt::format("error: the solver {} does not exist (--jetsph PATH or $JETSPH_BIN)\n",
                                  submit_settings.jetsph);

@@ -17,13 +17,16 @@
 
 namespace jetsweep {
 
-pid_t spawn_case(const std::vector<std::string>& argv, const std::string& output) {
+pid_t spawn_case(const std::vector<std::string>& argv, const std::string& output, const std::string& lock,
+                 bool own_group) {
   const pid_t parent = getpid();
+  const std::string held = "jetsweep: another worker holds " + lock + ": not started\n";
+  const std::string failed = "jetsweep: cannot take the lock " + lock + " (does the file system support flock?)\n";
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(fmt::format("fork failed: {}", std::strerror(errno)));
   if (pid > 0) return pid;
   // Child: only async-signal-safe calls until exec.
-  setpgid(0, 0);
+  if (own_group) setpgid(0, 0);
   prctl(PR_SET_PDEATHSIG, SIGTERM);
   if (getppid() != parent) _exit(4);  // the runner died between fork and prctl
   const int fd = open(output.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
@@ -32,7 +35,25 @@ pid_t spawn_case(const std::vector<std::string>& argv, const std::string& output
     dup2(fd, STDERR_FILENO);
     if (fd > STDERR_FILENO) close(fd);
   }
-  for (int other = STDERR_FILENO + 1; other < 1024; ++other) close(other);  // the lock, the database
+  int keep = STDERR_FILENO;
+  if (!lock.empty()) {  // the case's lock, on descriptor 3, inherited by the solver
+    const int lfd = open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+    if (lfd < 0 || dup2(lfd, 3) < 0) {
+      if (write(STDERR_FILENO, failed.data(), failed.size()) < 0) {
+      }
+      _exit(kLockError);
+    }
+    if (lfd != 3) close(lfd);
+    if (flock(3, LOCK_EX | LOCK_NB) != 0) {
+      const bool busy = errno == EWOULDBLOCK;
+      const std::string& why = busy ? held : failed;
+      if (write(STDERR_FILENO, why.data(), why.size()) < 0) {
+      }
+      _exit(busy ? kLockHeld : kLockError);
+    }
+    keep = 3;
+  }
+  for (int other = keep + 1; other < 1024; ++other) close(other);  // the runner's lock, the database
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);

@@ -14,8 +14,16 @@
 
 namespace jetsweep {
 
-// Starts `argv` with stdout and stderr to `output`; returns its pid.
-pid_t spawn_case(const std::vector<std::string>& argv, const std::string& output);
+// Starts `argv` with stdout and stderr to `output`; returns its pid. With `lock` (the case's
+// cases/<id>/case.lock), the child takes an exclusive flock on it before the exec, so the solver
+// itself holds the case for as long as it runs, whichever worker (local runner or SLURM task)
+// launched it; if another process holds it the child exits kLockHeld at once, if the lock cannot
+// be taken at all (a file system without flock) kLockError. `own_group`: a new process group (the
+// local runner's cases, so a terminal's Ctrl-C reaches only the runner); a SLURM task's solver
+// stays in the job's group, where SLURM's signals reach it.
+constexpr int kLockHeld = 75, kLockError = 76;
+pid_t spawn_case(const std::vector<std::string>& argv, const std::string& output, const std::string& lock = "",
+                 bool own_group = true);
 
 std::string process_start_time(pid_t pid);  // "" if there is no such process
 bool process_alive(pid_t pid, const std::string& start_time);

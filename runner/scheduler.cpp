@@ -120,7 +120,7 @@ int run_study(const Study& st, const RunSettings& settings) {
     write_case_file(folder, st, c);
     fs::remove(folder + "/metrics.json");  // an earlier attempt's: never read as this one's result
     const auto argv = jetsph_argv(settings.jetsph, folder, threads, fresh_start.erase(id) ? "--overwrite" : "--resume");
-    const pid_t pid = spawn_case(argv, folder + "/jetsph.out");
+    const pid_t pid = spawn_case(argv, folder + "/jetsph.out", folder + "/case.lock");
     try {
       store.mark_running(id, pid, process_start_time(pid), version, bin_hash);
     } catch (...) {  // an untracked case must not run on: stop and reap it
@@ -143,6 +143,13 @@ int run_study(const Study& st, const RunSettings& settings) {
     const bool stopped = code == 4 || sig == SIGTERM || sig == SIGINT || sig == SIGKILL || sig == SIGHUP ||
                          sig == SIGUSR1 || (signalled && stops_sent);
     std::string why;
+    if (!signalled && (code == kLockHeld || code == kLockError)) {  // never started: not a failure of the case
+      const std::string reason = code == kLockHeld ? "another worker (a SLURM task?) holds its case.lock: left to it"
+                                                   : "its case.lock cannot be taken (file system without flock?)";
+      store.mark_ended(r.id, "interrupted", code, reason);
+      std::cout << fmt::format("{}not started {} ({}): {}\n", tty ? "\r\033[K" : "", r.id, r.label, reason);
+      return;
+    }
     if (code == 0 && store.ingest(r.id, 0, why)) {
       ++done_now;
       if (!settings.keep_checkpoints) fs::remove_all(folder + "/checkpoints");

@@ -81,7 +81,12 @@ std::string first_line(const std::string& s) {
 bool slurm_present() { return on_path("sbatch") && on_path("squeue") && on_path("scancel"); }
 
 std::map<std::string, SlurmTask> live_tasks(const std::string& job_name) {
-  const CommandResult r = run_command({"squeue", "--noheader", "--array", "--name", job_name, "--format", "%F|%K|%T|%k"});
+  // --all: hidden partitions too; --states: every state in which a task is not over, whatever the
+  // user's $SQUEUE_STATES says.
+  const CommandResult r = run_command({"squeue", "--noheader", "--all", "--array", "--name", job_name, "--states",
+                                       "PENDING,RUNNING,SUSPENDED,COMPLETING,CONFIGURING,REQUEUED,REQUEUE_HOLD,"
+                                       "REQUEUE_FED,RESIZING,SIGNALING,STAGE_OUT,STOPPED",
+                                       "--format", "%F|%K|%T|%k"});
   if (r.code != 0)
     throw std::runtime_error(fmt::format("squeue failed (exit {}): {}", r.code, first_line(r.err.empty() ? r.out : r.err)));
   std::map<std::string, SlurmTask> tasks;

@@ -69,10 +69,12 @@ void CellGrid::build(const std::vector<Eigen::Vector3d>& x) {
   std::sort(order.begin(), order.end());
 
   sorted_.resize(n);
+  for (auto& a : sorted_x_) a.resize(n);
   cell_key_.clear();
   cell_start_.clear();
   for (std::size_t s = 0; s < n; ++s) {
     sorted_[s] = order[s].second;
+    for (int a = 0; a < 3; ++a) sorted_x_[a][s] = x[order[s].second][a];
     if (s == 0 || order[s].first != order[s - 1].first) {
       cell_key_.push_back(order[s].first);
       cell_start_.push_back(static_cast<std::uint32_t>(s));
@@ -89,6 +91,12 @@ void CellGrid::build(const std::vector<Eigen::Vector3d>& x) {
     while (table_[s] >= 0) s = (s + 1) & mask_;
     table_[s] = static_cast<std::int64_t>(c);
   }
+}
+
+std::array<std::int64_t, 3> CellGrid::cell_coords(std::size_t c) const {
+  const std::uint64_t k = cell_key_[c], m = (std::uint64_t{1} << 21) - 1;
+  return {static_cast<std::int64_t>((k >> 42) & m) - kOffset, static_cast<std::int64_t>((k >> 21) & m) - kOffset,
+          static_cast<std::int64_t>(k & m) - kOffset};
 }
 
 std::int64_t CellGrid::find(std::uint64_t k) const {

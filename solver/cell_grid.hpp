@@ -21,6 +21,13 @@ class CellGrid {
   // Particles of the cell (c wrapped along periodic axes), as [begin, end) into sorted().
   std::pair<std::uint32_t, std::uint32_t> cell_range(std::array<std::int64_t, 3> c) const;
   const std::vector<std::uint32_t>& sorted() const { return sorted_; }
+  // The positions in cell order, one array per axis (sorted_x(0)[k] is x[sorted()[k]].x()): a
+  // cell's candidates are read from contiguous memory, in loops the compiler vectorises.
+  const std::vector<double>& sorted_x(int axis) const { return sorted_x_[axis]; }
+  // Occupied cells: their count, integer coordinates, and [begin, end) into sorted().
+  std::size_t cells() const { return cell_key_.size(); }
+  std::array<std::int64_t, 3> cell_coords(std::size_t c) const;
+  std::pair<std::uint32_t, std::uint32_t> cell_span(std::size_t c) const { return {cell_start_[c], cell_start_[c + 1]}; }
   double cell_size(int k) const { return cell_[k]; }
 
  private:
@@ -32,6 +39,7 @@ class CellGrid {
   std::array<std::int64_t, 3> ncell_{0, 0, 0};  // cells per period (periodic axes only)
   std::vector<std::pair<std::uint64_t, std::uint32_t>> order_;  // (cell key, particle) sort buffer
   std::vector<std::uint32_t> sorted_;           // particle indices ordered by cell
+  std::array<std::vector<double>, 3> sorted_x_;  // their positions, in the same order
   std::vector<std::uint64_t> cell_key_;         // occupied cells, ascending key
   std::vector<std::uint32_t> cell_start_;       // begin of each occupied cell in sorted_, + end
   std::vector<std::int64_t> table_;             // hash slot -> occupied-cell index or -1

@@ -29,9 +29,9 @@ void Neighbours::build_from(const State& s, const std::vector<Vec3>& x) {
     wall_grid_.build(s.walls.x);
     walls_gridded_ = s.walls.size();
   }
-  fill(s, x, fluid_grid_, x, true, fluid_);
-  fill(s, x, wall_grid_, s.walls.x, false, wall_);
-  if (want_wall_fluid_) fill(s, s.walls.x, fluid_grid_, x, false, wall_fluid_);
+  fill(s.box, fluid_grid_, fluid_grid_, true, fluid_);
+  fill(s.box, fluid_grid_, wall_grid_, false, wall_);
+  if (want_wall_fluid_) fill(s.box, wall_grid_, fluid_grid_, false, wall_fluid_);
   x_ref_ = x;
 }
 
@@ -45,53 +45,131 @@ bool Neighbours::valid_for(const State& s) const {
   return worst <= limit2;
 }
 
-void Neighbours::fill(const State& s, const std::vector<Vec3>& x, const CellGrid& grid,
-                      const std::vector<Vec3>& xj, bool same_set, NeighbourList& out) const {
-  const std::size_t n = x.size();
-  const double r2max = radius_ * radius_;
-  const auto& sorted = grid.sorted();
-  out.offset.assign(n + 1, 0);
+void Neighbours::fill(const Box& box, const CellGrid& query, const CellGrid& target, bool same_set,
+                      NeighbourList& out) const {
+  if (box.any_periodic()) fill_cells<true>(box, query, target, same_set, out);
+  else fill_cells<false>(box, query, target, same_set, out);
+}
 
-  auto visit = [&](std::size_t i, auto&& emit) {
-    const auto c = grid.cell_of(x[i]);
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const auto [b, e] = grid.cell_range({c[0] + dx, c[1] + dy, c[2] + dz});
-          for (std::uint32_t k = b; k < e; ++k) {
-            const std::uint32_t j = sorted[k];
-            if (same_set && j == i) continue;
-            if (s.box.minimum_image(x[i] - xj[j]).squaredNorm() < r2max) emit(j);
-          }
-        }
-  };
-  // One pass: each thread fills the rows of its contiguous block into its own buffer, then the
-  // blocks are copied in order. Every row is sorted, so the lists do not depend on the threads.
+// Cell by cell of the query set: the 27 candidate ranges of a cell are looked up once for all its
+// particles, and the candidates are read in cell order from contiguous memory. Each thread takes
+// a contiguous block of cells (split by particle count) and writes its rows into its own buffer;
+// the rows are then copied to their particles' places. A row lists its neighbours in the target
+// grid's cell order, which depends on the positions only: the lists, and every sum over them, are
+// the same for any thread count.
+template <bool Periodic>
+void Neighbours::fill_cells(const Box& box, const CellGrid& query, const CellGrid& target, bool same_set,
+                            NeighbourList& out) const {
+  const std::size_t n = query.sorted().size(), cells = query.cells();
+  const double r2max = radius_ * radius_;
+  const auto& qi = query.sorted();
+  const double *qx = query.sorted_x(0).data(), *qy = query.sorted_x(1).data(), *qz = query.sorted_x(2).data();
+  const double *tx = target.sorted_x(0).data(), *ty = target.sorted_x(1).data(), *tz = target.sorted_x(2).data();
+  const std::uint32_t* tj = target.sorted().data();
+  out.offset.assign(n + 1, 0);
   const int threads = omp_get_max_threads();
   if (scratch_.size() < static_cast<std::size_t>(threads)) scratch_.resize(static_cast<std::size_t>(threads));
-  std::vector<std::size_t> block(static_cast<std::size_t>(threads) + 1, n);
+  if (rows_.size() < static_cast<std::size_t>(threads)) rows_.resize(static_cast<std::size_t>(threads));
+  if (r2_.size() < static_cast<std::size_t>(threads)) r2_.resize(static_cast<std::size_t>(threads));
 #pragma omp parallel num_threads(threads)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t i0 = n * t / nt, i1 = n * (t + 1) / nt;
-    block[t] = i0;
+    // This thread's cells: those whose particles start in its share of the particles.
+    auto first_cell = [&](std::size_t share) {
+      const std::size_t p = n * share / nt;
+      std::size_t lo = 0, hi = cells;
+      while (lo < hi) {
+        const std::size_t mid = (lo + hi) / 2;
+        if (query.cell_span(mid).first < p) lo = mid + 1;
+        else hi = mid;
+      }
+      return lo;
+    };
+    const std::size_t c0 = first_cell(t), c1 = first_cell(t + 1);
     auto& buf = scratch_[t];
+    auto& rows = rows_[t];
     buf.clear();
-    for (std::size_t i = i0; i < i1; ++i) {
-      const std::size_t start = buf.size();
-      visit(i, [&](std::uint32_t j) { buf.push_back(j); });
-      std::sort(buf.begin() + static_cast<std::ptrdiff_t>(start), buf.end());
-      out.offset[i + 1] = static_cast<std::uint32_t>(buf.size() - start);
+    rows.clear();
+    std::array<std::pair<std::uint32_t, std::uint32_t>, 27> range;
+    std::vector<double>& r2 = r2_[t];
+    for (std::size_t c = c0; c < c1; ++c) {
+      const auto cc = query.cell_coords(c);
+      int m = 0;
+      for (std::int64_t dx = -1; dx <= 1; ++dx)
+        for (std::int64_t dy = -1; dy <= 1; ++dy) {
+          if (!Periodic || !box.periodic[2]) {
+            // Cells are ordered by (x, y, z): the three along z are one contiguous run.
+            std::uint32_t lo = 0, hi = 0;
+            for (std::int64_t dz = -1; dz <= 1; ++dz) {
+              const auto r = target.cell_range({cc[0] + dx, cc[1] + dy, cc[2] + dz});
+              if (r.first == r.second) continue;
+              if (lo == hi) lo = r.first;
+              hi = r.second;
+            }
+            if (lo < hi) range[m++] = {lo, hi};
+          } else {
+            for (std::int64_t dz = -1; dz <= 1; ++dz) {
+              const auto r = target.cell_range({cc[0] + dx, cc[1] + dy, cc[2] + dz});
+              if (r.first < r.second) range[m++] = r;
+            }
+          }
+        }
+      std::size_t candidates = 0;
+      for (int r = 0; r < m; ++r) candidates += range[r].second - range[r].first;
+      if (r2.size() < candidates) r2.resize(candidates);
+      const auto [b, e] = query.cell_span(c);
+      for (std::uint32_t q = b; q < e; ++q) {
+        const std::uint32_t i = qi[q];
+        const double xi = qx[q], yi = qy[q], zi = qz[q];
+        // Squared distances of every candidate (a loop the compiler vectorises), then the row.
+        double* d2 = r2.data();
+        for (int r = 0; r < m; ++r) {
+          const std::uint32_t k0 = range[r].first, k1 = range[r].second;
+          if constexpr (Periodic) {
+            for (std::uint32_t k = k0; k < k1; ++k)
+              *d2++ = box.minimum_image(Vec3(xi - tx[k], yi - ty[k], zi - tz[k])).squaredNorm();
+          } else {
+            for (std::uint32_t k = k0; k < k1; ++k) {
+              const double ex = xi - tx[k], ey = yi - ty[k], ez = zi - tz[k];
+              d2[k - k0] = ex * ex + ey * ey + ez * ez;
+            }
+            d2 += k1 - k0;
+          }
+        }
+        const auto start = static_cast<std::uint32_t>(buf.size());
+        buf.resize(start + candidates);  // room for every candidate; the row keeps those in range
+        std::uint32_t* row = buf.data() + start;
+        std::uint32_t count = 0;
+        d2 = r2.data();
+        for (int r = 0; r < m; ++r)
+          for (std::uint32_t k = range[r].first; k < range[r].second; ++k) {
+            row[count] = tj[k];  // branch-free: written always, kept when in range
+            count += static_cast<std::uint32_t>(*d2++ < r2max);
+          }
+        if (same_set)  // the particle itself is a candidate of its own cell: drop it
+          for (std::uint32_t k = 0; k < count; ++k)
+            if (row[k] == i) {
+              std::copy(row + k + 1, row + count, row + k);
+              --count;
+              break;
+            }
+        buf.resize(start + count);
+        rows.push_back({i, start, count});
+      }
     }
-  }
-  for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
-  out.index.resize(out.offset[n]);
-#pragma omp parallel for schedule(static, 1) num_threads(threads)
-  for (int t = 0; t < threads; ++t) {
-    const auto k = static_cast<std::size_t>(t);
-    if (block[k] >= n) continue;
-    std::copy(scratch_[k].begin(), scratch_[k].end(), out.index.begin() + out.offset[block[k]]);
+#pragma omp barrier
+#pragma omp single
+    {  // counts, then their prefix sums: by one thread, without false sharing
+      for (std::size_t u = 0; u < nt; ++u)
+        for (const Row& row : rows_[u]) out.offset[row.i + 1] = row.count;
+      for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
+    }
+    // (implicit barrier)
+#pragma omp single
+    out.index.resize(out.offset[n]);
+    for (const Row& row : rows)
+      std::copy(buf.begin() + row.start, buf.begin() + row.start + row.count, out.index.begin() + out.offset[row.i]);
   }
 }
 

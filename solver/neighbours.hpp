@@ -49,9 +49,15 @@ class Neighbours {
 
  private:
   void build_from(const State& s, const std::vector<Vec3>& x);
-  void fill(const State& s, const std::vector<Vec3>& xi, const CellGrid& grid, const std::vector<Vec3>& xj,
-            bool same_set, NeighbourList& out) const;
-  mutable std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread rows of fill()
+  void fill(const Box& box, const CellGrid& query, const CellGrid& target, bool same_set, NeighbourList& out) const;
+  template <bool Periodic>
+  void fill_cells(const Box& box, const CellGrid& query, const CellGrid& target, bool same_set, NeighbourList& out) const;
+  struct Row {
+    std::uint32_t i, start, count;
+  };
+  mutable std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread rows of fill(), in cell order
+  mutable std::vector<std::vector<Row>> rows_;               // where each of them belongs
+  mutable std::vector<std::vector<double>> r2_;              // per-thread squared distances
 
   double skin_ = 0;
   double radius_ = 0;

@@ -61,5 +61,5 @@ target_link_libraries(slurm_tests PRIVATE GTest::gtest_main SQLite::SQLite3 nloh
 target_compile_definitions(slurm_tests PRIVATE JETSWEEP_BIN="$<TARGET_FILE:jetsweep>"
   JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 add_dependencies(slurm_tests jetsweep jetsph)
-gtest_discover_tests(slurm_tests PROPERTIES LABELS slurm TIMEOUT 600 FIXTURES_REQUIRED slurm
+gtest_discover_tests(slurm_tests PROPERTIES LABELS slurm TIMEOUT 600 FIXTURES_REQUIRED slurm RUN_SERIAL TRUE
   ENVIRONMENT "SLURM_CONF=${SLURM_CI_ROOT}/etc/slurm.conf")

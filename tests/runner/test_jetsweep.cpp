@@ -176,4 +176,15 @@ TEST(Jetsweep, ADatabaseOfTheLastVersionIsMigratedWithItsRows) {
   EXPECT_NE(sql(db, "SELECT sql FROM sqlite_master WHERE name = 'cases'").find("'queued'"), std::string::npos);
   EXPECT_EQ(sql(db, "SELECT count(*) FROM pinch_off_by_re"), "1\n") << "the view is back";
   EXPECT_EQ(sql(db, "PRAGMA integrity_check"), "ok\n");
+  EXPECT_EQ(sql(db, "PRAGMA foreign_key_check"), "");
+  EXPECT_EQ(sql(db, "SELECT sql FROM sqlite_master WHERE name = 'metrics'").find("cases_"), std::string::npos)
+      << "the other tables still reference cases";
+  // Results can be stored against the migrated table, with foreign keys enforced.
+  ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(h, "PRAGMA foreign_keys = ON; INSERT INTO metrics(case_id, name, value) VALUES "
+                            "('00000000000000aa', 'reynolds', 1.0); UPDATE cases SET state = 'queued'",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK)
+      << sqlite3_errmsg(h);
+  sqlite3_close(h);
 }

@@ -18,13 +18,16 @@ namespace {
 const std::set<std::string> kProcessMetrics = {"wall_seconds", "particle_steps_per_second", "stage_seconds",
                                                "memory_peak_bytes", "bytes_per_particle", "resumes", "checkpoint"};
 
-std::string shell(const std::string& cmd) {
+// Output of a shell command; `code` gets its exit status.
+std::string shell(const std::string& cmd, int* code = nullptr) {
   std::string out;
+  int status = -1;
   if (FILE* p = popen(cmd.c_str(), "r")) {
     char buf[512];
     while (fgets(buf, sizeof buf, p)) out += buf;
-    pclose(p);
+    status = pclose(p);
   }
+  if (code) *code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return out;
 }
 
@@ -100,18 +103,16 @@ TEST(Slurm, ArraysOfAFourCaseStudyGiveTheLocalRunsResults) {
       << slurp(out);
   const std::string log = slurp(out);
   EXPECT_EQ(count_of(log, "submitted SLURM array"), 2) << log;
-  int scripts = 0;
+  std::multiset<std::string> arrays;
   for (const auto& e : fs::directory_iterator(dir / "slurm" / "tiny" / "slurm"))
     if (e.path().extension() == ".sh") {
-      ++scripts;
       const std::string s = slurp(e.path());
-      EXPECT_TRUE(s.find("#SBATCH --array=0-2%2\n") != std::string::npos ||
-                  s.find("#SBATCH --array=0-0%2\n") != std::string::npos)
-          << s;
+      const auto at = s.find("#SBATCH --array=");
+      if (at != std::string::npos) arrays.insert(s.substr(at + 16, s.find('\n', at) - at - 16));
       EXPECT_NE(s.find("#SBATCH --signal=B:USR1@"), std::string::npos) << s;
       EXPECT_NE(s.find("#SBATCH --time=10\n"), std::string::npos) << s;
     }
-  EXPECT_EQ(scripts, 2);
+  EXPECT_EQ(arrays, (std::multiset<std::string>{"0-0%2", "0-2%2"})) << "3 tasks, then 1";
   // The pinch-off query of both trees: equal, row for row.
   ASSERT_EQ(sweep("query pinch-off --study tiny --format json --results " + (dir / "local").string(), out), 0);
   const auto local = nlohmann::json::parse(slurp(out));
@@ -138,7 +139,9 @@ TEST(Slurm, AWarnedTaskCheckpointsRequeuesItselfAndResumes) {
   ASSERT_TRUE(wait_running_past(folder, 0.012, 120)) << slurp(folder / "exec.json");
   // The time-limit warning, deterministically (issue 10: --signal may come up to 60 s early).
   const std::string task = nlohmann::json::parse(slurp(folder / "exec.json"))["job"];
-  shell("scancel --signal=USR1 --batch " + task);
+  int code = -1;
+  shell("scancel --signal=USR1 --batch " + task, &code);
+  ASSERT_EQ(code, 0);
   ASSERT_EQ(sweep("submit " + study.string() + " --results " + results.string() + " --wait", out), 0) << slurp(out);
   EXPECT_NE(slurp(out).find("0 to submit, 1 already on SLURM"), std::string::npos) << slurp(out);
   const std::string log = slurp(folder / "log.txt");
@@ -171,6 +174,26 @@ TEST(Slurm, ARunnerKilledAroundSbatchOrWhileWaitingSubmitsNothingTwice) {
                " 2>&1 & pid=$!; sleep 2; kill -9 $pid; wait $pid'")
                   .c_str());
   EXPECT_NE(slurp(dir / "w.txt").find("0 to submit, 4 already on SLURM"), std::string::npos) << slurp(dir / "w.txt");
+  // An sbatch that submits and then fails (a reply that timed out): the array is found by its
+  // token and kept, not submitted again.
+  const fs::path fake = dir / "bin";
+  fs::create_directories(fake);
+  std::string real = shell("command -v sbatch");
+  while (!real.empty() && real.back() == '\n') real.pop_back();
+  std::ofstream(fake / "sbatch") << "#!/bin/sh\n" << real << " \"$@\"\necho 'sbatch: error: "
+                                    "Socket timed out on send/recv operation' >&2\nexit 1\n";
+  fs::permissions(fake / "sbatch", fs::perms::owner_all);
+  const fs::path two = study_file(dir, "two", 0.02, "[axes]\n\"jet.mean_velocity\" = [0.3, 0.38]\n");
+  EXPECT_EQ(WEXITSTATUS(std::system(("PATH=" + fake.string() + ":$PATH " + kSweep + " submit " + two.string() +
+                                     results + " > " + out.string() + " 2>&1")
+                                        .c_str())),
+            0)
+      << slurp(out);
+  EXPECT_NE(slurp(out).find("but SLURM has the array"), std::string::npos) << slurp(out);
+  ASSERT_EQ(sweep("submit " + two.string() + results + " --wait", out), 0) << slurp(out);
+  EXPECT_NE(slurp(out).find("0 to submit"), std::string::npos) << slurp(out);
+  EXPECT_EQ(sql(dir / "slurm" / "two" / "study.sqlite", "SELECT state, attempts, count(*) FROM cases GROUP BY state, attempts"),
+            "done|1|2\n");
   ASSERT_EQ(sweep("submit " + study.string() + results + " --wait", out), 0) << slurp(out);
   EXPECT_NE(slurp(out).find("0 to submit"), std::string::npos) << slurp(out);
   const fs::path db = dir / "slurm" / "tiny" / "study.sqlite";
@@ -201,7 +224,9 @@ TEST(Slurm, CancelLeavesCasesInterruptedAndALaterSubmitFinishesThem) {
   const fs::path db = dir / "slurm" / "two" / "study.sqlite";
   EXPECT_EQ(sql(db, "SELECT state, failures, count(*) FROM cases GROUP BY state, failures"), "interrupted|0|2\n")
       << slurp(out);
-  EXPECT_TRUE(shell("squeue -h -n jetsweep-two -o %i").empty()) << "nothing of the study left on SLURM";
+  int code = -1;
+  EXPECT_EQ(shell("squeue -h -n jetsweep-two -o %i", &code), "") << "nothing of the study left on SLURM";
+  EXPECT_EQ(code, 0);
   ASSERT_EQ(sweep("status two" + results, out), 0);
   EXPECT_NE(slurp(out).find("2 interrupted"), std::string::npos) << slurp(out);
   ASSERT_EQ(sweep("submit " + study.string() + results + " --wait", out), 0) << slurp(out);
