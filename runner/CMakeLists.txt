@@ -6,5 +6,6 @@ target_link_libraries(jetsweep_core PUBLIC jetsph_core SQLite::SQLite3)
 
 add_executable(jetsweep main.cpp)
 target_link_libraries(jetsweep PRIVATE jetsweep_core CLI11::CLI11)
-target_compile_definitions(jetsweep PRIVATE JETSPH_DEFAULT_BIN="$<TARGET_FILE:jetsph>")
+target_compile_definitions(jetsweep PRIVATE JETSPH_DEFAULT_BIN="$<TARGET_FILE:jetsph>"
+  JETSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(jetsweep jetsph)

@@ -195,7 +195,7 @@ std::vector<std::pair<std::string, std::int64_t>> CaseStore::reconcile(std::vect
 void write_case_file(const std::string& folder, const Study& st, const Case& c) {
   fs::create_directories(folder);
   const nlohmann::json about = {{"study", st.name}, {"study_file", st.file}, {"id", c.id}, {"label", c.label},
-                                {"scene", st.scene}, {"overrides", c.overrides}, {"resolved", c.resolved}};
+                                {"scene", c.scene}, {"overrides", c.overrides}, {"resolved", c.resolved}};
   jetsph::write_json_atomically(folder + "/case.json", about);
 }
 

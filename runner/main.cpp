@@ -6,6 +6,7 @@
 //   jetsweep submit STUDY [--partition P] [--time T] [--throttle N] [--cases-per-task K] [--wait]
 //   jetsweep cancel STUDY           cancel the study's SLURM jobs: its cases become interrupted
 //   jetsweep exec TASKS.json        (in a SLURM batch script) run one array task's cases
+//   jetsweep report STUDY...        plots and tables from the database (results/report.py)
 // Every command takes --results DIR (default ./results): results/<study>/study.sqlite and
 // results/<study>/cases/<id>/. Exit codes: 0 fine, 1 some cases failed, 2 bad input or another
 // runner on the study, 4 interrupted (resume with the same command).
@@ -22,6 +23,7 @@
 #include "process.hpp"
 #include "report.hpp"
 #include "scheduler.hpp"
+#include "slurm.hpp"
 #include "study.hpp"
 
 namespace fs = std::filesystem;
@@ -108,7 +110,11 @@ int main(int argc, char** argv) {
   exec->add_option("tasks", tasks_file, "the task file written by submit")->required();
   exec->add_option("--index", task_index, "task index (default: $SLURM_ARRAY_TASK_ID)")->check(CLI::NonNegativeNumber);
 
-  for (auto* sub : {plan, run, status, query, submit, cancel}) sub->add_option("--results", results, "results tree (default ./results)");
+  std::vector<std::string> report_studies;
+  auto* report = app.add_subcommand("report", "plots (PNG) and tables (CSV) of studies, from their databases");
+  report->add_option("studies", report_studies, "study names (or files)")->required();
+
+  for (auto* sub : {plan, run, status, query, submit, cancel, report}) sub->add_option("--results", results, "results tree (default ./results)");
 
   try {
     app.parse(argc, argv);
@@ -142,6 +148,21 @@ int main(int argc, char** argv) {
       return jetsweep::cancel_study(results, study_name);
     }
     if (*exec) return jetsweep::exec_task(tasks_file, task_index);
+    if (*report) {  // results/report.py with Debian's python3 (python3-matplotlib)
+      const char* env_script = std::getenv("JETSWEEP_REPORT");
+      const std::string script = env_script ? env_script : JETSPH_SOURCE_DIR "/results/report.py";
+      const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+      std::vector<std::string> argv = {python, script, "--results", results};
+      for (auto name : report_studies) {
+        if (name.size() > 5 && name.ends_with(".toml")) name = jetsweep::load_study(name).name;
+        argv.push_back(name);
+      }
+      const auto r = jetsweep::run_command(argv);
+      std::cout << r.out;
+      std::cerr << r.err;
+      if (r.code == 127) std::cerr << "error: " << python << " not found (install python3 and python3-matplotlib)\n";
+      return r.code == 0 ? 0 : 2;
+    }
     if (*status) {
       if (study_name.size() > 5 && study_name.ends_with(".toml")) study_name = jetsweep::load_study(study_name).name;
       return jetsweep::print_status(results, study_name, std::cout);

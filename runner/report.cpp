@@ -39,7 +39,7 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
     CaseStore store(db, (fs::path(results) / st.name).string());
     for (auto& r : store.cases(false)) known[r.id] = r;
   }
-  out << fmt::format("study {} ({}): {} cases, base scene {}\n", st.name, st.file, st.cases.size(), st.scene);
+  out << fmt::format("study {} ({}): {} cases, base scene {}\n", st.name, st.file, st.cases.size(), st.scene.empty() ? "one per case (the axis scene)" : st.scene);
   out << fmt::format("{:<16}  {:<11}  {:>11}  {:<}\n", "id", "state", "cost", "case / why");
   std::size_t to_run = 0;
   for (const auto& c : st.cases) {

@@ -57,7 +57,15 @@ std::vector<std::pair<std::string, std::vector<std::string>>> axis_group(const t
       throw InputError(fmt::format("{}: [{}] '{}' = {}: must be a non-empty array of values", file, table, key,
                                    a ? "[]" : value_text(*node, file, key)));
     std::vector<std::string> values;
-    for (const auto& v : *a) values.push_back(value_text(v, file, table + "." + key));
+    for (const auto& v : *a) {
+      if (key == "scene") {  // the base scene file of the case, not a scene key
+        if (!v.is_string())
+          throw InputError(fmt::format("{}: [{}] scene = ...: each value must be a scene file (a string)", file, table));
+        values.push_back(v.as_string()->get());
+      } else {
+        values.push_back(value_text(v, file, table + "." + key));
+      }
+    }
     out.emplace_back(key, std::move(values));
   }
   return out;
@@ -87,7 +95,7 @@ Study load_study(const std::string& path) {
       throw InputError(fmt::format("{}: unknown table '{}'; known: study, set, axes, zip", path, k.str()));
   const auto* study = root["study"].as_table();
   if (!study) throw InputError(fmt::format("{}: the [study] table is required (name, scene)", path));
-  for (const auto& [k, node] : *study)
+ for (const auto& [k, node] : *study)
     if (k != "name" && k != "scene" && k != "description" && k != "threads_per_case" && k != "max_attempts")
       throw InputError(fmt::format("{}: unknown key '{}' in [study]; known keys: name, scene, description, "
                                    "threads_per_case, max_attempts", path, k.str()));
@@ -96,10 +104,13 @@ Study load_study(const std::string& path) {
                              std::string::npos)
     throw InputError(fmt::format("{}: [study] name = \"{}\": must be letters, digits, '-' or '_' (it names a folder)",
                                  path, st.name));
-  st.scene = fs::weakly_canonical(fs::path(path).parent_path() / require_string(*study, "scene", path)).string();
-  if (!fs::is_regular_file(st.scene))
-    throw InputError(fmt::format("{}: [study] scene: {} does not exist (the path is relative to the study file)",
-                                 path, st.scene));
+  auto scene_file = [&](const std::string& rel, const std::string& where) {
+    const std::string f = fs::weakly_canonical(fs::path(path).parent_path() / rel).string();
+    if (!fs::is_regular_file(f))
+      throw InputError(fmt::format("{}: {} scene: {} does not exist (the path is relative to the study file)", path,
+                                   where, f));
+    return f;
+  };
   if (const auto* d = study->get("description"); d && d->is_string()) st.description = d->as_string()->get();
   auto positive_int = [&](const char* key, int& out) {
     if (const auto* v = study->get(key)) {
@@ -132,6 +143,24 @@ Study load_study(const std::string& path) {
                                        key, values.size(), group.front().first, group.front().second.size()));
   }
 
+  // The base scene: [study] scene, or an axis (or zip) named scene over several scene files.
+  bool scene_axis = false;
+  for (const auto& [key, values] : st.axes) scene_axis = scene_axis || key == "scene";
+  for (const auto& group : st.zips)
+    for (const auto& [key, values] : group) scene_axis = scene_axis || key == "scene";
+  if (scene_axis && study->get("scene"))
+    throw InputError(fmt::format("{}: scene is given both in [study] and as an axis: keep one", path));
+  if (!scene_axis) st.scene = scene_file(require_string(*study, "scene", path), "[study]");
+  for (auto* group : {&st.axes})
+    for (auto& [key, values] : *group)
+      if (key == "scene")
+        for (auto& v : values) v = scene_file(v, "[axes]");
+  for (auto& group : st.zips)
+    for (auto& [key, values] : group)
+      if (key == "scene")
+        for (auto& v : values) v = scene_file(v, "[zip]");
+
+
   // Product over the axes and the zip groups (each group one dimension).
   struct Dimension {
     std::vector<std::string> keys;
@@ -152,6 +181,7 @@ Study load_study(const std::string& path) {
   for (const auto& d : dims) total *= d.size;
   for (std::size_t n = 0; n < total; ++n) {
     Case c;
+    c.scene = st.scene;
     c.overrides = st.set;
     std::size_t rest = n;
     for (auto d = dims.rbegin(); d != dims.rend(); ++d) {  // the last axis varies fastest
@@ -159,6 +189,11 @@ Study load_study(const std::string& path) {
       rest /= d->size;
       std::string part;
       for (std::size_t k = 0; k < d->keys.size(); ++k) {
+        if (d->keys[k] == "scene") {
+          c.scene = d->values[k][at];
+          part += (part.empty() ? "" : " ") + ("scene=" + fs::path(c.scene).stem().string());
+          continue;
+        }
         const std::string item = d->keys[k] + "=" + d->values[k][at];
         c.overrides.push_back(item);
         part += (part.empty() ? "" : " ") + item;
@@ -166,7 +201,7 @@ Study load_study(const std::string& path) {
       c.label = part + (c.label.empty() ? "" : " " + c.label);
     }
     jetsph::RunOptions o;
-    o.scene = st.scene;
+    o.scene = c.scene;
     o.overrides = c.overrides;
     try {
       const auto e = jetsph::estimate_case(o);

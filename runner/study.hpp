@@ -1,5 +1,6 @@
 // A study file (studies/*.toml) and its expansion into cases.
-//   [study]  name, scene (relative to the study file), description, threads_per_case (default 1),
+//   [study]  name, scene (relative to the study file; or `scene = [...]` as an axis or in a zip, one
+//            base scene file per value), description, threads_per_case (default 1),
 //            max_attempts (default 3: a case that fails is run again until it has failed this often)
 //   [set]    dotted scene keys applied to every case
 //   [axes]   dotted scene keys with arrays of values: combined as a product
@@ -19,6 +20,7 @@ namespace jetsweep {
 
 struct Case {
   std::string id;                      // scene hash (16 hex digits)
+  std::string scene;                   // absolute path of its base scene file
   std::vector<std::string> overrides;  // KEY=VALUE, [set] first, then axes and zip in key order
   std::string label;                   // the varying part: "jet.mean_velocity=0.3"
   std::string resolved;                // the resolved scene text
@@ -29,7 +31,7 @@ struct Case {
 struct Study {
   std::string file;        // the study file as given
   std::string name;
-  std::string scene;       // absolute path of the base scene
+  std::string scene;       // absolute path of the base scene; empty when an axis named scene varies it
   std::string description;
   int threads_per_case = 1;
   int max_attempts = 3;

@@ -33,7 +33,7 @@ target_compile_definitions(jet_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR
 gtest_discover_tests(jet_tests PROPERTIES LABELS jet TIMEOUT 3600)
 
 # The runner (label "runner", in the default run): study expansion, and jetsweep end to end.
-add_executable(runner_tests runner/test_study.cpp runner/test_jetsweep.cpp)
+add_executable(runner_tests runner/test_study.cpp runner/test_jetsweep.cpp runner/test_report.cpp)
 target_link_libraries(runner_tests PRIVATE jetsweep_core GTest::gtest_main SQLite::SQLite3)
 target_compile_definitions(runner_tests PRIVATE JETSWEEP_BIN="$<TARGET_FILE:jetsweep>"
   JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes" JETSPH_STUDIES="${PROJECT_SOURCE_DIR}/studies")

@@ -130,3 +130,29 @@ TEST(Study, ThePapersStudiesExpandAsDocumented) {
   const auto quick = jetsweep::load_study(JETSPH_STUDIES "/quick.toml");
   EXPECT_GE(quick.cases.size(), 2u);
 }
+
+TEST(Study, AnAxisNamedSceneGivesEachCaseItsBaseScene) {
+  // The accuracy study's form: scene files zipped with their own particle diameters.
+  const auto st = jetsweep::load_study(write("scenes", "[study]\nname = \"acc\"\n[zip]\nscene = [\"" + kScenes +
+                                                           "/drop.toml\", \"" + kScenes + "/column.toml\"]\n"
+                                                           "\"particles.diameter\" = [0.2e-3, 0.5e-3]\n"
+                                                           "[axes]\n\"incompressibility.tolerance\" = [0.01, 0.02]\n")
+                                           .string());
+  ASSERT_EQ(st.cases.size(), 4u);
+  std::set<std::string> scenes;
+  for (const auto& c : st.cases) {
+    scenes.insert(fs::path(c.scene).filename().string());
+    EXPECT_NE(c.label.find("scene=" + fs::path(c.scene).stem().string()), std::string::npos) << c.label;
+    for (const auto& o : c.overrides) EXPECT_NE(o.rfind("scene=", 0), 0u) << "scene is not a scene key: " << o;
+    EXPECT_NE(c.resolved.find(fs::path(c.scene).stem() == "drop" ? "kind = \"drop\"" : "kind = \"column\""),
+              std::string::npos);
+  }
+  EXPECT_EQ(scenes, (std::set<std::string>{"drop.toml", "column.toml"}));
+  EXPECT_NE(error_of(study("[axes]\nscene = [\"" + kScenes + "/drop.toml\"]\n")).find("both in [study] and as an axis"),
+            std::string::npos);
+  EXPECT_NE(error_of("[study]\nname = \"t\"\n[axes]\nscene = [1, 2]\n").find("each value must be a scene file"),
+            std::string::npos);
+  EXPECT_NE(error_of("[study]\nname = \"t\"\n[axes]\nscene = [\"nosuch.toml\"]\n").find("nosuch.toml does not exist"),
+            std::string::npos);
+  EXPECT_NE(error_of("[study]\nname = \"t\"\n").find("[study] 'scene' is required"), std::string::npos);
+}
