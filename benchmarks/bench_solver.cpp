@@ -114,16 +114,21 @@ gap = 0.2e-3
 [effects.viscosity]
 )";
 
-void BM_StepCollision(benchmark::State& state) {
-  omp_set_num_threads(static_cast<int>(state.range(0)));
-  Built b = build(kCollision, [](jetsph::State&) {});
-  for (int k = 0; k < 3; ++k) b.solver->step(1.0);  // warm: workspaces sized, lists built
+// Three warm-up steps (workspaces sized, lists built), then one timed step per iteration.
+void time_steps(benchmark::State& state, Built& b) {
+  for (int k = 0; k < 3; ++k) b.solver->step(1.0);
   std::int64_t steps = 0;
   for (auto _ : state) {
     b.solver->step(1.0);
     ++steps;
   }
   report_step(state, *b.solver, steps + 3);
+}
+
+void BM_StepCollision(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  Built b = build(kCollision, [](jetsph::State&) {});
+  time_steps(state, b);
 }
 // A fixed number of steps: the scene evolves as it steps (the drops meet), so a time-based count
 // would give 1 and 2 threads different work.
@@ -162,13 +167,7 @@ void BM_StepJet(benchmark::State& state) {
           if (std::hypot(x.x(), x.y()) < R) s.fluid.add(x, Vec3(0, 0, -0.38), s.next_id++);
         }
   });
-  for (int k = 0; k < 3; ++k) b.solver->step(1.0);
-  std::int64_t steps = 0;
-  for (auto _ : state) {
-    b.solver->step(1.0);
-    ++steps;
-  }
-  report_step(state, *b.solver, steps + 3);
+  time_steps(state, b);
 }
 BENCHMARK(BM_StepJet)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(6);
 

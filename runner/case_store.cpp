@@ -139,12 +139,8 @@ void CaseStore::set_slurm_state(const std::string& id, const std::string& state,
 }
 
 bool CaseStore::ingest(const std::string& id, int exit_code, std::string& why) {
-  if (!finished_result(folder(id), id, &why)) return false;
   nlohmann::json m;
-  {
-    std::ifstream in(fs::path(folder(id)) / "metrics.json");
-    m = nlohmann::json::parse(in);
-  }
+  if (!finished_result(folder(id), id, &why, &m)) return false;
   db_.transaction([&] {
     db_.prepare("DELETE FROM metrics WHERE case_id = ?").bind(1, id).run();
     db_.prepare("DELETE FROM pinch_off_events WHERE case_id = ?").bind(1, id).run();
@@ -233,7 +229,7 @@ std::string failure_reason(const std::string& folder, int code) {
   return fmt::format("exit {}{}", code, error.empty() ? "" : ": " + error);
 }
 
-bool finished_result(const std::string& folder, const std::string& id, std::string* why) {
+bool finished_result(const std::string& folder, const std::string& id, std::string* why, nlohmann::json* metrics) {
   auto fail = [&](std::string r) {
     if (why) *why = std::move(r);
     return false;
@@ -253,6 +249,7 @@ bool finished_result(const std::string& folder, const std::string& id, std::stri
                             JETSPH_VERSION));
   if (m.value("scene_hash", std::string()) != id)
     return fail(fmt::format("metrics.json is of scene {}, not {}", m.value("scene_hash", std::string("?")), id));
+  if (metrics) *metrics = std::move(m);
   return true;
 }
 

@@ -66,8 +66,10 @@ std::vector<std::string> jetsph_argv(const std::string& jetsph, const std::strin
                                      const std::string& mode);
 // Why a case failed, in a line: metrics.json's failure, else the log's last error line.
 std::string failure_reason(const std::string& folder, int code);
-// metrics.json in the folder is a finished run of scene `id` by this code version.
-bool finished_result(const std::string& folder, const std::string& id, std::string* why = nullptr);
+// metrics.json in the folder is a finished run of scene `id` by this code version; its contents
+// into `metrics` when given.
+bool finished_result(const std::string& folder, const std::string& id, std::string* why = nullptr,
+                     nlohmann::json* metrics = nullptr);
 
 // The case's folder, its simulated time so far (last row of series.csv), and disk use.
 double simulated_time_of(const std::string& case_folder);

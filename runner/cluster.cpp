@@ -108,7 +108,7 @@ void reconcile_slurm(CaseStore& store, const std::string& study, std::vector<std
     const int restarts = e.is_null() ? r.slurm_restarts : e.value("restart_count", 0);
     const int timeouts = e.is_null() ? r.timeouts : e.value("timeouts", 0);
     std::string why;
-    if (finished_result(folder, r.id) && store.ingest(r.id, 0, why)) {  // also while its task runs on
+    if (store.ingest(r.id, 0, why)) {  // a finished result, also while its task runs on
       store.set_slurm_state(r.id, "done", r.slurm_job, e.is_null() ? r.host : e.value("host", r.host), restarts,
                             timeouts);
       log.push_back(fmt::format("slurm: {} ({}) done (task {})", r.id, r.label, r.slurm_job));

@@ -125,8 +125,8 @@ int exec_task(const std::string& tasks_file, int index) {
     while (true) {  // until the solver ran (or the case was finished by the worker holding it)
       if (g_term) return Outcome::stop;
       jetsph::write_json_atomically(folder + "/exec.json", rec);
-      std::error_code ec;
-      fs::remove(folder + "/metrics.json", ec);  // an earlier attempt's: never read as this one's result
+      // No metrics.json is removed here: jetsph deletes an earlier one itself, holding the case's
+      // lock; removing it here could delete the result of the worker that holds the lock now.
       pid = spawn_case(argv, folder + "/jetsph.out", folder + "/case.lock", false);
       if (g_term) kill(pid, SIGTERM);  // a stop that came before the solver existed
       while (true) {

@@ -76,9 +76,9 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
   return 0;
 }
 
-void settle_study(const std::string& results, const std::string& study, std::ostream& out) {
+bool settle_study(const std::string& results, const std::string& study, std::ostream& out) {
   const std::string path = database_of(results, study);
-  if (path.empty()) return;
+  if (path.empty()) return true;
   const std::string dir = (fs::path(results) / study).string();
   try {
     StudyLock lock(dir + "/runner.lock");
@@ -88,7 +88,9 @@ void settle_study(const std::string& results, const std::string& study, std::ost
     store.reconcile(notes);
     reconcile_slurm(store, study, notes);
     for (const auto& n : notes) out << n << "\n";
+    return true;
   } catch (const jetsph::InputError&) {  // a runner holds it and keeps the database current
+    return false;
   }
 }
 
@@ -107,16 +109,7 @@ int print_status(const std::string& results, const std::string& study, std::ostr
     const std::string dir = (fs::path(results) / name).string();
     Database db(path);
     CaseStore store(db, fs::absolute(dir).string());
-    bool runner_alive = true;
-    try {  // holding the study's lock, nobody else writes: stale leases may be settled now
-      StudyLock lock(dir + "/runner.lock");
-      runner_alive = false;
-      std::vector<std::string> notes;
-      store.reconcile(notes);
-      reconcile_slurm(store, name, notes);
-      for (const auto& n : notes) out << n << "\n";
-    } catch (const jetsph::InputError&) {  // a runner holds it: report what it recorded
-    }
+    const bool runner_alive = !settle_study(results, name, out);
     std::map<std::string, int> counts;
     const auto rows = store.cases();
     for (const auto& r : rows) ++counts[r.state];

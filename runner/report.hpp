@@ -17,8 +17,8 @@ std::string database_of(const std::string& results, const std::string& study);
 std::vector<std::string> studies_under(const std::string& results);
 
 // Unless a runner holds the study (it keeps the database current), settles stale leases and the
-// SLURM cases (cluster.hpp) first; notes to `out`.
-void settle_study(const std::string& results, const std::string& study, std::ostream& out);
+// SLURM cases (cluster.hpp) first; notes to `out`. Returns false when a runner holds the study.
+bool settle_study(const std::string& results, const std::string& study, std::ostream& out);
 int print_plan(const Study& st, const std::string& results, bool rerun_outdated, std::ostream& out);
 int print_status(const std::string& results, const std::string& study, std::ostream& out);
 // format: table | csv | json. Rows of every in-study case, ordered by Re.

@@ -71,6 +71,7 @@ void Neighbours::fill_cells(const Box& box, const CellGrid& query, const CellGri
   if (scratch_.size() < static_cast<std::size_t>(threads)) scratch_.resize(static_cast<std::size_t>(threads));
   if (rows_.size() < static_cast<std::size_t>(threads)) rows_.resize(static_cast<std::size_t>(threads));
   if (r2_.size() < static_cast<std::size_t>(threads)) r2_.resize(static_cast<std::size_t>(threads));
+  if (cand_.size() < static_cast<std::size_t>(threads)) cand_.resize(static_cast<std::size_t>(threads));
 #pragma omp parallel num_threads(threads)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
@@ -93,6 +94,7 @@ void Neighbours::fill_cells(const Box& box, const CellGrid& query, const CellGri
     rows.clear();
     std::array<std::pair<std::uint32_t, std::uint32_t>, 27> range;
     std::vector<double>& r2 = r2_[t];
+    std::vector<std::uint32_t>& cand = cand_[t];
     for (std::size_t c = c0; c < c1; ++c) {
       const auto cc = query.cell_coords(c);
       int m = 0;
@@ -137,9 +139,10 @@ void Neighbours::fill_cells(const Box& box, const CellGrid& query, const CellGri
             d2 += k1 - k0;
           }
         }
-        const auto start = static_cast<std::uint32_t>(buf.size());
-        buf.resize(start + candidates);  // room for every candidate; the row keeps those in range
-        std::uint32_t* row = buf.data() + start;
+        // The row is written into `cand` (room for every candidate, grown only when a cell needs
+        // more), then its neighbours appended: no per-particle resize of the row buffer.
+        if (cand.size() < candidates) cand.resize(candidates);
+        std::uint32_t* row = cand.data();
         std::uint32_t count = 0;
         d2 = r2.data();
         for (int r = 0; r < m; ++r)
@@ -154,7 +157,8 @@ void Neighbours::fill_cells(const Box& box, const CellGrid& query, const CellGri
               --count;
               break;
             }
-        buf.resize(start + count);
+        const auto start = static_cast<std::uint32_t>(buf.size());
+        buf.insert(buf.end(), row, row + count);
         rows.push_back({i, start, count});
       }
     }

@@ -58,6 +58,7 @@ class Neighbours {
   mutable std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread rows of fill(), in cell order
   mutable std::vector<std::vector<Row>> rows_;               // where each of them belongs
   mutable std::vector<std::vector<double>> r2_;              // per-thread squared distances
+  mutable std::vector<std::vector<std::uint32_t>> cand_;     // per-thread row being filled
 
   double skin_ = 0;
   double radius_ = 0;
