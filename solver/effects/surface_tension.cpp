@@ -27,7 +27,9 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
   const std::size_t n = f.size();
   n_smooth_.resize(n);
   kappa_.resize(n);
+  area_ratio_.resize(n);
   PL_.resize(n);
+  J_surface_.resize(n);
   const double h = s.kernel.h;
   const double kappa_max = 2.0 / s.d0;
 
@@ -51,6 +53,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     kappa_[i] = 0;
+    area_ratio_[i] = 1;
     const Vec3& ni = n_smooth_[i];
     if (ni.squaredNorm() == 0.0) continue;
     // Planes through n_i at angles pi p / (2 pairs) around it: pairs = 1 is the paper's two
@@ -58,9 +61,11 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     // so more pairs average the same quantity over more neighbours (measured: less lattice bias).
     const Vec3 e1 = tangent_of(ni);
     const Vec3 e2 = ni.cross(e1);
-    double total = 0;
-    for (int p = 0; p < 2 * plane_pairs_; ++p) {
-      const double phi = std::numbers::pi * p / (2 * plane_pairs_);
+    // Normal curvature of the particle-centre surface in each plane, kappa(phi_p).
+    double A = 0, B = 0, C = 0;  // kappa(phi) = A + B cos 2phi + C sin 2phi (Euler)
+    const int planes = 2 * plane_pairs_;
+    for (int p = 0; p < planes; ++p) {
+      const double phi = std::numbers::pi * p / planes;
       const Vec3 tk = std::cos(phi) * e1 + std::sin(phi) * e2;
       const Vec3 plane_normal = ni.cross(tk);  // the plane contains n_i and t_k
       double num = 0, den = 0;
@@ -82,33 +87,47 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
         num += H * a * D;
         den += H * D * D;
       }
-      if (den > 0) {
-        // The centres of the surface particles lie half a diameter inside the liquid surface:
-        // the curvature of the parallel surface d0/2 further out is kappa / (1 + kappa d0/2).
-        // Bounds: convex at most 2/d0 (a one-particle drop), concave at most 1/d0, where the
-        // parallel surface d0/2 outside still exists (at -2/d0 it degenerates: 1 + kappa d0/2 = 0,
-        // measured as NaN after a column's breakup).
-        const double kc = std::clamp(num / den, -0.5 * kappa_max, kappa_max);
-        total += kc / (1.0 + 0.5 * s.d0 * kc) / plane_pairs_;
-      }
+      const double kp = den > 0 ? num / den : 0.0;  // no surface neighbour in the plane: flat
+      A += kp / planes;
+      B += 2 * kp * std::cos(2 * phi) / planes;
+      C += 2 * kp * std::sin(2 * phi) / planes;  // 0 with one pair: its planes are taken as principal
     }
-    kappa_[i] = total;  // 1/R1 + 1/R2
+    // Principal curvatures of the centre surface, then of the liquid's surface d0/2 further out:
+    // kappa / (1 + kappa d0/2) along each principal direction (exact for a parallel surface; applied
+    // to the curvature of each plane instead, it under-corrects a cylinder, whose 45-degree planes
+    // see half its curvature: measured +14..19 % on the cos(kz) part of P_L of a lattice column).
+    // Bounds: convex at most 2/d0 (a one-particle drop), concave at most 1/d0, where the parallel
+    // surface d0/2 outside still exists (at -2/d0 it degenerates: 1 + kappa d0/2 = 0, measured as
+    // NaN after a column's breakup).
+    const double spread = std::hypot(B, C);
+    double sum = 0, J = 1;
+    for (const double kc : {A + spread, A - spread}) {
+      const double k = std::clamp(kc, -0.5 * kappa_max, kappa_max);
+      const double stretch = 1.0 + 0.5 * s.d0 * k;  // length ratio, liquid surface / centre surface
+      sum += k / stretch;
+      J *= stretch;
+    }
+    kappa_[i] = sum;     // 1/R1 + 1/R2 of the liquid surface
+    area_ratio_[i] = J;  // its area per unit area of the centre surface
   }
 
-  // P_L = gamma (1/R1 + 1/R2), averaged over neighbouring surface particles.
+  // P_L = gamma (1/R1 + 1/R2) and the area ratio, averaged over neighbouring surface particles.
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     PL_[i] = 0;
+    J_surface_[i] = 0;
     if (n_smooth_[i].squaredNorm() == 0.0) continue;
-    double sumW = s.kernel.W(0.0), sum = sumW * kappa_[i];
+    double sumW = s.kernel.W(0.0), sum = sumW * kappa_[i], sumJ = sumW * area_ratio_[i];
     for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
       const std::uint32_t j = F.index[k];
       if (n_smooth_[j].squaredNorm() == 0.0) continue;
       const double W = s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm());
       sumW += W;
       sum += W * kappa_[j];
+      sumJ += W * area_ratio_[j];
     }
     PL_[i] = gamma_ * sum / sumW;
+    J_surface_[i] = std::min(sumJ / sumW, kMaxAreaRatio);
   }
 }
 
@@ -126,16 +145,30 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   // and the harmonic extension of P_L through the whole liquid, which removes that step, and with
   // it the compression that keeps the near-surface rows loaded: a static drop then swells 10 % in
   // 8 ms.)
+  // The force is J grad psi, J the area ratio of the liquid surface (d0/2 outside the surface
+  // particles) to the particle-centre surface. The pressure acts on the liquid surface, but a surface
+  // layer of particles keeps its thickness as it moves: on a sphere of radius R the centres sit at
+  // R_c = R - d0/2, so the work a pressure variation does per unit displacement of the particles,
+  // and with it the restoring force of a capillary wave, is short by about (R_c/R)^2 = 1/J.
+  // Measured, mode-2 water drop, 25 ms: period +8.6 / +9.6 / +6.9 % at R = 7 / 8 / 10 d0 without J,
+  // +1.7 / +4.4 / +2.6 % with it, and the decay per period from 25 / 13 / 13 % to 4 / 3 / 2 %
+  // (Lamb: 4 %). Measured on the same drop (R = 8 d0): the force delivered is 98 % of the continuum
+  // traction of the P_L the particles carry, and P_L reads 90 % of the mode's curvature. The same J
+  // raises the Rayleigh-Plateau growth rate by about sqrt(J): at x = 0.697, +7.4 -> +12.7 % at
+  // R = 6 d0 and -3.0 % at 8 d0 (README, Known weaknesses). J -> 1 as d0 kappa -> 0: it changes only
+  // the first-order error.
   const auto& f = s.fluid;
   const auto& F = nb.fluid();
   const std::size_t n = f.size();
   psi_.resize(n);
+  J_band_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    double sumW = 0, sumWP = 0;
+    double sumW = 0, sumWP = 0, sumWJ = 0;
     if (PL_[i] != 0.0) {
       sumW = s.kernel.W(0.0);
       sumWP = sumW * PL_[i];
+      sumWJ = sumW * J_surface_[i];
     }
     for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
       const std::uint32_t j = F.index[k];
@@ -143,8 +176,10 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
       const double W = s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm());
       sumW += W;
       sumWP += W * PL_[j];
+      sumWJ += W * J_surface_[j];
     }
     psi_[i] = sumW > 0 ? sumWP / sumW : 0.0;
+    J_band_[i] = sumW > 0 ? sumWJ / sumW : 1.0;
   }
   const double V = s.m / s.rho0;
   auto& a = s.fluid.a;
@@ -167,7 +202,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
     Vec3 correction = L_[i] * grad - grad;
     const Vec3& ni = n_smooth_[i];
     if (ni.squaredNorm() > 0) correction -= ni * ni.dot(correction);
-    a[i] -= (V / s.rho0) * (grad + correction);
+    a[i] -= J_band_[i] * (V / s.rho0) * (grad + correction);
   }
 }
 

@@ -16,16 +16,20 @@
 //     pairs the drop stays round and its volume drift falls from 9 % to 3 % in 20 ms).
 //  3. kappa_k is the average of kappa_ij weighted by H D^2 (the least-squares fit of
 //     kappa D = a): curvatures, not radii, are averaged, so a flat surface gives 0, and a pair with
-//     a tiny chord cannot dominate. -1/d0 <= kappa_k <= 2/d0 (a one-particle drop of radius d0/2).
-//     The particle centres lie d0/2 inside the liquid surface, so each kappa_k is taken to the
-//     parallel surface d0/2 outside: kappa_k / (1 + kappa_k d0/2) (on a sphere 1/(R - d0/2) -> 1/R).
-//     P_L,i = gamma (kappa_1 + kappa_2)  (eq. 3: 1/R1 + 1/R2), then averaged over neighbouring
-//     surface particles with weights W_ij.
+//     a tiny chord cannot dominate. The planes' kappa(phi) = A + B cos 2phi + C sin 2phi (Euler)
+//     give the principal curvatures A +- sqrt(B^2 + C^2), each bounded to -1/d0 .. 2/d0 (a
+//     one-particle drop of radius d0/2). The particle centres lie d0/2 inside the liquid surface,
+//     so each principal curvature is taken to the parallel surface d0/2 outside:
+//     kappa / (1 + kappa d0/2) (on a sphere 1/(R - d0/2) -> 1/R).
+//     P_L,i = gamma (1/R1 + 1/R2)  (eq. 3), then averaged over neighbouring surface particles
+//     with weights W_ij, and so is the area ratio J = (1 + kappa_1 d0/2)(1 + kappa_2 d0/2) of the
+//     liquid surface to the centre surface (at most 2).
 //  4. Force: P_L is the pressure just inside the surface. psi (P_L averaged over the surface
-//     particles in reach) extends it into the surface band and a = -grad psi / rho0; with the
-//     homogenisation holding pressure 0 on surface particles the total pressure takes the value
-//     P_L at the surface (see accelerate() for what else was measured). grad psi is
-//     kernel-corrected (kernel_correction.hpp), on surface particles in the tangential part only.
+//     particles in reach) extends it into the surface band and a = -J grad psi / rho0 (J averaged
+//     the same way); with the homogenisation holding pressure 0 on surface particles the total
+//     pressure takes the value P_L at the surface (see accelerate() for what else was measured and
+//     why J). grad psi is kernel-corrected (kernel_correction.hpp), on surface particles in the
+//     tangential part only.
 //  5. The surface band's velocity is filtered, exactly for linear fields
 //     (surface_velocity_filter.hpp, effects.surface_tension.velocity_filter, default 0.3).
 // Capillary time-step limit: dt <= C sqrt(rho0 d0^3 / (2 pi gamma)) (Brackbill et al. 1992),
@@ -37,6 +41,10 @@ namespace jetsph {
 
 class SurfaceTension final : public Effect {
  public:
+  static constexpr int kMaxPlanePairs = 8;  // effects.surface_tension.plane_pairs is at most this
+  // Bound of the area ratio J (a sphere of radius 1.2 d0 reaches it): finer features than that are
+  // no longer a surface with a parallel surface d0/2 outside.
+  static constexpr double kMaxAreaRatio = 2.0;
   SurfaceTension(double gamma, double capillary_factor, int plane_pairs, double velocity_filter);
   std::string name() const override { return "surface_tension"; }
   unsigned stages() const override { return kPrepare | kAccelerate | (velocity_filter_ > 0 ? kFinishVelocity : 0u); }
@@ -58,7 +66,7 @@ class SurfaceTension final : public Effect {
   std::vector<Vec3> v_unfiltered_;
   std::vector<Eigen::Matrix3d> L_;  // kernel-gradient correction for grad psi
   std::vector<Vec3> n_smooth_;
-  std::vector<double> kappa_, PL_, psi_;
+  std::vector<double> kappa_, area_ratio_, PL_, J_surface_, psi_, J_band_;
 
 };
 

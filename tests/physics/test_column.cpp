@@ -2,10 +2,10 @@
 // Reference: Rayleigh's inviscid growth rate
 //   omega^2 = gamma / (rho R^3) x I1(x)/I0(x) (1 - x^2)
 // (viscous correction below 1 % for water at this R). growth_rate is the slope of ln eps over the
-// linear phase (Column::linear_growth). Tolerances: at x = 0.45, 10 % (measured 42.1 against
-// 41.2 1/s, +2.4 %); at x = 0.697 (the fastest), 15 % at this resolution (measured 56.1 against
-// 50.4 1/s, +11.2 %; the issue asks 10 %: README, Known weaknesses). The column at x = 0.697 must
-// break into drops (measured: first breakup at 50-68 ms) and be recorded.
+// linear phase (Column::linear_growth). Tolerances: at x = 0.45, 10 % (measured 42.9 against
+// 41.2 1/s, +4.3 %); at x = 0.697 (the fastest), 15 % at this resolution (measured 56.8 against
+// 50.4 1/s, +12.7 %; the issue's 10 % is met at 8 d0, label "convergence": -3.0 %). The column at
+// x = 0.697 must break into drops (measured: first breakup at 67 ms, 4 drops) and be recorded.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -8,7 +8,8 @@
 #include "run_helper.hpp"
 
 // Mode-2 water drop, R = 1 mm = 12 d0 (d0 = 0.0833 mm, 7,200 particles), 16 ms. Rayleigh's period
-// 8.23 ms; tolerance 5 % (the issue's; measured +3.6 %, against +9.8 % at 8 d0). Volume within 1 %.
+// 8.23 ms; tolerance 5 % (the issue's; measured -1.7 %, against +3.4 % at 8 d0 over the same 16 ms).
+// Volume within 1 % (measured -0.4 %).
 TEST(Convergence, Mode2DropPeriodAtTwelveParticleRadii) {
   int code = -1;
   const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/drop.toml", "mode2-drop-12",
@@ -21,13 +22,13 @@ TEST(Convergence, Mode2DropPeriodAtTwelveParticleRadii) {
 }
 
 // Rayleigh-Plateau column at the fastest wavenumber x = 0.697, R = 1.5 mm = 8 d0
-// (d0 = 0.1875 mm, 14,600 particles), 75 ms. Reference: Rayleigh's inviscid growth rate,
-// 0.3433 sqrt(gamma / (rho R^3)) = 50.4 1/s; tolerance 10 % (the issue's; measured 54.8 1/s,
-// +8.7 %, against +11.2 % at 6 d0).
+// (d0 = 0.1875 mm, 14,600 particles), 80 ms. Reference: Rayleigh's inviscid growth rate,
+// 0.3433 sqrt(gamma / (rho R^3)) = 50.4 1/s; tolerance 10 % (the issue's; measured 48.9 1/s,
+// -3.0 % over 80 ms, against +12.7 % at 6 d0).
 TEST(Convergence, RayleighPlateauGrowthAtEightParticleRadii) {
   int code = -1;
   const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/column.toml", "column-0697-8",
-                                            {"particles.diameter=0.1875e-3", "scene.end_time=0.075"}, &code);
+                                            {"particles.diameter=0.1875e-3", "scene.end_time=0.08"}, &code);
   ASSERT_EQ(code, 0);
   const double reference = m["growth_rate_reference"].get<double>();
   EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.10 * reference);

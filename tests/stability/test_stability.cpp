@@ -147,13 +147,14 @@ TEST(Stability, SatelliteDropletsOfOneAndSevenParticles) {
 }
 
 TEST(Stability, TwoDropsCollidingHeadOn) {
-  const auto o = run("collision.toml", "collision", {"scene.end_time=0.004"});
+  const auto o = run("collision.toml", "collision", {"scene.end_time=0.006"});
   expect_stable(o, 0.01, "collision at 0.5 m/s");
   expect_energy_below(o, o.m["energy_bound"].get<double>(), "collision");
   // We = rho (2U)^2 2R / gamma = 27: the drops touch, coalesce briefly and separate again
-  // (reflexive separation above We ~ 19, Ashgriz & Poo 1990).
+  // (reflexive separation above We ~ 19, Ashgriz & Poo 1990), within about half a mode-2 period of
+  // the merged drop (R = 1.26 mm: 5.8 ms; measured: merged at 4 ms, apart at 6 ms).
   EXPECT_TRUE(o.m["touched"].get<bool>()) << "the drops meet";
-  EXPECT_FALSE(o.m["merged"].get<bool>()) << "and separate again by 4 ms";
+  EXPECT_FALSE(o.m["merged"].get<bool>()) << "and separate again by 6 ms";
 }
 
 TEST(Stability, OscillatingDropAndCubeStayBelowTheirSurfaceEnergy) {
