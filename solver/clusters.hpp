@@ -10,6 +10,8 @@
 
 namespace jetsph {
 
+constexpr double kClusterLink = 1.5;  // link distance in particle diameters
+
 struct Clusters {
   std::vector<std::uint32_t> label;  // per fluid particle
   std::vector<std::size_t> sizes;    // particle count of each set, largest first

@@ -33,8 +33,10 @@ Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effe
       max_dt_(scene.real("time.max_dt")),
       project_velocity_(scene.boolean("incompressibility.project_velocity")) {
   if (const auto f = test_fault("dt-times")) dt_fault_ = *f;
-  for (const auto& e : effects_)
+  for (const auto& e : effects_) {
     if (e->needs_wall_fluid_lists()) nb_.request_wall_fluid();
+    if (e->stages() & kRemove) has_remove_ = true;
+  }
   t_emit_ = timer_.slot("emit");
   t_neighbours_ = timer_.slot("neighbours");
   t_surface_ = timer_.slot("surface");
@@ -71,7 +73,7 @@ void Solver::run_stage(std::size_t slot, unsigned stage) {
         else if (stage == kPrepare) eff.prepare(s_, nb_);
         else if (stage == kAccelerate) eff.accelerate(s_, nb_);
         else if (stage == kFinishVelocity) eff.finish_velocity(s_, nb_);
-        else if (stage == kRemove) eff.remove(s_);
+        else if (stage == kRemove) eff.remove(s_, nb_);
       });
     }
   });
@@ -113,6 +115,7 @@ StepReport Solver::step(double t_stop) {
   }
   run_stage(t_finish_, kFinishVelocity);
   const std::size_t count_before = f.size();
+  if (has_remove_) timer_.time(t_neighbours_, [&] { nb_.ensure(s_); });  // removal looks at connected sets
   run_stage(t_remove_, kRemove);
   if (f.size() != count_before) {  // the lists must be valid for the observers after the step
     nb_.invalidate();

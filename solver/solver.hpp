@@ -63,6 +63,7 @@ class Solver {
   double cfl_, max_dt_;
   double dt_fault_ = 1.0;  // JETSPH_FAULT=dt-times:F (fault.hpp), 1 in every normal run
   bool project_velocity_;
+  bool has_remove_ = false;  // an effect deletes particles (it reads the connected sets)
   std::string binding_;
   std::vector<Vec3> x_old_;
   std::vector<std::size_t> effect_slot_;

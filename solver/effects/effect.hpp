@@ -31,7 +31,7 @@ class Effect {
   virtual void prepare(State&, const Neighbours&) {}
   virtual void accelerate(State&, const Neighbours&) {}
   virtual void finish_velocity(State&, const Neighbours&) {}
-  virtual void remove(State&) {}
+  virtual void remove(State&, const Neighbours&) {}
 
   // True if the effect reads Neighbours::wall_fluid() (wall particles' fluid neighbours).
   virtual bool needs_wall_fluid_lists() const { return false; }

@@ -62,7 +62,9 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     const Vec3 e1 = tangent_of(ni);
     const Vec3 e2 = ni.cross(e1);
     // Normal curvature of the particle-centre surface in each plane, kappa(phi_p).
-    double A = 0, B = 0, C = 0;  // kappa(phi) = A + B cos 2phi + C sin 2phi (Euler)
+    // kappa(phi) = A + B cos 2phi + C sin 2phi (Euler), fitted by least squares: the angles are
+    // equally spaced over [0, pi), so A, B and C decouple.
+    double A = 0, B = 0, C = 0;
     const int planes = 2 * plane_pairs_;
     for (int p = 0; p < planes; ++p) {
       const double phi = std::numbers::pi * p / planes;
@@ -90,7 +92,11 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
       const double kp = den > 0 ? num / den : 0.0;  // no surface neighbour in the plane: flat
       A += kp / planes;
       B += 2 * kp * std::cos(2 * phi) / planes;
-      C += 2 * kp * std::sin(2 * phi) / planes;  // 0 with one pair: its planes are taken as principal
+      C += 2 * kp * std::sin(2 * phi) / planes;
+    }
+    if (planes == 2) {  // one pair (phi = 0, pi/2): B = (kappa_0 - kappa_90)/2, and C is unknown;
+      B *= 0.5;         // its two planes are taken as the principal ones
+      C = 0;
     }
     // Principal curvatures of the centre surface, then of the liquid's surface d0/2 further out:
     // kappa / (1 + kappa d0/2) along each principal direction (exact for a parallel surface; applied

@@ -49,7 +49,7 @@ std::vector<double> Collision::observe(const State& s, const EffectList&, const 
   for (const auto& v : s.fluid.v) ke += 0.5 * s.m * v.squaredNorm();
   if (ke0_ < 0) ke0_ = ke;
   ke_max_ = std::max(ke_max_, ke);
-  const Clusters sets = find_clusters(s, nb, 1.5 * s.d0);
+  const Clusters sets = find_clusters(s, nb, kClusterLink * s.d0);
   sets_ = sets.sizes.size();
   if (sets_ == 1) touched_ = true;
   double zmin_top = 1e300, zmax_bottom = -1e300;

@@ -89,7 +89,7 @@ std::vector<double> Column::observe(const State& s, const EffectList&, const Nei
   const double eps = amplitude_of(s, k_);
   // Drops are connected sets of at least kMinDropParticles; single particles and pairs shaken
   // off the surface are spray, not a breakup.
-  const auto sizes = find_clusters(s, nb, 1.5 * s.d0).sizes;
+  const auto sizes = find_clusters(s, nb, kClusterLink * s.d0).sizes;
   sets_ = static_cast<std::size_t>(std::count_if(sizes.begin(), sizes.end(), [](std::size_t n) { return n >= kMinDropParticles; }));
   stray_ = s.fluid.size() - std::accumulate(sizes.begin(), sizes.end(), std::size_t{0}, [](std::size_t a, std::size_t n) {
              return n >= kMinDropParticles ? a + n : a;

@@ -77,7 +77,7 @@ double Jet::velocity_scale(const Scene& scene) const {
 }
 
 std::vector<double> Jet::observe(const State& s, const EffectList& effects, const Neighbours& nb) {
-  const double H = observer_.observe(s, find_clusters(s, nb, 1.5 * s.d0));
+  const double H = observer_.observe(s, find_clusters(s, nb, kClusterLink * s.d0));
   t_.push_back(s.t);
   H_.push_back(H);
   double emitted = 0, removed = 0;  // the particle count must change only by these

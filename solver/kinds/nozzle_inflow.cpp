@@ -1,5 +1,7 @@
 #include "nozzle_inflow.hpp"
 
+#include "../clusters.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -56,16 +58,29 @@ void NozzleInflow::emit(State& s) {
     if (f.driven[i]) f.v[i] = Vec3(0, 0, -axial_speed(std::hypot(f.x[i].x(), f.x[i].y()), s.t));
 }
 
-void NozzleInflow::remove(State& s) {
+void NozzleInflow::remove(State& s, const Neighbours& nb) {
   auto& f = s.fluid;
+  bool any = false;
+  for (std::size_t i = 0; i < f.size() && !any; ++i) any = !f.driven[i] && f.x[i].z() < -domain_length_;
+  if (!any) return;
+  // Which connected sets reach past the plane, and which hold driven (nozzle) particles.
+  const Clusters sets = find_clusters(s, nb, kClusterLink * s.d0);
+  std::vector<std::uint8_t> past(f.size(), 0), attached(f.size(), 0);  // indexed by label
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const std::uint32_t c = sets.label[i];
+    if (f.driven[i]) attached[c] = 1;
+    else if (f.x[i].z() < -domain_length_) past[c] = 1;
+  }
   keep_.assign(f.size(), 1);
   std::int64_t gone = 0;
-  for (std::size_t i = 0; i < f.size(); ++i)
-    if (!f.driven[i] && f.x[i].z() < -domain_length_) {
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const std::uint32_t c = sets.label[i];
+    if (!past[c] || f.driven[i]) continue;
+    if (!attached[c] || f.x[i].z() < -domain_length_) {
       keep_[i] = 0;
       ++gone;
     }
-  if (gone == 0) return;
+  }
   removed_ += gone;
   f.compact(keep_);
 }

@@ -7,8 +7,11 @@
 // diameter above its top particle whenever that has moved half a diameter below the inlet layer, so
 // the injected volume follows integral ubar pi R^2 dt to within half a particle per column. A
 // particle that crosses the exit plane z = 0 becomes free and keeps its velocity; from there on the forces act on it (gravity acts only
-// outside the nozzle because driven particles ignore forces). Free liquid farther than
-// domain_length below the exit is removed.
+// outside the nozzle because driven particles ignore forces). Liquid that reaches farther than
+// domain_length below the exit is removed: a detached piece (a connected set without driven
+// particles, link 1.5 d0) as a whole, the attached column only below that plane. (Cutting drops
+// by the plane left one-particle sheets and half drops whose homogenisation stalled: measured as
+// exit 3 at the domain end, d0 = 0.5 mm, tolerance 2 %.)
 #pragma once
 #include "../effects/effect.hpp"
 
@@ -28,7 +31,7 @@ class NozzleInflow final : public Effect {
   std::string name() const override { return "nozzle_inflow"; }
   unsigned stages() const override { return kEmit | kRemove; }
   void emit(State& s) override;
-  void remove(State& s) override;
+  void remove(State& s, const Neighbours& nb) override;
   void save(Archive& ar, const std::string& prefix) const override;
   void load(const Archive& ar, const std::string& prefix) override;
 

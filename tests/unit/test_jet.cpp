@@ -4,10 +4,11 @@
 //    that detach while touching each other are one piece; a piece below the minimum volume is a
 //    satellite; a piece that was never attached is not an event;
 //  - the inflow's volume (nozzle_inflow.hpp): injected volume against integral ubar pi R^2 dt
-//    within 1 %, steady and pulsating;
+//    within 1 %, steady and pulsating; its removal at the domain end (whole detached pieces);
 //  - the pulsation integral against its closed form, and dominant_frequency on a sampled sine.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -130,6 +131,34 @@ TEST(NozzleInflow, InjectsTheVolumeOfTheMeanVelocity) {
     EXPECT_NEAR(inflow.injected_volume(s) / expected, 1.0, 0.01) << "amplitude " << p.amplitude;
     EXPECT_NEAR(inflow.expected_volume() / expected, 1.0, 1e-3) << "the left Riemann sum of the steps";
   }
+}
+
+TEST(NozzleInflow, RemovesDetachedPiecesWholeAndCutsTheAttachedColumnAtTheDomainEnd) {
+  // domain_length 20 d0 below the exit. An attached column (driven nozzle particles above z = 0)
+  // reaching down to -24.5 d0 loses only its particles below -20 d0 (5); a detached 10-particle
+  // line from -15.5 to -24.5 d0, beside it, goes as a whole (10); a detached line entirely above the
+  // plane stays. Reference: the counts, exact.
+  State s = test::empty_state();
+  const double d0 = s.d0;
+  add_line(s, 3.5 * d0, 4, true);     // nozzle
+  add_line(s, -0.5 * d0, 25, false);  // attached: -0.5 .. -24.5 d0
+  for (int k = 0; k < 10; ++k) s.fluid.add(Vec3(10 * d0, 0, -(15.5 + k) * d0), Vec3::Zero(), s.next_id++);
+  for (int k = 0; k < 5; ++k) s.fluid.add(Vec3(-10 * d0, 0, -(5.5 + k) * d0), Vec3::Zero(), s.next_id++);
+  const std::size_t before = s.fluid.size();
+  NozzleInflow inflow(1.5e-3, d0, Pulsation{0.38, 0.0, 0.05}, 3.5 * d0, 20 * d0, {});
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  inflow.remove(s, nb);
+  EXPECT_EQ(inflow.removed(), 15);
+  EXPECT_EQ(s.fluid.size(), before - 15);
+  double lowest_attached = 0;
+  int beside = 0;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    if (s.fluid.x[i].x() == 0) lowest_attached = std::min(lowest_attached, s.fluid.x[i].z());
+    if (s.fluid.x[i].x() > 5 * d0) ++beside;
+  }
+  EXPECT_NEAR(lowest_attached, -19.5 * d0, 1e-12);
+  EXPECT_EQ(beside, 0);
 }
 
 TEST(SeriesAnalysis, DominantFrequencyOfASampledSine) {

@@ -20,12 +20,12 @@ struct Estimate {
   int surface = 0;
 };
 
-Estimate laplace_pressure(State s, double gamma) {
+Estimate laplace_pressure(State s, double gamma, int plane_pairs = 2) {
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
   detect_surface(s, nb);
   compute_density(s, nb);
-  SurfaceTension st(gamma, 0.5, 2, 0.0);
+  SurfaceTension st(gamma, 0.5, plane_pairs, 0.0);
   st.prepare(s, nb);
   double sum = 0, sum2 = 0;
   Estimate e;
@@ -70,34 +70,39 @@ State cylinder(double R, int length = 12) {  // periodic along z
 }
 }  // namespace
 
+// Lattice-sampled spheres and cylinders against 2 gamma / R and gamma / R, with one plane pair
+// (the paper's two orthogonal planes), two (the default) and three: 10 % at R >= 7.5 d0, 20 %
+// below. Measured with two pairs: spheres -3.1, -2.6, -1.3, -1.8, -2.6 %; cylinders -0.9, +0.8,
+// -0.3, -3.0, -5.6 %.
 TEST(SurfaceTension, SphereLaplacePressure) {
   const double gamma = 0.0728;
-  for (double R : {4.0, 6.0, 7.5, 10.0, 15.0}) {
-    const State s = sphere(R);
-    const Estimate e = laplace_pressure(s, gamma);
-    const double reference = 2 * gamma / (R * s.d0);
-    const double error = e.mean / reference - 1;
-    RecordProperty("sphere_R" + std::to_string(static_cast<int>(R * 10)) + "_error", std::to_string(error));
-    std::printf("sphere R = %4.1f d0: mean P_L error %+.1f %%, scatter %.1f %%\n", R, 100 * error,
-                100 * e.scatter / reference);
-    if (R >= 7.5) EXPECT_LT(std::abs(error), 0.10) << "sphere R = " << R << " d0";
-    EXPECT_LT(std::abs(error), 0.20) << "sphere R = " << R << " d0";  // measured within 4 % for all R
-    EXPECT_LT(e.scatter / reference, 0.5) << "R = " << R;
-  }
+  for (int pairs : {1, 2, 3})
+    for (double R : {4.0, 6.0, 7.5, 10.0, 15.0}) {
+      const State s = sphere(R);
+      const Estimate e = laplace_pressure(s, gamma, pairs);
+      const double reference = 2 * gamma / (R * s.d0);
+      const double error = e.mean / reference - 1;
+      std::printf("sphere R = %4.1f d0, %d plane pair(s): mean P_L error %+.1f %%, scatter %.1f %%\n", R, pairs,
+                  100 * error, 100 * e.scatter / reference);
+      if (R >= 7.5) EXPECT_LT(std::abs(error), 0.10) << "sphere R = " << R << " d0, pairs " << pairs;
+      EXPECT_LT(std::abs(error), 0.20) << "sphere R = " << R << " d0, pairs " << pairs;
+      EXPECT_LT(e.scatter / reference, 0.5) << "R = " << R << ", pairs " << pairs;
+    }
 }
 
 TEST(SurfaceTension, CylinderLaplacePressure) {
   const double gamma = 0.0728;
-  for (double R : {4.0, 6.0, 7.5, 10.0, 15.0}) {
-    const State s = cylinder(R);
-    const Estimate e = laplace_pressure(s, gamma);
-    const double reference = gamma / (R * s.d0);
-    const double error = e.mean / reference - 1;
-    std::printf("cylinder R = %4.1f d0: mean P_L error %+.1f %%, scatter %.1f %%\n", R, 100 * error,
-                100 * e.scatter / reference);
-    if (R >= 7.5) EXPECT_LT(std::abs(error), 0.10) << "cylinder R = " << R << " d0";
-    EXPECT_LT(std::abs(error), 0.20) << "cylinder R = " << R << " d0";  // measured within 8 %
-  }
+  for (int pairs : {1, 2, 3})
+    for (double R : {4.0, 6.0, 7.5, 10.0, 15.0}) {
+      const State s = cylinder(R);
+      const Estimate e = laplace_pressure(s, gamma, pairs);
+      const double reference = gamma / (R * s.d0);
+      const double error = e.mean / reference - 1;
+      std::printf("cylinder R = %4.1f d0, %d plane pair(s): mean P_L error %+.1f %%, scatter %.1f %%\n", R, pairs,
+                  100 * error, 100 * e.scatter / reference);
+      if (R >= 7.5) EXPECT_LT(std::abs(error), 0.10) << "cylinder R = " << R << " d0, pairs " << pairs;
+      EXPECT_LT(std::abs(error), 0.20) << "cylinder R = " << R << " d0, pairs " << pairs;
+    }
 }
 
 TEST(SurfaceTension, FlatSurfaceHasNoCurvature) {
