@@ -65,18 +65,19 @@ void NozzleInflow::remove(State& s, const Neighbours& nb) {
   if (!any) return;
   // Which connected sets reach past the plane, and which hold driven (nozzle) particles.
   const Clusters sets = find_clusters(s, nb, kClusterLink * s.d0);
-  std::vector<std::uint8_t> past(f.size(), 0), attached(f.size(), 0);  // indexed by label
+  past_.assign(f.size(), 0);  // indexed by set label (a particle index)
+  attached_.assign(f.size(), 0);
   for (std::size_t i = 0; i < f.size(); ++i) {
     const std::uint32_t c = sets.label[i];
-    if (f.driven[i]) attached[c] = 1;
-    else if (f.x[i].z() < -domain_length_) past[c] = 1;
+    if (f.driven[i]) attached_[c] = 1;
+    else if (f.x[i].z() < -domain_length_) past_[c] = 1;
   }
   keep_.assign(f.size(), 1);
   std::int64_t gone = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
     const std::uint32_t c = sets.label[i];
-    if (!past[c] || f.driven[i]) continue;
-    if (!attached[c] || f.x[i].z() < -domain_length_) {
+    if (!past_[c] || f.driven[i]) continue;
+    if (!attached_[c] || f.x[i].z() < -domain_length_) {
       keep_[i] = 0;
       ++gone;
     }

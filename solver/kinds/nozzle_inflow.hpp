@@ -51,7 +51,7 @@ class NozzleInflow final : public Effect {
   double t_last_ = 0;          // time up to which the columns have been advanced
   std::int64_t emitted_ = 0, removed_ = 0;
   double expected_volume_ = 0;
-  std::vector<std::uint8_t> keep_;
+  std::vector<std::uint8_t> keep_, past_, attached_;  // remove()'s scratch, kept to avoid reallocating
 };
 
 }  // namespace jetsph

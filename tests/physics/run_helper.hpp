@@ -1,11 +1,13 @@
-// Runs a scene through the same driver as `jetsph run` and returns its metrics.json.
+// Runs a scene through the same driver as `jetsph run` and returns its metrics.json; read_series
+// returns its series.csv.
 #pragma once
-#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "run.hpp"
@@ -26,29 +28,22 @@ inline nlohmann::json run_and_read(const std::string& scene, const std::string& 
   return nlohmann::json::parse(in);
 }
 
-// One column of the series.csv that run_and_read(name) wrote, with its times.
-inline std::vector<std::pair<double, double>> read_series(const std::string& name, const std::string& column) {
+// The series.csv that run_and_read(name) wrote, column by column (empty if there is none).
+inline std::map<std::string, std::vector<double>> read_series(const std::string& name) {
   std::ifstream in(std::filesystem::temp_directory_path() / ("jetsph-test-" + name) / "series.csv");
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-    b = line.find(',', a);
-    if (b == std::string::npos) b = line.size();
-    header.push_back(line.substr(a, b - a));
-  }
-  const auto at = std::find(header.begin(), header.end(), column) - header.begin();
-  std::vector<std::pair<double, double>> out;
+  std::string header, line;
+  std::getline(in, header);
+  std::vector<std::string> names;
+  std::stringstream hs(header);
+  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+  std::map<std::string, std::vector<double>> series;
   while (std::getline(in, line)) {
-    std::vector<double> v;
-    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
-      b = line.find(',', a);
-      if (b == std::string::npos) b = line.size();
-      v.push_back(std::stod(line.substr(a, b - a)));
-    }
-    if (static_cast<std::size_t>(at) < v.size()) out.emplace_back(v[0], v[at]);
+    std::stringstream ls(line);
+    std::string cell;
+    for (std::size_t c = 0; std::getline(ls, cell, ',') && c < names.size(); ++c)
+      series[names[c]].push_back(std::strtod(cell.c_str(), nullptr));
   }
-  return out;
+  return series;
 }
 
 }  // namespace jetsph::test

@@ -62,10 +62,13 @@ TEST(Drop, SharpCorneredCubeRelaxesTowardsASphere) {
                                             {"drop.shape=\"cube\"", "drop.amplitude=0", "scene.end_time=0.012"}, &code);
   ASSERT_EQ(code, 0);
   EXPECT_GT(m["reach_start"].get<double>(), 1.25);
+  const auto series = jetsph::test::read_series("cube-drop");
+  const auto& t = series.at("t");
+  const auto& reach = series.at("reach");
   double early = 0, late = 0;
-  for (const auto& [t, reach] : jetsph::test::read_series("cube-drop", "reach")) {
-    if (t >= 0.002 && t <= 0.006) early = std::max(early, reach);
-    if (t >= 0.008) late = std::max(late, reach);
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    if (t[r] >= 0.002 && t[r] <= 0.006) early = std::max(early, reach[r]);
+    if (t[r] >= 0.008) late = std::max(late, reach[r]);
   }
   EXPECT_LT(late, 1.25);
   EXPECT_LT(late, early) << "the swing decays";

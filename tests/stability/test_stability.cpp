@@ -40,18 +40,7 @@ Outcome run(const std::string& scene, const std::string& name, const std::vector
   Outcome o;
   o.m = jetsph::test::run_and_read(kScenes + "/" + scene, "stability-" + name, overrides, &o.code);
   if (fault) unsetenv("JETSPH_FAULT");
-  std::ifstream in((std::filesystem::temp_directory_path() / ("jetsph-test-stability-" + name) / "series.csv"));
-  std::string header, line;
-  std::getline(in, header);
-  std::vector<std::string> names;
-  std::stringstream hs(header);
-  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::string cell;
-    for (std::size_t c = 0; std::getline(ls, cell, ',') && c < names.size(); ++c)
-      o.series[names[c]].push_back(std::strtod(cell.c_str(), nullptr));
-  }
+  o.series = jetsph::test::read_series("stability-" + name);
   return o;
 }
 

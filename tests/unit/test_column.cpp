@@ -81,7 +81,7 @@ namespace {
 std::size_t count_sets(State& s) {
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
-  return find_clusters(s, nb, 1.5 * s.d0).sizes.size();
+  return find_clusters(s, nb, kClusterLink * s.d0).sizes.size();
 }
 State periodic_rod(int length, std::vector<int> gaps) {  // 3x3 rod along z, layers removed at gaps
   State s = test::empty_state();

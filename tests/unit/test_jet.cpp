@@ -33,7 +33,7 @@ void add_line(State& s, double top, int count, bool driven) {
 Clusters sets_of(State& s) {
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
-  return find_clusters(s, nb, 1.5 * s.d0);
+  return find_clusters(s, nb, kClusterLink * s.d0);
 }
 }  // namespace
 
