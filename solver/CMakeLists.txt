@@ -3,7 +3,7 @@ add_library(jetsph_core STATIC
   effects/registry.cpp effects/viscosity.cpp effects/surface_tension.cpp kernel_correction.cpp effects/surface_velocity_filter.cpp
   kinds/kind.cpp kinds/registry.cpp kinds/tank.cpp kinds/channel.cpp kinds/drop.cpp kinds/column.cpp kinds/jet.cpp
   kinds/nozzle_inflow.cpp kinds/pinch_off.cpp kinds/collision.cpp
-  clusters.cpp series_analysis.cpp archive.cpp checkpoint.cpp resume.cpp frames.cpp signals.cpp)
+  clusters.cpp liquid_bodies.cpp series_analysis.cpp archive.cpp checkpoint.cpp resume.cpp frames.cpp signals.cpp)
 target_include_directories(jetsph_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(jetsph_core PUBLIC JETSPH_VERSION="${PROJECT_VERSION}")
 target_compile_options(jetsph_core PRIVATE -Wall -Wextra)

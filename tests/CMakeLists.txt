@@ -3,7 +3,8 @@ include(GoogleTest)
 # Unit tests: seconds. Physics tests: analytic references, a minute or two. CLI: the executable.
 add_executable(unit_tests
   unit/test_kernel.cpp unit/test_neighbours.cpp unit/test_viscosity.cpp unit/test_homogenise.cpp
-  unit/test_scene.cpp unit/test_surface_tension.cpp unit/test_column.cpp unit/test_jet.cpp)
+  unit/test_scene.cpp unit/test_surface_tension.cpp unit/test_column.cpp unit/test_jet.cpp
+  unit/test_liquid_bodies.cpp)
 target_link_libraries(unit_tests PRIVATE jetsph_core GTest::gtest_main)
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
 

@@ -189,6 +189,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   }
   const double V = s.m / s.rho0;
   auto& a = s.fluid.a;
+  a_capillary_.resize(n);
   // The gradient is kernel-corrected (kernel_correction.hpp): at a surface particle the plain
   // difference form reads only about half of the tangential gradient of P_L, the very gradient that
   // drives capillary waves (measured, mode-2 drop R = 8 d0: period +21 % without, +10 % with it).
@@ -208,12 +209,27 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
     Vec3 correction = L_[i] * grad - grad;
     const Vec3& ni = n_smooth_[i];
     if (ni.squaredNorm() > 0) correction -= ni * ni.dot(correction);
-    a[i] -= J_band_[i] * (V / s.rho0) * (grad + correction);
+    a_capillary_[i] = -J_band_[i] * (V / s.rho0) * (grad + correction);
   }
+  // The force is internal to each body of liquid: its sum over a body is removed
+  // (liquid_bodies.hpp), across the inflow only for a body held by a nozzle.
+  bodies_.find(s, nb);
+  bodies_.remove_mean(s, a_capillary_, LiquidBodies::Held::keep_axial);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) a[i] += a_capillary_[i];
 }
 
 void SurfaceTension::finish_velocity(State& s, const Neighbours& nb) {
   filter_surface_velocity(s, nb, velocity_filter_, v_unfiltered_);
+  // The filter is internal too: it must not change a free body's momentum, nor a held body's
+  // across the inflow (liquid_bodies.hpp). The bodies are those of accelerate(), this step's.
+  auto& v = s.fluid.v;
+  dv_.resize(v.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < v.size(); ++i) dv_[i] = v[i] - v_unfiltered_[i];
+  bodies_.remove_mean(s, dv_, LiquidBodies::Held::keep_axial);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = v_unfiltered_[i] + dv_[i];
 }
 
 double SurfaceTension::time_step_limit(const State& s) const {

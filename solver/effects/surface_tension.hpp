@@ -32,9 +32,12 @@
 //     tangential part only.
 //  5. The surface band's velocity is filtered, exactly for linear fields
 //     (surface_velocity_filter.hpp, effects.surface_tension.velocity_filter, default 0.3).
+//  6. Neither the force nor the filter may move a body of liquid: their sums over each connected
+//     body are removed (liquid_bodies.hpp; across the inflow only for a jet on its nozzle).
 // Capillary time-step limit: dt <= C sqrt(rho0 d0^3 / (2 pi gamma)) (Brackbill et al. 1992),
 // C = effects.surface_tension.capillary_factor.
 #pragma once
+#include "../liquid_bodies.hpp"
 #include "effect.hpp"
 
 namespace jetsph {
@@ -67,6 +70,8 @@ class SurfaceTension final : public Effect {
   std::vector<Eigen::Matrix3d> L_;  // kernel-gradient correction for grad psi
   std::vector<Vec3> n_smooth_;
   std::vector<double> kappa_, area_ratio_, PL_, J_surface_, psi_, J_band_;
+  std::vector<Vec3> a_capillary_, dv_;
+  LiquidBodies bodies_;
 
 };
 
