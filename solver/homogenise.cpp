@@ -7,14 +7,11 @@
 
 namespace jetsph {
 
-namespace {
-// C_i of the step: two-sided inside, compression only near the surface, zero on it.
-inline double constraint(const FluidParticles& f, std::size_t i, double rho0) {
+double density_constraint(const FluidParticles& f, std::size_t i, double rho0) {
   if (f.surface[i] || f.driven[i]) return 0.0;
   const double c = f.rho[i] / rho0 - 1.0;
   return f.near_surface[i] ? std::max(c, 0.0) : c;
 }
-}  // namespace
 
 double compute_density(State& s, const Neighbours& nb) {
   auto& f = s.fluid;
@@ -34,7 +31,7 @@ double compute_density(State& s, const Neighbours& nb) {
     for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k)
       sum += s.kernel.W(s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]).norm());
     f.rho[i] = s.m * sum;
-    worst = std::max(worst, std::abs(constraint(f, i, s.rho0)));
+    worst = std::max(worst, std::abs(density_constraint(f, i, s.rho0)));
   }
   return worst;
 }
@@ -221,7 +218,7 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
     // Right-hand side -C and the PBF diagonal |grad_i C_i|^2 + sum_j |grad_j C_i|^2.
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      C_[i] = constraint(f, i, s.rho0);
+      C_[i] = density_constraint(f, i, s.rho0);
       active_[i] = !f.surface[i] && !f.driven[i] && (!f.near_surface[i] || C_[i] > 0);
       Vec3 grad_i = Vec3::Zero();
       double sum2 = 0;

@@ -32,6 +32,10 @@ struct HomogeniseResult {
   bool converged = false;
 };
 
+// C_i of the step: rho_i/rho0 - 1 inside, its compressive part near the surface, 0 on surface and
+// driven particles.
+double density_constraint(const FluidParticles& f, std::size_t i, double rho0);
+
 // rho_i by summation, rho0 on surface particles; returns the largest constraint violation:
 // |rho/rho0 - 1| on interior particles, max(rho/rho0 - 1, 0) on near-surface ones.
 double compute_density(State& s, const Neighbours& nb);

@@ -20,6 +20,7 @@
 #include "errors.hpp"
 #include "fault.hpp"
 #include "frames.hpp"
+#include "homogenise.hpp"
 #include "kinds/registry.hpp"
 #include "output.hpp"
 #include "resume.hpp"
@@ -501,11 +502,12 @@ int run_scene(const RunOptions& o) {
       break;
     }
     if (p.consecutive_unconverged >= max_failed) {
-      // Name the worst particle: where it is, and what it is, tells the cause.
+      // Name the worst particle (by the homogeniser's own constraint): where it is, and what it
+      // is, tells the cause.
       std::size_t worst = 0;
       double worst_error = -1;
       for (std::size_t i = 0; i < s.fluid.size(); ++i) {
-        const double e = s.fluid.surface[i] || s.fluid.driven[i] ? 0.0 : std::abs(s.fluid.rho[i] / s.rho0 - 1);
+        const double e = std::abs(density_constraint(s.fluid, i, s.rho0));
         if (e > worst_error) {
           worst_error = e;
           worst = i;

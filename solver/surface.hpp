@@ -10,9 +10,15 @@
 // the support), so homogenisation corrects them only where they are compressed.
 // A particle with no neighbour is a surface particle with a zero normal: it gets no curvature
 // force and no density constraint. So is a particle whose kernel-sum density is below
-// kSparseDensity rho0: a sheet or filament one particle thick, whose symmetric neighbours hide
-// the missing air from the shift test (a particle of a flat lattice surface reads more than that,
-// and is flagged by its shift anyway).
+// kSparseDensity rho0 (normal from its shift, if that passes the threshold): its support is far
+// from full, whatever its shift says. Kernel sums on a lattice at h = 1.3 d0, in rho0: interior
+// 1.00, second layer below a flat surface 0.99, flat surface 0.77, a thread of radius d0 0.77,
+// an edge 0.59, a sheet one particle thick 0.54, a corner 0.45, a filament 0.28. Sheets,
+// filaments and tiny symmetric clusters hide the missing air from the shift test; held to rho0
+// as interior rows they cannot be satisfied. (Found twice, both times at the end of a jet's domain:
+// a 57 % density error where a drop was cut into a monolayer (threshold 0.5 then), and a
+// 4-particle cluster at 0.57 rho0 that the homogenisation squeezed into two coincident pairs and
+// then stalled on, with the threshold at 0.5.)
 #pragma once
 #include "neighbours.hpp"
 #include "state.hpp"
@@ -21,7 +27,7 @@ namespace jetsph {
 
 constexpr double kSurfaceShiftThreshold = 0.25;  // in particle diameters, paper §2.3
 constexpr double kNearSurfaceShiftThreshold = 0.1;  // in particle diameters
-constexpr double kSparseDensity = 0.5;  // rho / rho0 below which a particle is surface regardless of its shift
+constexpr double kSparseDensity = 0.7;  // rho / rho0 below which a particle is surface regardless of its shift
 
 // Sets State::fluid.surface, near_surface and n; returns the number of surface particles.
 std::size_t detect_surface(State& s, const Neighbours& nb);
