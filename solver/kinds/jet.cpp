@@ -116,8 +116,14 @@ void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out
   out["pinch_off_length_std"] = counted > 1 ? std::sqrt(std::max(0.0, (sum2 - counted * L * L) / static_cast<double>(counted - 1))) : 0.0;
   const double weber_scale = We > 0 ? d * (std::sqrt(We) + 3 * We / Re) : 0.0;
   out["breakup_constant"] = counted && weber_scale > 0 ? L / weber_scale : 0.0;
-  // Column length after the first pinch-off (or over the whole run if there was none).
-  const double t_from = events.empty() ? 0.0 : events.front().t;
+  // Column length after the start-up: from the first pinch-off (the start-up head; the whole run
+  // if there was none), and for a pulsating jet not before two forcing periods. Its column takes
+  // about the time its liquid needs to pass through it to settle (H / ubar = 77 ms at 0.39 m/s and
+  // H = 30 mm, 1.5 periods): measured on a coarse 0.5 s run (A = 0.1 m/s), the periodogram peaks
+  // at 2.3 Hz from the first pinch-off (0.03 s; the growth of the mean column length dominates it)
+  // and at 20.8 / 21.2 Hz from 0.1 / 0.15 s.
+  double t_from = events.empty() ? 0.0 : events.front().t;
+  if (pulsation_.amplitude != 0.0) t_from = std::max(t_from, 2 * pulsation_.period);
   std::vector<double> t, H;
   for (std::size_t k = 0; k < t_.size(); ++k)
     if (t_[k] >= t_from) {

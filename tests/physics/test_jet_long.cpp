@@ -2,7 +2,8 @@
 //  - steady, d0 = 0.4 mm, ubar = 0.38 m/s, 0.25 s: at least three pinch-offs after the start-up
 //    head, none closer to the nozzle than two diameters; breakup_constant reported (Weber's C,
 //    experiments 12-18, numerical noise lowers it);
-//  - pulsating, A = 0.1 m/s, T = 0.05 s, 0.3 s: the column length oscillates at the forcing,
+//  - pulsating, A = 0.1 m/s, T = 0.05 s, 0.5 s (ten periods; H(t) from two periods on, jet.cpp):
+//    the column length oscillates at the forcing,
 //    column_length_frequency within 5 % of 20 Hz;
 //  - extremes (ubar = 1.7 m/s; A = 0.2 m/s), 0.05 s: no failure, speeds bounded by the free-fall
 //    speed from the exit to the end of the domain, the homogenisation converged every step.
