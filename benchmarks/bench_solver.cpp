@@ -8,11 +8,11 @@
 //   BM_StepJet          one full step of the paper's steady jet at d0 = 0.2 mm grown to ~50k
 //                       particles (the nozzle plus a 53 mm liquid column below it, moving at u).
 // Counters: particles, particle-steps (or particle-searches) per second, ns per particle per
-// stage of the step (the solver's own timing), bytes per particle (peak RSS / particles).
+// stage of the step (the solver's own timing), bytes per particle (heap held by the scene's simulation / particles).
 // `benchmarks/run` runs them all and writes results/benchmarks/.
 #include <benchmark/benchmark.h>
 #include <omp.h>
-#include <sys/resource.h>
+#include <malloc.h>
 
 #include <memory>
 #include <random>
@@ -27,10 +27,13 @@ using jetsph::Vec3;
 using bench::Built;
 using bench::build;
 
-double bytes_per_particle(std::size_t particles) {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_maxrss) * 1024.0 / static_cast<double>(particles);
+// Heap bytes in use (glibc mallinfo2: small-block and mmapped allocations). The step benchmarks
+// report the growth over building and stepping their scene, per particle: what the simulation
+// holds (state, neighbour lists, workspaces). The process's peak RSS, reported before, also counted
+// the lattices of the earlier benchmarks in the same process (5.7 kB per particle).
+std::size_t heap_in_use() {
+  const struct mallinfo2 m = mallinfo2();
+  return m.uordblks + m.hblkhd;
 }
 
 const char* kBlock = R"(
@@ -87,13 +90,14 @@ void BM_Homogenise(benchmark::State& state) {
 }
 BENCHMARK(BM_Homogenise)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void report_step(benchmark::State& state, const jetsph::Solver& solver, std::int64_t steps) {
+void report_step(benchmark::State& state, const jetsph::Solver& solver, std::int64_t steps, std::size_t heap_before) {
   const double n = static_cast<double>(solver.state().fluid.size());
   state.counters["particles"] = n;
   state.counters["particle_steps_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
   for (const auto& [name, sec] : solver.timer().report())
     if (sec > 0) state.counters["ns_" + name] = 1e9 * sec / (n * static_cast<double>(steps));
-  state.counters["bytes_per_particle"] = bytes_per_particle(solver.state().fluid.size() + solver.state().walls.size());
+  const double particles = static_cast<double>(solver.state().fluid.size() + solver.state().walls.size());
+  state.counters["bytes_per_particle"] = static_cast<double>(heap_in_use() - heap_before) / particles;
 }
 
 const char* kCollision = R"(
@@ -115,20 +119,21 @@ gap = 0.2e-3
 )";
 
 // Three warm-up steps (workspaces sized, lists built), then one timed step per iteration.
-void time_steps(benchmark::State& state, Built& b) {
+void time_steps(benchmark::State& state, Built& b, std::size_t heap_before) {
   for (int k = 0; k < 3; ++k) b.solver->step(1.0);
   std::int64_t steps = 0;
   for (auto _ : state) {
     b.solver->step(1.0);
     ++steps;
   }
-  report_step(state, *b.solver, steps + 3);
+  report_step(state, *b.solver, steps + 3, heap_before);
 }
 
 void BM_StepCollision(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
+  const std::size_t heap_before = heap_in_use();
   Built b = build(kCollision, [](jetsph::State&) {});
-  time_steps(state, b);
+  time_steps(state, b, heap_before);
 }
 // A fixed number of steps: the scene evolves as it steps (the drops meet), so a time-based count
 // would give 1 and 2 threads different work.
@@ -156,6 +161,7 @@ domain_length = 0.15
 
 void BM_StepJet(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(0)));
+  const std::size_t heap_before = heap_in_use();
   Built b = build(kJet, [](jetsph::State& s) {
     // The jet grown: a liquid column of the nozzle's radius below the exit, moving down at u.
     const double d0 = s.d0, R = 1.5e-3;
@@ -167,7 +173,7 @@ void BM_StepJet(benchmark::State& state) {
           if (std::hypot(x.x(), x.y()) < R) s.fluid.add(x, Vec3(0, 0, -0.38), s.next_id++);
         }
   });
-  time_steps(state, b);
+  time_steps(state, b, heap_before);
 }
 BENCHMARK(BM_StepJet)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(6);
 
