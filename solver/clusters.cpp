@@ -6,9 +6,9 @@
 
 namespace jetsph {
 
-Clusters find_clusters(const State& s, const Neighbours& nb, double link) {
+void connected_roots(const State& s, const Neighbours& nb, double link, std::vector<std::uint32_t>& parent) {
   const std::size_t n = s.fluid.size();
-  std::vector<std::uint32_t> parent(n);
+  parent.resize(n);
   std::iota(parent.begin(), parent.end(), 0u);
   auto root = [&](std::uint32_t i) {
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
@@ -24,10 +24,15 @@ Clusters find_clusters(const State& s, const Neighbours& nb, double link) {
         if (a != b) parent[std::max(a, b)] = std::min(a, b);
       }
     }
+  for (std::size_t i = 0; i < n; ++i) parent[i] = root(static_cast<std::uint32_t>(i));
+}
+
+Clusters find_clusters(const State& s, const Neighbours& nb, double link) {
+  const std::size_t n = s.fluid.size();
   Clusters c;
-  c.label.resize(n);
+  connected_roots(s, nb, link, c.label);
   std::map<std::uint32_t, std::size_t> count;
-  for (std::size_t i = 0; i < n; ++i) ++count[c.label[i] = root(static_cast<std::uint32_t>(i))];
+  for (std::size_t i = 0; i < n; ++i) ++count[c.label[i]];
   for (const auto& [label, size] : count) c.sizes.push_back(size);
   std::sort(c.sizes.rbegin(), c.sizes.rend());
   return c;

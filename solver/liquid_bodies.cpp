@@ -1,28 +1,11 @@
 #include "liquid_bodies.hpp"
 
-#include <numeric>
+#include "clusters.hpp"
 
 namespace jetsph {
 
 void LiquidBodies::find(const State& s, const Neighbours& nb) {
-  const std::size_t n = s.fluid.size();
-  root_.resize(n);
-  std::iota(root_.begin(), root_.end(), 0u);
-  auto root = [&](std::uint32_t i) {
-    while (root_[i] != i) i = root_[i] = root_[root_[i]];
-    return i;
-  };
-  const auto& F = nb.fluid();
-  const double link2 = s.kernel.support * s.kernel.support;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
-      const std::uint32_t j = F.index[k];
-      if (j < i && s.box.minimum_image(s.fluid.x[i] - s.fluid.x[j]).squaredNorm() < link2) {
-        const std::uint32_t a = root(static_cast<std::uint32_t>(i)), b = root(j);
-        if (a != b) root_[std::max(a, b)] = std::min(a, b);
-      }
-    }
-  for (std::size_t i = 0; i < n; ++i) root_[i] = root(static_cast<std::uint32_t>(i));
+  connected_roots(s, nb, s.kernel.support, root_);
 }
 
 std::size_t LiquidBodies::count() const {
@@ -31,7 +14,7 @@ std::size_t LiquidBodies::count() const {
   return c;
 }
 
-void LiquidBodies::remove_mean(const State& s, std::vector<Vec3>& q, Held held) const {
+void LiquidBodies::remove_mean(const State& s, std::vector<Vec3>& q) const {
   const auto& f = s.fluid;
   const std::size_t n = f.size();
   sum_.assign(n, Vec3::Zero());
@@ -49,7 +32,7 @@ void LiquidBodies::remove_mean(const State& s, std::vector<Vec3>& q, Held held) 
   for (std::size_t b = 0; b < n; ++b) {
     if (root_[b] != b || free_[b] == 0) continue;
     Vec3 mean = sum_[b] / static_cast<double>(free_[b]);
-    if (held == Held::keep_axial && axis_[b].squaredNorm() > 0) {
+    if (axis_[b].squaredNorm() > 0) {  // held: keep the part along the inflow
       const Vec3 e = axis_[b].normalized();
       mean -= e * e.dot(mean);
     }

@@ -13,13 +13,13 @@
 // quantity q (an acceleration, a velocity change):
 //   q_i <- q_i - (sum_{j in body} q_j) / N_body.
 // A body held by driven particles (a jet on its nozzle) is not free along the inflow: the nozzle
-// rim carries the surface tension's axial pull (gamma 2 pi R). For such a body Held::keep_axial
+// rim carries the surface tension's axial pull (gamma 2 pi R). For such a body remove_mean
 // keeps the mean's component along the driven particles' mean velocity and removes only the part
-// across (nothing is kept when they are at rest). The surface tension uses it for the filter too:
+// across (nothing is kept when they are at rest). That holds for the filter too:
 // with the filter's axial part removed as well, a coarse jet at ubar = 1.7 m/s had its head at
 // 4.75 m/s after 0.05 s (the Poiseuille peak is 3.4 m/s; 3.30 m/s with the axial part kept), as
 // the filter's axial error near the exit, a uniform shift of the whole body, sped up the column.
-// Bodies are connected sets with the kernel support 2h as link: particles that exert these forces
+// Bodies are connected sets (clusters.hpp's union-find) with the kernel support 2h as link: particles that exert these forces
 // on each other belong to one body. (With the drop-counting link of clusters.hpp, 1.5 d0, a surface
 // particle lifted off a drop by more than 1.5 d0 but still in its support was a body of its own,
 // and the removal cancelled the capillary pull that brings it back: measured, mode-2 drop at
@@ -38,8 +38,7 @@ class LiquidBodies {
  public:
   // Labels the connected bodies of the current positions.
   void find(const State& s, const Neighbours& nb);
-  enum class Held { remove_all, keep_axial };
-  void remove_mean(const State& s, std::vector<Vec3>& q, Held held) const;
+  void remove_mean(const State& s, std::vector<Vec3>& q) const;
   std::size_t count() const;
 
  private:

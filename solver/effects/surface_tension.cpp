@@ -214,7 +214,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   // The force is internal to each body of liquid: its sum over a body is removed
   // (liquid_bodies.hpp), across the inflow only for a body held by a nozzle.
   bodies_.find(s, nb);
-  bodies_.remove_mean(s, a_capillary_, LiquidBodies::Held::keep_axial);
+  bodies_.remove_mean(s, a_capillary_);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) a[i] += a_capillary_[i];
 }
@@ -227,7 +227,7 @@ void SurfaceTension::finish_velocity(State& s, const Neighbours& nb) {
   dv_.resize(v.size());
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < v.size(); ++i) dv_[i] = v[i] - v_unfiltered_[i];
-  bodies_.remove_mean(s, dv_, LiquidBodies::Held::keep_axial);
+  bodies_.remove_mean(s, dv_);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < v.size(); ++i) v[i] = v_unfiltered_[i] + dv_[i];
 }

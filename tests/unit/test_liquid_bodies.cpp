@@ -31,6 +31,22 @@ std::vector<Vec3> random_field(std::size_t n) {
   return q;
 }
 
+// The bodies of s, and a random per-mass field before (q0) and after remove_mean (q).
+struct Removed {
+  LiquidBodies bodies;
+  std::vector<Vec3> q0, q;
+};
+Removed remove_from_random(State& s) {
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  Removed r;
+  r.bodies.find(s, nb);
+  r.q0 = random_field(s.fluid.size());
+  r.q = r.q0;
+  r.bodies.remove_mean(s, r.q);
+  return r;
+}
+
 Vec3 sum_over(const State& s, const std::vector<Vec3>& q, std::size_t from, std::size_t to, bool free_only) {
   Vec3 sum = Vec3::Zero();
   for (std::size_t i = from; i < to; ++i)
@@ -45,14 +61,8 @@ TEST(LiquidBodies, TwoDropsEachKeepTheirMomentumAndALiftedParticleStaysWithItsDr
   const double gap = 2.0;                             // beyond 1.5 d0 (clusters.hpp), inside 2h = 2.6 d0
   s.fluid.add(s.d0 * Vec3(1, 1, 3 + gap), Vec3::Zero(), s.next_id++);  // particle 64, above A's top face
   add_block(s, s.d0 * Vec3(20, 0, 0), 4);             // body B: particles 65..128, far away
-  Neighbours nb(s, kSkinRatio * s.d0);
-  nb.build(s);
-  LiquidBodies bodies;
-  bodies.find(s, nb);
+  const auto [bodies, q0, q] = remove_from_random(s);
   EXPECT_EQ(bodies.count(), 2u);
-  const std::vector<Vec3> q0 = random_field(s.fluid.size());
-  std::vector<Vec3> q = q0;
-  bodies.remove_mean(s, q, LiquidBodies::Held::remove_all);
   EXPECT_LT(sum_over(s, q, 0, 65, false).norm(), 1e-12 * 65 * 3);
   EXPECT_LT(sum_over(s, q, 65, 129, false).norm(), 1e-12 * 64 * 3);
   const Vec3 meanA = sum_over(s, q0, 0, 65, false) / 65.0, meanB = sum_over(s, q0, 65, 129, false) / 64.0;
@@ -66,14 +76,8 @@ TEST(LiquidBodies, AJetOnItsNozzleKeepsTheAxialPartOnly) {
   add_block(s, s.d0 * Vec3(0, 0, -3), 3);             // the free column below, touching it
   for (std::size_t i = 0; i < s.fluid.size(); ++i)
     if (s.fluid.driven[i]) s.fluid.v[i] = Vec3(0, 0, -0.4);
-  Neighbours nb(s, kSkinRatio * s.d0);
-  nb.build(s);
-  LiquidBodies bodies;
-  bodies.find(s, nb);
+  const auto [bodies, q0, q] = remove_from_random(s);
   ASSERT_EQ(bodies.count(), 1u);
-  const std::vector<Vec3> q0 = random_field(s.fluid.size());
-  std::vector<Vec3> q = q0;
-  bodies.remove_mean(s, q, LiquidBodies::Held::keep_axial);
   const Vec3 before = sum_over(s, q0, 0, s.fluid.size(), true), after = sum_over(s, q, 0, s.fluid.size(), true);
   EXPECT_NEAR(after.x(), 0.0, 1e-12);
   EXPECT_NEAR(after.y(), 0.0, 1e-12);
