@@ -15,7 +15,9 @@ namespace jetsph {
 std::vector<KeySpec> Column::schema() {
   return {{"column.radius", Type::Real, std::nullopt, positive(), "R [m]"},
           {"column.wavenumber", Type::Real, Value{0.697}, in_range(0.0, 3.0, true), "x = kR of the perturbation"},
-          {"column.amplitude", Type::Real, Value{0.02}, in_range(0.0, 0.5), "relative radius perturbation"}};
+          {"column.amplitude", Type::Real, Value{0.02}, in_range(0.0, 0.5), "relative radius perturbation"},
+          {"column.azimuthal_mode", Type::Integer, Value{std::int64_t{0}}, in_range(0, 1),
+           "m: 0 varicose (radius R(1 + amplitude cos kz)), 1 sinuous (axis displaced by amplitude R cos kz)"}};
 }
 
 void Column::build(const Scene& scene, State& s) {
@@ -25,6 +27,7 @@ void Column::build(const Scene& scene, State& s) {
   gamma_ = scene.real("fluid.surface_tension");
   rho_ = scene.real("fluid.density");
   eps0_ = scene.real("column.amplitude");
+  mode_ = static_cast<int>(scene.integer("column.azimuthal_mode"));
   const double d0 = s.d0;
   const long nr = particles_across(scene, "column.radius", d0, 2);
   const double wavelength = 2 * std::numbers::pi * R_ / scene.real("column.wavenumber");
@@ -44,7 +47,10 @@ void Column::build(const Scene& scene, State& s) {
     for (long j = -reach; j < reach; ++j)
       for (long i = -reach; i < reach; ++i) {
         const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
-        if (std::hypot(x.x(), x.y()) < R_ * (1 + eps0_ * std::cos(k_ * x.z()))) s.fluid.add(x, Vec3::Zero(), s.next_id++);
+        const double c = std::cos(k_ * x.z());
+        const bool inside = mode_ == 0 ? std::hypot(x.x(), x.y()) < R_ * (1 + eps0_ * c)
+                                       : std::hypot(x.x() - eps0_ * R_ * c, x.y()) < R_;
+        if (inside) s.fluid.add(x, Vec3::Zero(), s.next_id++);
       }
 }
 
@@ -56,6 +62,20 @@ double Column::rayleigh_growth_rate(double x, double gamma, double rho, double R
   if (x >= 1) return 0.0;
   const double w2 = gamma / (rho * R * R * R) * x * std::cyl_bessel_i(1.0, x) / std::cyl_bessel_i(0.0, x) * (1 - x * x);
   return std::sqrt(w2);
+}
+
+double Column::sinuous_frequency(double x, double gamma, double rho, double R) {
+  // m = 1: omega^2 = gamma/(rho R^3) x I1'(x)/I1(x) (1 - 1 - x^2) < 0, so the mode oscillates at
+  // Omega = sqrt(gamma/(rho R^3) x^3 I1'(x)/I1(x)), I1' = I0 - I1/x.
+  if (x <= 0) return 0.0;
+  const double i1 = std::cyl_bessel_i(1.0, x), di1 = std::cyl_bessel_i(0.0, x) - i1 / x;
+  return std::sqrt(gamma / (rho * R * R * R) * x * x * x * di1 / i1);
+}
+
+double Column::displacement_of(const State& s, double k, double R) {
+  double sum = 0;
+  for (const auto& x : s.fluid.x) sum += x.x() * std::cos(k * x.z());
+  return s.fluid.size() ? 2 * sum / (static_cast<double>(s.fluid.size()) * R) : 0.0;
 }
 
 double Column::amplitude_of(const State& s, double k) {
@@ -86,7 +106,7 @@ double Column::fit_growth(const std::vector<double>& t, const std::vector<double
 }
 
 std::vector<double> Column::observe(const State& s, const EffectList&, const Neighbours& nb) {
-  const double eps = amplitude_of(s, k_);
+  const double eps = mode_ == 0 ? amplitude_of(s, k_) : displacement_of(s, k_, R_);
   // Drops are connected sets of at least kMinDropParticles; single particles and pairs shaken
   // off the surface are spray, not a breakup.
   const auto sizes = find_clusters(s, nb, kClusterLink * s.d0).sizes;
@@ -129,6 +149,14 @@ Column::LinearPhase Column::linear_growth(const std::vector<double>& t, const st
 
 void Column::metrics(const State&, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const {
   const double x = k_ * R_;
+  out["wavenumber_used"] = x;
+  out["breakup_time"] = breakup_time_;
+  out["drop_count"] = sets_;
+  out["stray_particles"] = stray_;
+  if (mode_ == 1) {
+    sinuous_metrics(out, log);
+    return;
+  }
   const double reference = rayleigh_growth_rate(x, gamma_, rho_, R_);
   const double eps0 = eps_.empty() ? 0.0 : eps_.front();
   const LinearPhase phase = linear_growth(t_, eps_, breakup_time_);
@@ -142,10 +170,6 @@ void Column::metrics(const State&, const EffectList&, nlohmann::json& out, std::
   out["growth_rate"] = omega;
   out["growth_rate_cosh"] = omega_cosh;
   out["growth_rate_reference"] = reference;
-  out["wavenumber_used"] = x;
-  out["breakup_time"] = breakup_time_;
-  out["drop_count"] = sets_;
-  out["stray_particles"] = stray_;
   log.push_back(fmt::format("column: x = kR = {:.4f}; growth rate {:.4g} 1/s ({:+.1f} % against Rayleigh's {:.4g} 1/s), "
                             "slope of ln eps over {} observations, t = {:.4g} .. {:.4g} s (after the smallest eps, 1.5 eps_min <= eps <= {}, "
                             "before breakup); eps0 cosh(omega t) from t = 0 gives {:.4g} 1/s; breakup at {}; "
@@ -156,6 +180,41 @@ void Column::metrics(const State&, const EffectList&, nlohmann::json& out, std::
   if (phase.observations < 3)
     log.push_back("column: fewer than three observations in the linear phase: growth_rate is 0; observe more often "
                   "(output.observe_interval) or run longer");
+}
+
+void Column::sinuous_metrics(nlohmann::json& out, std::vector<std::string>& log) const {
+  // The signed displacement a(t) swings between about +-eps0; turns smaller than a quarter of its
+  // amplitude are noise (as for the drop's extent).
+  const double x = k_ * R_;
+  const double reference = 2 * std::numbers::pi / sinuous_frequency(x, gamma_, rho_, R_);
+  out["oscillation_period_reference"] = reference;
+  const auto ext = extrema(t_, eps_, 0.25 * eps0_);
+  double largest_late = 0;  // the largest |a| over the second half of the run: the mode must not grow
+  for (std::size_t i = t_.size() / 2; i < t_.size(); ++i) largest_late = std::max(largest_late, std::abs(eps_[i]));
+  out["displacement_max_late"] = largest_late;
+  if (ext.size() < 2) {
+    log.push_back(fmt::format("column: sinuous mode, only {} extremum of the displacement: run longer than half a "
+                              "period ({:.4g} s) for oscillation_period", ext.size(), 0.5 * reference));
+    return;
+  }
+  const double period = 2 * (ext.back().t - ext.front().t) / static_cast<double>(ext.size() - 1);
+  out["oscillation_period"] = period;
+  std::string decay_text = "amplitude decay: needs three extrema";
+  if (ext.size() >= 3) {
+    std::vector<double> times, log_amp;
+    for (std::size_t k = 0; k + 1 < ext.size(); ++k) {
+      times.push_back(0.5 * (ext[k].t + ext[k + 1].t));
+      log_amp.push_back(std::log(std::abs(ext[k + 1].value - ext[k].value) / 2));
+    }
+    const LineFit decay = fit_line(times, log_amp);
+    out["amplitude_decay_per_period"] = 1 - std::exp(decay.slope * period);
+    decay_text = fmt::format("amplitude decay {:.1f} % per period", 100 * (1 - std::exp(decay.slope * period)));
+  }
+  log.push_back(fmt::format("column: sinuous mode m = 1, x = kR = {:.4f}; {} extrema of the axis displacement, period "
+                            "{:.5g} s (inviscid theory {:.5g} s, {:+.2f} %); {}; largest |a| over the second half {:.3g} "
+                            "(a0 = {:.3g})",
+                            x, ext.size(), period, reference, 100 * (period / reference - 1), decay_text, largest_late,
+                            eps_.empty() ? 0.0 : eps_.front()));
 }
 
 void Column::save(Archive& ar, const std::string& p) const {

@@ -1,9 +1,17 @@
 // Kind "column": a liquid cylinder of radius R along z, periodic over one wavelength 2 pi R / x
 // (x = wavenumber = kR, rounded to whole particles; the log gives the k used), its radius
-// perturbed to R (1 + amplitude cos kz). Needs [effects.surface_tension].
+// perturbed to R (1 + amplitude cos kz) (azimuthal_mode 0, varicose), or its axis displaced
+// sideways by amplitude R cos kz (azimuthal_mode 1, sinuous). Needs [effects.surface_tension].
 // Reference, Rayleigh-Plateau (Rayleigh 1878), inviscid:
 //   omega^2 = gamma / (rho R^3) x I1(x)/I0(x) (1 - x^2)   (fastest at x = 0.697, 0.3433 sqrt(gamma/rho R^3))
-// Observables: the perturbation amplitude eps(t) = |<exp(i k z)>| over the particles (for
+// Non-axisymmetric modes (Rayleigh 1879; Chandrasekhar 1961, ch. XII):
+//   omega^2 = gamma / (rho R^3) x I_m'(x)/I_m(x) (1 - m^2 - x^2),
+// so the sinuous mode m = 1 is stable at every x: it oscillates at
+//   Omega = sqrt(gamma / (rho R^3) x^3 I1'(x)/I1(x)).
+// For m = 1 the series "amplitude" is the signed axis displacement a(t) = 2 <x cos kz> / R, and the
+// metrics are oscillation_period (from the extrema of a), oscillation_period_reference (2 pi / Omega),
+// amplitude_decay_per_period and displacement_max_late (largest |a| over the second half).
+// Observables (m = 0): the perturbation amplitude eps(t) = |<exp(i k z)>| over the particles (for
 // r = R(1 + eps cos kz) the particles per slice go as 1 + 2 eps cos kz, so the mean of cos kz is
 // eps), and the number of connected sets (link 1.5 d0).
 // Metrics: growth_rate, the slope of ln eps(t) over the linear phase (after the smallest eps,
@@ -32,6 +40,8 @@ class Column final : public Kind {
   double k() const { return k_; }
   static double rayleigh_growth_rate(double x, double gamma, double rho, double R);
   static double amplitude_of(const State& s, double k);
+  static double sinuous_frequency(double x, double gamma, double rho, double R);  // Omega of m = 1
+  static double displacement_of(const State& s, double k, double R);             // a = 2 <x cos kz> / R
   // omega of eps0 cosh(omega t) fitted to (t, eps) by least squares in ln eps.
   struct LinearPhase {
     double omega = 0, t_from = 0, t_to = 0;
@@ -43,7 +53,9 @@ class Column final : public Kind {
   static double fit_growth(const std::vector<double>& t, const std::vector<double>& eps, double eps0);
 
  private:
+  void sinuous_metrics(nlohmann::json& out, std::vector<std::string>& log) const;
   double R_ = 0, k_ = 0, gamma_ = 0, rho_ = 0, eps0_ = 0;
+  int mode_ = 0;
   std::vector<double> t_, eps_;
   double breakup_time_ = -1;
   std::size_t sets_ = 1, stray_ = 0;

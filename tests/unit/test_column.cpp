@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "clusters.hpp"
 #include "kinds/column.hpp"
@@ -22,6 +23,28 @@ TEST(Column, RayleighGrowthRateAtTheFastestWavenumber) {
   // 0.697 is the maximum: neighbours grow slower.
   EXPECT_LT(Column::rayleigh_growth_rate(0.6, gamma, rho, R), Column::rayleigh_growth_rate(0.697, gamma, rho, R));
   EXPECT_LT(Column::rayleigh_growth_rate(0.8, gamma, rho, R), Column::rayleigh_growth_rate(0.697, gamma, rho, R));
+}
+
+TEST(Column, SinuousModeFrequency) {
+  // m = 1: Omega^2 = gamma/(rho R^3) x^3 I1'(x)/I1(x). Reference values from scipy.special
+  // (iv, ivp): Omega / sqrt(gamma/(rho R^3)) = 1.389191 at x = 1.2; long waves Omega -> x sqrt(..).
+  const double gamma = 0.0728, rho = 999.4, R = 1.5e-3;
+  const double scale = std::sqrt(gamma / (rho * R * R * R));
+  EXPECT_NEAR(Column::sinuous_frequency(1.2, gamma, rho, R) / scale, 1.389191, 1e-5);
+  EXPECT_NEAR(Column::sinuous_frequency(0.01, gamma, rho, R) / scale, 0.0100001, 1e-7);
+  EXPECT_EQ(Column::sinuous_frequency(0.0, gamma, rho, R), 0.0);
+}
+
+TEST(Column, SinuousDisplacementOfAShiftedAxis) {
+  // Particles on the axis displaced by a R cos kz: 2 <x cos kz> / R = a exactly for an even
+  // sampling of one wavelength.
+  State s;
+  const double R = 1e-3, k = 2 * std::numbers::pi / 8e-3, a = 0.1;
+  for (int i = 0; i < 64; ++i) {
+    const double z = 8e-3 * i / 64;
+    s.fluid.add(Vec3(a * R * std::cos(k * z), 0, z), Vec3::Zero(), static_cast<std::uint64_t>(i));
+  }
+  EXPECT_NEAR(Column::displacement_of(s, k, R), a, 1e-12);
 }
 
 TEST(Column, CoshFitRecoversTheGrowthRate) {
