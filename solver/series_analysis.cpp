@@ -36,6 +36,23 @@ std::vector<Extremum> extrema(const std::vector<double>& t, const std::vector<do
   return out;
 }
 
+Oscillation oscillation(const std::vector<Extremum>& ext) {
+  Oscillation o;
+  o.extrema = ext.size();
+  if (ext.size() < 2) return o;
+  o.period = 2 * (ext.back().t - ext.front().t) / static_cast<double>(ext.size() - 1);
+  if (ext.size() < 3) return o;
+  std::vector<double> times, log_amp;  // half swings between successive extrema, fitted in log
+  for (std::size_t k = 0; k + 1 < ext.size(); ++k) {
+    times.push_back(0.5 * (ext[k].t + ext[k + 1].t));
+    log_amp.push_back(std::log(std::abs(ext[k + 1].value - ext[k].value) / 2));
+  }
+  const LineFit decay = fit_line(times, log_amp);
+  o.decay_rate = -decay.slope;
+  o.decay_per_period = 1 - std::exp(decay.slope * o.period);
+  return o;
+}
+
 LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
   LineFit f;
   f.points = x.size();

@@ -18,6 +18,17 @@ struct Extremum {
 // three samples around it.
 std::vector<Extremum> extrema(const std::vector<double>& t, const std::vector<double>& y, double delta);
 
+// A decaying oscillation read from its extrema: period = twice the mean spacing of successive
+// extrema (needs 2); decay_rate = minus the slope of ln(half swing) between successive extrema
+// against time, and decay_per_period = 1 - exp(-decay_rate period) (need 3; 0 otherwise).
+struct Oscillation {
+  std::size_t extrema = 0;
+  double period = 0, decay_rate = 0, decay_per_period = 0;
+  bool has_period() const { return extrema >= 2; }
+  bool has_decay() const { return extrema >= 3; }
+};
+Oscillation oscillation(const std::vector<Extremum>& ext);
+
 struct LineFit {
   double slope = 0, intercept = 0;
   std::size_t points = 0;

@@ -192,23 +192,18 @@ void Column::sinuous_metrics(nlohmann::json& out, std::vector<std::string>& log)
   double largest_late = 0;  // the largest |a| over the second half of the run: the mode must not grow
   for (std::size_t i = t_.size() / 2; i < t_.size(); ++i) largest_late = std::max(largest_late, std::abs(eps_[i]));
   out["displacement_max_late"] = largest_late;
-  if (ext.size() < 2) {
+  const Oscillation osc = oscillation(ext);
+  if (!osc.has_period()) {
     log.push_back(fmt::format("column: sinuous mode, only {} extremum of the displacement: run longer than half a "
                               "period ({:.4g} s) for oscillation_period", ext.size(), 0.5 * reference));
     return;
   }
-  const double period = 2 * (ext.back().t - ext.front().t) / static_cast<double>(ext.size() - 1);
+  const double period = osc.period;
   out["oscillation_period"] = period;
   std::string decay_text = "amplitude decay: needs three extrema";
-  if (ext.size() >= 3) {
-    std::vector<double> times, log_amp;
-    for (std::size_t k = 0; k + 1 < ext.size(); ++k) {
-      times.push_back(0.5 * (ext[k].t + ext[k + 1].t));
-      log_amp.push_back(std::log(std::abs(ext[k + 1].value - ext[k].value) / 2));
-    }
-    const LineFit decay = fit_line(times, log_amp);
-    out["amplitude_decay_per_period"] = 1 - std::exp(decay.slope * period);
-    decay_text = fmt::format("amplitude decay {:.1f} % per period", 100 * (1 - std::exp(decay.slope * period)));
+  if (osc.has_decay()) {
+    out["amplitude_decay_per_period"] = osc.decay_per_period;
+    decay_text = fmt::format("amplitude decay {:.1f} % per period", 100 * osc.decay_per_period);
   }
   log.push_back(fmt::format("column: sinuous mode m = 1, x = kR = {:.4f}; {} extrema of the axis displacement, period "
                             "{:.5g} s (inviscid theory {:.5g} s, {:+.2f} %); {}; largest |a| over the second half {:.3g} "

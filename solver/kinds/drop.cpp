@@ -165,20 +165,15 @@ void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::ve
     return;
   }
   const auto ext = amplitude_ != 0.0 ? extrema(t_, extent_, 0.5 * std::abs(amplitude_) * R_) : std::vector<Extremum>{};
-  if (ext.size() >= 2) {
-    const double period = 2 * (ext.back().t - ext.front().t) / static_cast<double>(ext.size() - 1);
+  const Oscillation osc = oscillation(ext);
+  if (osc.has_period()) {
+    const double period = osc.period;
     out["oscillation_period"] = period;
     std::string decay_text = "amplitude decay: needs three extrema";
-    if (ext.size() >= 3) {  // half swings between successive extrema, fitted in log
-      std::vector<double> times, log_amp;
-      for (std::size_t k = 0; k + 1 < ext.size(); ++k) {
-        times.push_back(0.5 * (ext[k].t + ext[k + 1].t));
-        log_amp.push_back(std::log(std::abs(ext[k + 1].value - ext[k].value) / 2));
-      }
-      const LineFit decay = fit_line(times, log_amp);
-      out["amplitude_decay_rate"] = -decay.slope;
-      out["amplitude_decay_per_period"] = 1 - std::exp(decay.slope * period);
-      decay_text = fmt::format("amplitude decay rate {:.4g} 1/s", -decay.slope);
+    if (osc.has_decay()) {
+      out["amplitude_decay_rate"] = osc.decay_rate;
+      out["amplitude_decay_per_period"] = osc.decay_per_period;
+      decay_text = fmt::format("amplitude decay rate {:.4g} 1/s", osc.decay_rate);
     }
     log.push_back(fmt::format("drop: {} extrema of the extent, period {:.6g} s (Rayleigh {:.6g} s, {:+.2f} %), {} "
                               "(Lamb {:.4g} 1/s)",

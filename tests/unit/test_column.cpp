@@ -164,3 +164,20 @@ TEST(SeriesAnalysis, ExtremaIgnoreNoiseAndGiveThePeriod) {
   EXPECT_NEAR(period, 8.2e-3, 0.02 * 8.2e-3);
   for (std::size_t k = 1; k < ext.size(); ++k) EXPECT_NE(ext[k].maximum, ext[k - 1].maximum);
 }
+
+TEST(SeriesAnalysis, OscillationGivesPeriodAndDecayOfADampedCosine) {
+  // y = exp(-beta t) cos(2 pi t / T), T = 30 ms, beta = 15 1/s, sampled every 0.1 ms, no noise:
+  // the extrema give T and beta, and the decay per period 1 - exp(-beta T) = 0.3624 (to 1 %).
+  const double T = 30e-3, beta = 15;
+  std::vector<double> t, y;
+  for (int i = 0; i <= 1000; ++i) {
+    t.push_back(1e-4 * i);
+    y.push_back(std::exp(-beta * t.back()) * std::cos(2 * std::numbers::pi * t.back() / T));
+  }
+  const Oscillation o = oscillation(extrema(t, y, 0.05));
+  ASSERT_TRUE(o.has_decay());
+  EXPECT_NEAR(o.period, T, 0.005 * T);
+  EXPECT_NEAR(o.decay_rate, beta, 0.01 * beta);
+  EXPECT_NEAR(o.decay_per_period, 1 - std::exp(-beta * T), 0.01 * (1 - std::exp(-beta * T)));
+  EXPECT_FALSE(oscillation({}).has_period());
+}
