@@ -108,6 +108,18 @@ void CaseStore::mark_ended(const std::string& id, const std::string& state, int 
   });
 }
 
+void CaseStore::restart_outdated(const std::string& id) {
+  // The older version's outputs go first: a later run must neither resume from its checkpoints
+  // nor read its metrics.
+  for (const char* f : {"checkpoints", "metrics.json", "series.csv", "log.txt", "exec.json"})
+    fs::remove_all(fs::path(folder(id)) / f);
+  db_.transaction([&] {
+    db_.prepare("UPDATE cases SET state = 'new', attempts = 0, failures = 0, exit_code = NULL, error = NULL WHERE id = ?")
+        .bind(1, id)
+        .run();
+  });
+}
+
 void CaseStore::heartbeat(const std::vector<std::string>& ids) {
   if (ids.empty()) return;
   db_.transaction([&] {

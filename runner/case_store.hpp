@@ -24,6 +24,13 @@ struct CaseRow {
   double cost = 0, end_time = 0, simulated_time = 0, wall_seconds = 0;
 };
 
+// A case ended (done or failed) by another jetsph version: with --rerun-outdated it runs again
+// from t = 0. A failure belongs to the code that failed: a newer version may not fail at all, so
+// its attempts are its own (CaseStore::restart_outdated).
+inline bool outdated(const CaseRow& r, bool rerun_outdated, const std::string& version) {
+  return rerun_outdated && (r.state == "done" || r.state == "failed") && r.code_version != version;
+}
+
 class CaseStore {
  public:
   CaseStore(Database& db, std::string study_dir);
@@ -39,6 +46,8 @@ class CaseStore {
                     const std::string& code_version, const std::string& binary_hash);
   void mark_ended(const std::string& id, const std::string& state, int exit_code, const std::string& error);
   void heartbeat(const std::vector<std::string>& ids);
+  // An outdated case starts afresh: its outputs removed, state new, attempts and failures 0.
+  void restart_outdated(const std::string& id);
   // Handed to SLURM: state queued, the task "ARRAY_INDEX" (or "submitting:TOKEN:INDEX" until
   // sbatch has answered); one more attempt when `new_attempt`.
   void mark_queued(const std::vector<std::string>& ids, const std::vector<std::string>& jobs, bool new_attempt);

@@ -224,16 +224,15 @@ int submit_study(const Study& st, const SubmitSettings& s) {
   for (const auto& c : st.cases) by_id[c.id] = c;
   std::vector<std::string> todo;
   int on_slurm = 0;
-  for (const auto& r : store.cases()) {
+  for (auto r : store.cases()) {
     if (r.state == "queued" || (r.state == "running" && !r.slurm_job.empty())) ++on_slurm;
     if (busy.count(r.id)) continue;
-    const bool outdated = r.state == "done" && s.rerun_outdated && r.code_version != JETSPH_VERSION;
-    if (outdated) {  // start afresh: the older version's outputs go
-      for (const char* f : {"checkpoints", "metrics.json", "series.csv", "log.txt", "exec.json"})
-        fs::remove_all(fs::path(store.folder(r.id)) / f);
+    if (outdated(r, s.rerun_outdated, JETSPH_VERSION)) {  // start afresh: the older version's outputs go
+      store.restart_outdated(r.id);
+      r.state = "new";
+      r.failures = 0;
     }
-    if (r.state == "new" || r.state == "interrupted" || outdated ||
-        (r.state == "failed" && r.failures < st.max_attempts))
+    if (r.state == "new" || r.state == "interrupted" || (r.state == "failed" && r.failures < st.max_attempts))
       todo.push_back(r.id);
   }
   std::stable_sort(todo.begin(), todo.end(), [&](const auto& a, const auto& b) { return by_id[a].cost > by_id[b].cost; });

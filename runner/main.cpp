@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
 
   auto* plan = app.add_subcommand("plan", "list the expanded cases with their state and why each would run");
   plan->add_option("study", study_file, "study file (TOML)")->required();
-  plan->add_flag("--rerun-outdated", rerun_outdated, "treat cases done by another code version as to run");
+  plan->add_flag("--rerun-outdated", rerun_outdated, "treat cases done or failed by another code version as to run");
 
   auto* run = app.add_subcommand("run", "run or resume a study");
   run->add_option("study", study_file, "study file (TOML)")->required();
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   run->add_option("--threads-per-case", settings.threads_per_case, "OpenMP threads per case (default: the study's, 1)")
       ->check(CLI::PositiveNumber);
   run->add_option("--jetsph", settings.jetsph, "the solver executable");
-  run->add_flag("--rerun-outdated", settings.rerun_outdated, "re-run cases done by another code version");
+  run->add_flag("--rerun-outdated", settings.rerun_outdated, "re-run cases done or failed by another code version");
   run->add_flag("--keep-checkpoints", settings.keep_checkpoints, "keep the checkpoints of finished cases");
   run->add_flag("--no-table", [&](std::int64_t) { settings.print_table = false; }, "do not print the pinch-off table");
 
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   submit->add_option("--jetsweep", submit_settings.jetsweep, "this executable as the compute nodes see it (default: this one)");
   submit->add_option("--sbatch-arg", submit_settings.sbatch_args,
                      "one more sbatch option for the script, e.g. --sbatch-arg=--account=A (repeatable)");
-  submit->add_flag("--rerun-outdated", submit_settings.rerun_outdated, "re-run cases done by another code version");
+  submit->add_flag("--rerun-outdated", submit_settings.rerun_outdated, "re-run cases done or failed by another code version");
   submit->add_flag("--keep-checkpoints", submit_settings.keep_checkpoints, "keep the checkpoints of finished cases");
   submit->add_flag("--wait", submit_settings.wait, "stay until SLURM holds no case of the study, ingesting results");
 

@@ -54,10 +54,17 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
                   : fmt::format("done by jetsph {} (this is {}): kept{}", r.code_version, JETSPH_VERSION,
                                 rerun_outdated ? "; re-run because of --rerun-outdated" : ", --rerun-outdated re-runs it");
         if (rerun_outdated && r.code_version != JETSPH_VERSION) state = "to rerun";
+      } else if (r.state == "failed" && outdated(r, rerun_outdated, JETSPH_VERSION)) {
+        state = "to rerun";
+        why = fmt::format("failed with jetsph {} (this is {}): {}; re-run from t = 0 because of --rerun-outdated",
+                          r.code_version, JETSPH_VERSION, r.error);
       } else if (r.state == "failed") {
         state = r.failures < st.max_attempts ? "to retry" : "failed";
-        why = fmt::format("failed {} of {} allowed times: {}{}", r.failures, st.max_attempts, r.error,
-                          r.failures < st.max_attempts ? "; retried from its newest checkpoint" : "; no attempts left");
+        why = fmt::format("failed {} of {} allowed times{}: {}{}", r.failures, st.max_attempts,
+                          r.code_version == JETSPH_VERSION ? "" : fmt::format(" with jetsph {}", r.code_version), r.error,
+                          r.failures < st.max_attempts ? "; retried from its newest checkpoint"
+                          : r.code_version == JETSPH_VERSION ? "; no attempts left"
+                                                             : "; no attempts left, --rerun-outdated re-runs it");
       } else if (r.state == "queued") {
         state = "queued";
         why = fmt::format("on SLURM, task {}: not submitted again", r.slurm_job);

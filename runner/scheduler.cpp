@@ -91,14 +91,17 @@ int run_study(const Study& st, const RunSettings& settings) {
   for (const auto& c : st.cases) by_id[c.id] = c;
   std::vector<std::string> queue;
   std::map<std::string, int> attempts, failures;
-  std::set<std::string> fresh_start;  // done by another version: run again from t = 0
-  for (const auto& row : store.cases()) {
+  std::set<std::string> fresh_start;  // ended by another version: run again from t = 0
+  for (auto row : store.cases()) {
+    if (outdated(row, settings.rerun_outdated, version)) {
+      store.restart_outdated(row.id);
+      fresh_start.insert(row.id);
+      row.state = "new";
+      row.attempts = row.failures = 0;
+    }
     attempts[row.id] = row.attempts;
     failures[row.id] = row.failures;
-    const bool outdated = row.state == "done" && settings.rerun_outdated && row.code_version != version;
-    if (outdated) fresh_start.insert(row.id);
-    if (row.state == "new" || row.state == "interrupted" || outdated ||
-        (row.state == "failed" && row.failures < st.max_attempts))
+    if (row.state == "new" || row.state == "interrupted" || (row.state == "failed" && row.failures < st.max_attempts))
       queue.push_back(row.id);
   }
   std::stable_sort(queue.begin(), queue.end(), [&](const auto& a, const auto& b) { return by_id[a].cost > by_id[b].cost; });

@@ -63,6 +63,19 @@ inline std::string sql(const fs::path& db, const std::string& query) {
   return out;
 }
 
+inline void sql_write(const fs::path& db, const std::string& statement) {
+  sqlite3* h = nullptr;
+  sqlite3_open(db.c_str(), &h);
+  char* err = nullptr;
+  if (sqlite3_exec(h, statement.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string why = err ? err : "?";
+    sqlite3_free(err);
+    sqlite3_close(h);
+    throw std::runtime_error("sql_write: " + why);
+  }
+  sqlite3_close(h);
+}
+
 inline int count_of(const std::string& text, const std::string& what) {
   int n = 0;
   for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;

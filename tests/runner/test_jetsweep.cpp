@@ -102,6 +102,18 @@ TEST(Jetsweep, ACrashingCaseIsRecordedAndRetriedUpToTheLimitTheRestCompletes) {
   // No failures left to use: the next run runs nothing.
   EXPECT_EQ(sweep("run " + study.string() + results, out), 1);
   EXPECT_NE(slurp(out).find("0 to run"), std::string::npos) << slurp(out);
+  // Another code version made these rows: --rerun-outdated runs all three afresh, the failed one
+  // too (a new version may not fail), with attempts of its own; without the flag, nothing.
+  sql_write(db, "UPDATE cases SET code_version = '0.0.1'");
+  EXPECT_EQ(sweep("plan " + study.string() + results + " --rerun-outdated", out), 0) << slurp(out);
+  EXPECT_EQ(count_of(slurp(out), "to rerun"), 3) << slurp(out);
+  EXPECT_NE(slurp(out).find("failed with jetsph 0.0.1"), std::string::npos) << slurp(out);
+  EXPECT_EQ(sweep("run " + study.string() + results, out), 1);
+  EXPECT_NE(slurp(out).find("0 to run"), std::string::npos) << slurp(out);
+  EXPECT_EQ(sweep("run " + study.string() + results + " --rerun-outdated", out), 1) << slurp(out);
+  EXPECT_NE(slurp(out).find("3 to run"), std::string::npos) << slurp(out);
+  EXPECT_EQ(sql(db, "SELECT state, failures, attempts, exit_code, code_version = '" JETSPH_VERSION "' FROM cases ORDER BY state"),
+            "done|0|1|0|1\ndone|0|1|0|1\nfailed|2|2|3|1\n");
 }
 
 TEST(Jetsweep, ASecondRunnerRefusesAndABadStudyLeavesTheDatabaseAlone) {
