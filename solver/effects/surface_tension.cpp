@@ -10,7 +10,7 @@
 
 namespace jetsph {
 
-SurfaceTension::SurfaceTension(double gamma, double capillary_factor, int plane_pairs, double velocity_filter)
+SurfaceTension::SurfaceTension(double gamma, double capillary_factor, int plane_pairs, VelocityFilter velocity_filter)
     : gamma_(gamma), capillary_factor_(capillary_factor), plane_pairs_(plane_pairs), velocity_filter_(velocity_filter) {}
 
 namespace {

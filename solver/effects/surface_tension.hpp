@@ -30,8 +30,9 @@
 //     pressure takes the value P_L at the surface (see accelerate() for what else was measured and
 //     why J). grad psi is kernel-corrected (kernel_correction.hpp), on surface particles in the
 //     tangential part only.
-//  5. The surface band's velocity is filtered, exactly for linear fields
-//     (surface_velocity_filter.hpp, effects.surface_tension.velocity_filter, default 0.3).
+//  5. The surface band's velocity is filtered, exactly for quadratic fields (and partly for linear)
+//     (surface_velocity_filter.hpp, effects.surface_tension.velocity_filter, default 0.3, towards the
+//     quadratic fit, and velocity_filter_linear, default 0.06, towards the linear fit).
 //  6. Neither the force nor the filter may move a body of liquid: their sums over each connected
 //     body are removed (liquid_bodies.hpp; across the inflow only for a jet on its nozzle).
 // Capillary time-step limit: dt <= C sqrt(rho0 d0^3 / (2 pi gamma)) (Brackbill et al. 1992),
@@ -39,6 +40,7 @@
 #pragma once
 #include "../liquid_bodies.hpp"
 #include "effect.hpp"
+#include "surface_velocity_filter.hpp"
 
 namespace jetsph {
 
@@ -48,9 +50,9 @@ class SurfaceTension final : public Effect {
   // Bound of the area ratio J (a sphere of radius 1.2 d0 reaches it): finer features than that are
   // no longer a surface with a parallel surface d0/2 outside.
   static constexpr double kMaxAreaRatio = 2.0;
-  SurfaceTension(double gamma, double capillary_factor, int plane_pairs, double velocity_filter);
+  SurfaceTension(double gamma, double capillary_factor, int plane_pairs, VelocityFilter velocity_filter);
   std::string name() const override { return "surface_tension"; }
-  unsigned stages() const override { return kPrepare | kAccelerate | (velocity_filter_ > 0 ? kFinishVelocity : 0u); }
+  unsigned stages() const override { return kPrepare | kAccelerate | (velocity_filter_.on() ? kFinishVelocity : 0u); }
   void prepare(State& s, const Neighbours& nb) override;
   void accelerate(State& s, const Neighbours& nb) override;
   void finish_velocity(State& s, const Neighbours& nb) override;
@@ -65,7 +67,7 @@ class SurfaceTension final : public Effect {
  private:
   double gamma_, capillary_factor_;
   int plane_pairs_;
-  double velocity_filter_;
+  VelocityFilter velocity_filter_;
   std::vector<Vec3> v_unfiltered_;
   std::vector<Eigen::Matrix3d> L_;  // kernel-gradient correction for grad psi
   std::vector<Vec3> n_smooth_;

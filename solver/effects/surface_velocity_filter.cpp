@@ -4,18 +4,31 @@
 
 namespace jetsph {
 
-void filter_surface_velocity(State& s, const Neighbours& nb, double eps, std::vector<Vec3>& scratch) {
+namespace {
+// Least-squares fit at x_i of the block of the first N monomials: true and v_fit where the
+// neighbourhood fixes it (not an isolated particle, a pair, a thin filament).
+template <int N>
+bool solve_fit(const Eigen::Matrix<double, 10, 10>& M, const Eigen::Matrix<double, 10, 3>& B, Vec3& v_fit) {
+  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(M.topLeftCorner<N, N>());
+  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-3)) return false;
+  v_fit = ldlt.solve(B.topRows<N>()).row(0).transpose();
+  return true;
+}
+}  // namespace
+
+void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilter& eps, std::vector<Vec3>& scratch) {
   auto& f = s.fluid;
   const auto& F = nb.fluid();
   scratch = f.v;  // every fit reads the unfiltered velocities: independent of the order
   const double support2 = s.kernel.support * s.kernel.support;
+  const double w0 = s.kernel.W(0.0);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < f.size(); ++i) {
     if ((!f.surface[i] && !f.near_surface[i]) || f.driven[i]) continue;
-    // Normal equations of the fit in units of d0: M [v0; G^T] = B, with p = (1, (x_j - x_i)/d0).
-    Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-    Eigen::Matrix<double, 4, 3> B = Eigen::Matrix<double, 4, 3>::Zero();
-    const double w0 = s.kernel.W(0.0);
+    // Normal equations in the monomials p = (1, d, d_x^2, d_y^2, d_z^2, d_x d_y, d_x d_z, d_y d_z),
+    // d = (x_j - x_i)/d0, weights W_ij: the linear fit is the leading 4 x 4 block of the quadratic one.
+    Eigen::Matrix<double, 10, 10> M = Eigen::Matrix<double, 10, 10>::Zero();
+    Eigen::Matrix<double, 10, 3> B = Eigen::Matrix<double, 10, 3>::Zero();
     M(0, 0) = w0;
     B.row(0) = w0 * scratch[i].transpose();
     for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
@@ -23,16 +36,21 @@ void filter_surface_velocity(State& s, const Neighbours& nb, double eps, std::ve
       const Vec3 xji = s.box.minimum_image(f.x[j] - f.x[i]);
       if (xji.squaredNorm() >= support2) continue;
       const double w = s.kernel.W(xji.norm());
-      const Eigen::Vector4d p(1.0, xji.x() / s.d0, xji.y() / s.d0, xji.z() / s.d0);
-      M += w * p * p.transpose();
+      const Vec3 d = xji / s.d0;
+      Eigen::Matrix<double, 10, 1> p;
+      p << 1.0, d.x(), d.y(), d.z(), d.x() * d.x(), d.y() * d.y(), d.z() * d.z(), d.x() * d.y(), d.x() * d.z(), d.y() * d.z();
+      M.selfadjointView<Eigen::Lower>().rankUpdate(p, w);
       B += w * p * scratch[j].transpose();
     }
-    // Too few neighbours to fix a linear field (an isolated particle, a pair, a thin filament):
-    // leave the particle alone.
-    const Eigen::LDLT<Eigen::Matrix4d> ldlt(M);
-    if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-3)) continue;
-    const Eigen::Matrix<double, 4, 3> X = ldlt.solve(B);
-    f.v[i] = scratch[i] + eps * (Vec3(X.row(0).transpose()) - scratch[i]);
+    M.triangularView<Eigen::StrictlyUpper>() = M.transpose();
+    Vec3 v1, v2, dv = Vec3::Zero();
+    const bool linear = solve_fit<4>(M, B, v1);
+    if (linear) dv += eps.linear * (v1 - scratch[i]);
+    if (eps.quadratic > 0) {
+      if (solve_fit<10>(M, B, v2)) dv += eps.quadratic * (v2 - scratch[i]);
+      else if (linear) dv += eps.quadratic * (v1 - scratch[i]);  // too few neighbours for a quadratic
+    }
+    f.v[i] = scratch[i] + dv;
   }
 }
 

@@ -47,11 +47,31 @@ void Column::build(const Scene& scene, State& s) {
     for (long j = -reach; j < reach; ++j)
       for (long i = -reach; i < reach; ++i) {
         const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
-        const double c = std::cos(k_ * x.z());
-        const bool inside = mode_ == 0 ? std::hypot(x.x(), x.y()) < R_ * (1 + eps0_ * c)
-                                       : std::hypot(x.x() - eps0_ * R_ * c, x.y()) < R_;
-        if (inside) s.fluid.add(x, Vec3::Zero(), s.next_id++);
+        if (mode_ == 0) {
+          // The lattice column r < R, every particle moved by the varicose eigenmode's displacement.
+          if (std::hypot(x.x(), x.y()) >= R_) continue;
+          Vec3 moved = x + varicose_displacement(x, k_, R_, eps0_);
+          s.box.wrap(moved);
+          s.fluid.add(moved, Vec3::Zero(), s.next_id++);
+        } else if (std::hypot(x.x() - eps0_ * R_ * std::cos(k_ * x.z()), x.y()) < R_) {
+          s.fluid.add(x, Vec3::Zero(), s.next_id++);
+        }
       }
+}
+
+Vec3 Column::varicose_displacement(const Vec3& x, double k, double R, double eps) {
+  // xi = grad Phi, Phi = -(eps R / (k I1(kR))) I0(kr) cos kz (harmonic: the displacement keeps the
+  // volume to first order): xi_r = eps R I1(kr)/I1(kR) cos kz, xi_z = -eps R I0(kr)/I1(kR) sin kz.
+  // At r = R the surface moves to R (1 + eps cos kz), and the Fourier mode of the particles'
+  // z-distribution (amplitude_of) is eps: the inviscid eigenmode of Rayleigh's column, at any
+  // resolution (cutting the lattice at R (1 + eps cos kz) instead quantises eps to whole particles:
+  // at R = 4 d0 an eps of 0.02 moved no particle at all).
+  const double r = std::hypot(x.x(), x.y());
+  const double i1R = std::cyl_bessel_i(1.0, k * R);
+  const double xi_r = eps * R * std::cyl_bessel_i(1.0, k * r) / i1R * std::cos(k * x.z());
+  const double xi_z = -eps * R * std::cyl_bessel_i(0.0, k * r) / i1R * std::sin(k * x.z());
+  const Vec3 radial = r > 0 ? Vec3(x.x() / r, x.y() / r, 0.0) : Vec3::Zero();
+  return xi_r * radial + Vec3(0.0, 0.0, xi_z);
 }
 
 double Column::velocity_scale(const Scene& scene) const {
@@ -167,17 +187,20 @@ void Column::metrics(const State&, const EffectList&, nlohmann::json& out, std::
     eps_all.push_back(std::max(eps_[i], 1e-12));
   }
   const double omega_cosh = t_all.size() >= 3 ? fit_growth(t_all, eps_all, eps0) : 0.0;
-  out["growth_rate"] = omega;
-  out["growth_rate_cosh"] = omega_cosh;
+  // The column starts from rest in the exact eigenmode, so linear theory gives eps0 cosh(omega t)
+  // from t = 0: that fit is growth_rate. The slope of ln eps only approaches omega (it is
+  // omega tanh(omega t)): measured 10-20 % lower from the same run; reported as growth_rate_slope.
+  out["growth_rate"] = omega_cosh;
+  out["growth_rate_slope"] = omega;
   out["growth_rate_reference"] = reference;
   log.push_back(fmt::format("column: x = kR = {:.4f}; growth rate {:.4g} 1/s ({:+.1f} % against Rayleigh's {:.4g} 1/s), "
-                            "slope of ln eps over {} observations, t = {:.4g} .. {:.4g} s (after the smallest eps, 1.5 eps_min <= eps <= {}, "
-                            "before breakup); eps0 cosh(omega t) from t = 0 gives {:.4g} 1/s; breakup at {}; "
+                            "eps0 cosh(omega t) fitted from t = 0 over {} observations up to eps = {} or breakup; "
+                            "slope of ln eps {:.4g} 1/s (t = {:.4g} .. {:.4g} s); breakup at {}; "
                             "{} connected sets at the end",
-                            x, omega, reference > 0 ? 100 * (omega / reference - 1) : 0.0, reference, phase.observations,
-                            phase.t_from, phase.t_to, kLinearLimit, omega_cosh,
+                            x, omega_cosh, reference > 0 ? 100 * (omega_cosh / reference - 1) : 0.0, reference, t_all.size(),
+                            kLinearLimit, omega, phase.t_from, phase.t_to,
                             breakup_time_ < 0 ? std::string("none") : fmt::format("{:.4g} s", breakup_time_), sets_));
-  if (phase.observations < 3)
+  if (t_all.size() < 3)
     log.push_back("column: fewer than three observations in the linear phase: growth_rate is 0; observe more often "
                   "(output.observe_interval) or run longer");
 }

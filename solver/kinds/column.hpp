@@ -1,6 +1,7 @@
 // Kind "column": a liquid cylinder of radius R along z, periodic over one wavelength 2 pi R / x
 // (x = wavenumber = kR, rounded to whole particles; the log gives the k used), its radius
-// perturbed to R (1 + amplitude cos kz) (azimuthal_mode 0, varicose), or its axis displaced
+// perturbed to R (1 + amplitude cos kz) (azimuthal_mode 0, varicose: the lattice column r < R with
+// every particle moved by the eigenmode's displacement, varicose_displacement), or its axis displaced
 // sideways by amplitude R cos kz (azimuthal_mode 1, sinuous). Needs [effects.surface_tension].
 // Reference, Rayleigh-Plateau (Rayleigh 1878), inviscid:
 //   omega^2 = gamma / (rho R^3) x I1(x)/I0(x) (1 - x^2)   (fastest at x = 0.697, 0.3433 sqrt(gamma/rho R^3))
@@ -14,9 +15,10 @@
 // Observables (m = 0): the perturbation amplitude eps(t) = |<exp(i k z)>| over the particles (for
 // r = R(1 + eps cos kz) the particles per slice go as 1 + 2 eps cos kz, so the mean of cos kz is
 // eps), and the number of connected sets (link 1.5 d0).
-// Metrics: growth_rate, the slope of ln eps(t) over the linear phase (after the smallest eps,
-// 1.5 eps_min <= eps <= 0.2, before breakup (the log names the window); growth_rate_cosh, eps0 cosh(omega t) (linear theory from
-// rest) fitted from t = 0; breakup_time, the first observation
+// Metrics: growth_rate, eps0 cosh(omega t) (linear theory from rest in the eigenmode) fitted to
+// eps(t) from t = 0 while eps <= 0.2 and before breakup; growth_rate_slope, the slope of ln eps(t)
+// over the linear phase (after the smallest eps, 1.5 eps_min <= eps <= 0.2, before breakup: it
+// reads omega tanh(omega t), low early on); breakup_time, the first observation
 // with more than one connected set; drop_count at the end; growth_rate_reference.
 #pragma once
 #include "kind.hpp"
@@ -42,6 +44,8 @@ class Column final : public Kind {
   static double amplitude_of(const State& s, double k);
   static double sinuous_frequency(double x, double gamma, double rho, double R);  // Omega of m = 1
   static double displacement_of(const State& s, double k, double R);             // a = 2 <x cos kz> / R
+  // The varicose mode's displacement of the point x: grad of I0(kr) cos kz, radial eps R at r = R.
+  static Vec3 varicose_displacement(const Vec3& x, double k, double R, double eps);
   // omega of eps0 cosh(omega t) fitted to (t, eps) by least squares in ln eps.
   struct LinearPhase {
     double omega = 0, t_from = 0, t_to = 0;

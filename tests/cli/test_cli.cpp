@@ -30,6 +30,8 @@ TEST(Cli, BadInputExitsTwoNamingTheKeyAndWritesOnlyTheLog) {
        "jet.nozzle_diameter"},
       {"jet-no-velocity", slurp(JETSPH_SCENES "/jet-steady-coarse.toml") + "\n", "--set jet.mean_velocity=-1",
        "jet.mean_velocity"},
+      {"filter-beyond-one", slurp(JETSPH_SCENES "/drop.toml"), "--set effects.surface_tension.velocity_filter=0.99",
+       "velocity_filter + velocity_filter_linear must be at most 1"},
   };
   for (const auto& c : cases) {
     const fs::path scene = write_scene(c.name, c.scene);

@@ -2,9 +2,9 @@
 // pressure must stay at rest. Capillary speed u_c = sqrt(gamma / (rho R)) = 0.27 m/s, capillary
 // time t_c = sqrt(rho R^3 / gamma) = 3.7 ms at R = 1 mm (R = 8 d0).
 // References and tolerances, over five capillary times:
-//   volume within 1 % of the start (measured -0.44 %),
-//   spurious speed below 0.25 u_c = 9.3e-4 gamma/mu (measured 0.025 m/s = 0.09 u_c = 3.4e-4 gamma/mu,
-//     the start-up transient; 0.003 m/s at the end),
+//   volume within 1 % of the start (measured 0.6.0: -0.28 %),
+//   spurious speed below 0.25 u_c = 9.3e-4 gamma/mu (measured 0.6.0: 0.033 m/s = 0.12 u_c, the
+//     start-up transient; 0.5.0: 0.025 m/s),
 //   mean Laplace pressure of the first observation within 10 % of 2 gamma / R (measured -3.5 %).
 #include <gtest/gtest.h>
 
@@ -29,11 +29,12 @@ TEST(Drop, StaticDropKeepsItsVolumeAndStaysAtRestForFiveCapillaryTimes) {
 // Oscillating water drop, mode 2, amplitude 0.1, R = 1 mm = 7 d0 (d0 = 0.1429 mm, 1,450
 // particles), 25 ms (three periods). References: Rayleigh's period 2 pi / sqrt(8 gamma / (rho R^3))
 // = 8.23 ms; Lamb's amplitude decay rate (l-1)(2l+1) nu / R^2 = 5 1/s, 4 % per period.
-// Tolerances: period within 5 % (the issue's, from R = 7 d0; measured +0.3 %, and +4.4 % at 8 d0,
-// +2.6 % at 10 d0), decay below 30 % per period, i.e. the mode is not damped out (measured 22 %;
-// 3.6 % with observations twice as often: at 1,450 particles the extent carries a lattice drift of
-// a few per cent of the amplitude, which the three-period fit reads as decay), volume within 1 %
-// (measured +0.5 %).
+// Tolerances: period within 5 % (the issue's, from R = 7 d0; measured 0.6.0: +2.6 %, and +0.1 %
+// in a run differing only by round-off), decay below 30 % per period, i.e. the mode is not damped out, and above -5 %, i.e. it
+// does not grow (measured 0.6.0: -3.9 %, and +5 % in a run differing only by round-off; 0.5.0 damped it by 22 %
+// per period: see surface_velocity_filter.hpp. At 1,450 particles the extent carries a lattice
+// drift of a few per cent of the amplitude, which the three-period fit reads as decay or growth),
+// volume within 1 % (measured 0.6.0: +0.76 %).
 TEST(Drop, Mode2OscillatesAtRayleighsPeriod) {
   int code = -1;
   const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/drop.toml", "mode2-drop",
@@ -53,9 +54,13 @@ TEST(Drop, Mode2OscillatesAtRayleighsPeriod) {
 // relaxing for 12 ms (3 capillary times). It must not fail (no NaN, the homogenisation converges),
 // its farthest particle must come in from the corner (1.30 R at the start) and then oscillate about
 // the sphere (reference 1 R) with a decaying swing: the peak over the last 4 ms below 1.25 R and
-// below the peak over 2-6 ms (measured 1.15 R and 1.33 R; water's viscous decay is slow, Lamb's
-// rate for l = 4 is 27 1/s, so the shape still rings at 12 ms), and its speeds must settle (below
-// 0.25 sqrt(gamma / (rho R)) = 0.067 m/s at the end; measured 0.043 m/s).
+// below the peak over 2-6 ms (measured 0.6.0: 1.22 R and 1.32 R; water's viscous decay is slow,
+// Lamb's rate for l = 4 is 27 1/s, so the shape still rings at 12 ms). Energy: the kinetic energy
+// can never exceed the surface energy the corners release, gamma (A_cube - 4 pi R^2) (measured: its
+// peak is 41 % of it), and it must settle, below a quarter of its peak at the end (measured 4 %).
+// (Until 0.5.0 the end speed was bounded by 0.067 m/s instead; that bound held only because the
+// linear surface filter damped the ringing: with 0.6.0 the end speed is 0.21 m/s, the l = 4 ringing
+// that water's viscosity leaves.)
 TEST(Drop, SharpCorneredCubeRelaxesTowardsASphere) {
   int code = -1;
   const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/drop.toml", "cube-drop",
@@ -72,5 +77,8 @@ TEST(Drop, SharpCorneredCubeRelaxesTowardsASphere) {
   }
   EXPECT_LT(late, 1.25);
   EXPECT_LT(late, early) << "the swing decays";
-  EXPECT_LT(m["max_speed_final"].get<double>(), 0.25 * std::sqrt(0.0728 / (999.4 * 1e-3)));
+  const auto& ke = series.at("kinetic_energy");
+  const double ke_peak = *std::max_element(ke.begin(), ke.end());
+  EXPECT_LT(ke_peak, m["excess_surface_energy"].get<double>()) << "no more energy than the corners release";
+  EXPECT_LT(ke.back(), 0.25 * ke_peak) << "the motion settles";
 }

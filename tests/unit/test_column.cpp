@@ -96,8 +96,31 @@ amplitude = 0.1
   State s = test::empty_state(0.1e-3);
   Column column;
   column.build(scene, s);
-  EXPECT_NEAR(Column::amplitude_of(s, column.k()), 0.1, 0.01);  // lattice sampling of the shape
-  EXPECT_NEAR(column.k() * 1e-3, 0.6, 0.01);                    // wavelength rounded to particles
+  // The eigenmode's displacement gives the Fourier mode eps to first order (2 eps^2 = 0.02 here).
+  EXPECT_NEAR(Column::amplitude_of(s, column.k()), 0.1, 0.01);
+  EXPECT_NEAR(column.k() * 1e-3, 0.6, 0.01);  // wavelength rounded to particles
+}
+
+TEST(Column, VaricoseDisplacementIsTheEigenmode) {
+  // xi = grad(I0(kr) cos kz) scaled to eps R at r = R: radial eps R cos kz on the surface, and
+  // divergence-free (Laplace's equation), checked by central differences to 1e-6 of eps k R.
+  const double k = 600.0, R = 1e-3, eps = 0.05;
+  for (const double z : {0.0, 1e-3, 2.5e-3}) {
+    const Vec3 on_surface(R * std::cos(0.3), R * std::sin(0.3), z);
+    const Vec3 xi = Column::varicose_displacement(on_surface, k, R, eps);
+    const Vec3 radial(std::cos(0.3), std::sin(0.3), 0);
+    EXPECT_NEAR(xi.dot(radial), eps * R * std::cos(k * z), 1e-15);
+  }
+  const double h = 1e-7;
+  for (const Vec3& x : {Vec3(0.3e-3, 0.1e-3, 0.4e-3), Vec3(-0.7e-3, 0.5e-3, 1.9e-3), Vec3(0, 0, 0.2e-3)}) {
+    double div = 0;
+    for (int a = 0; a < 3; ++a) {
+      Vec3 e = Vec3::Zero();
+      e[a] = h;
+      div += (Column::varicose_displacement(x + e, k, R, eps)[a] - Column::varicose_displacement(x - e, k, R, eps)[a]) / (2 * h);
+    }
+    EXPECT_NEAR(div, 0.0, 1e-6 * eps * k * R);
+  }
 }
 
 namespace {

@@ -25,7 +25,7 @@ Estimate laplace_pressure(State s, double gamma, int plane_pairs = 2) {
   nb.build(s);
   detect_surface(s, nb);
   compute_density(s, nb);
-  SurfaceTension st(gamma, 0.5, plane_pairs, 0.0);
+  SurfaceTension st(gamma, 0.5, plane_pairs, VelocityFilter{});
   st.prepare(s, nb);
   double sum = 0, sum2 = 0;
   Estimate e;
@@ -129,12 +129,14 @@ TEST(SurfaceTension, IsolatedParticleAndPairStayFinite) {
   }
 }
 
-TEST(SurfaceVelocityFilter, LinearFieldsPassAndParticleNoiseIsRemoved) {
+TEST(SurfaceVelocityFilter, SmoothFieldsPassAndParticleNoiseIsRemoved) {
   // A non-periodic 8^3 block: its faces, edges and corners are surface particles with one-sided
-  // neighbourhoods. (a) v = U + G x (uniform flow, rotation, strain) must pass unchanged, to
-  // round-off (reference: exactness of the least-squares linear fit). (b) An alternating
-  // +-1 m/s particle-scale pattern on the surface particles must lose at least eps/2 of its
-  // amplitude in one pass (measured: more than eps; the fit sees almost none of it).
+  // neighbourhoods. References: exactness of least-squares fits on the fields they span, to
+  // round-off. (a) v = U + G x (uniform flow, rotation, strain) must pass both parts unchanged.
+  // (b) A quadratic field v = U + G x + (x.Q x) e must pass the quadratic part (eps1 = 0) unchanged,
+  // and the default blend (eps2 = 0.3, eps1 = 0.06) must change it by less than eps1 times its
+  // quadratic part. (c) An alternating +-1 m/s particle-scale pattern on the surface particles must
+  // lose at least half of eps1 + eps2 of its amplitude in one pass (the fits see almost none of it).
   State s = test::lattice(8, false);
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
@@ -143,23 +145,45 @@ TEST(SurfaceVelocityFilter, LinearFieldsPassAndParticleNoiseIsRemoved) {
   Eigen::Matrix3d G;
   G << 1, 2, 0, -2, 0.5, 1, 0, -1, -1.5;
   G *= 10.0;  // 1/s
+  const VelocityFilter blend{0.3, 0.06}, quadratic_only{0.3, 0.0};
+  std::vector<Vec3> scratch;
+  auto worst_change = [&](const std::vector<Vec3>& v) {
+    double worst = 0;
+    for (std::size_t i = 0; i < s.fluid.size(); ++i) worst = std::max(worst, (s.fluid.v[i] - v[i]).norm());
+    return worst;
+  };
   for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.v[i] = U + G * s.fluid.x[i];
   const auto v_linear = s.fluid.v;
-  std::vector<Vec3> scratch;
-  const double eps = 0.3;
-  filter_surface_velocity(s, nb, eps, scratch);
-  double worst = 0;
-  for (std::size_t i = 0; i < s.fluid.size(); ++i) worst = std::max(worst, (s.fluid.v[i] - v_linear[i]).norm());
-  EXPECT_LT(worst, 1e-12);
+  filter_surface_velocity(s, nb, blend, scratch);
+  EXPECT_LT(worst_change(v_linear), 1e-12);
+
+  Eigen::Matrix3d Q;
+  Q << 2, 1, 0, 1, -1, 0.5, 0, 0.5, 3;
+  Q *= 1e4;  // 1/(m s)
+  const Vec3 c = s.fluid.x[s.fluid.size() / 2];
+  double largest_quadratic = 0;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    const Vec3 d = s.fluid.x[i] - c;
+    const double q = d.dot(Q * d);
+    largest_quadratic = std::max(largest_quadratic, std::abs(q));
+    s.fluid.v[i] = U + G * s.fluid.x[i] + q * Vec3(1, -1, 0.5);
+  }
+  const auto v_quadratic = s.fluid.v;
+  filter_surface_velocity(s, nb, quadratic_only, scratch);
+  EXPECT_LT(worst_change(v_quadratic), 1e-12 * (1 + largest_quadratic));
+  s.fluid.v = v_quadratic;
+  filter_surface_velocity(s, nb, blend, scratch);
+  EXPECT_GT(worst_change(v_quadratic), 0.0) << "the linear part sees the curvature";
+  EXPECT_LT(worst_change(v_quadratic), blend.linear * 1.5 * largest_quadratic);
 
   double before = 0, after = 0;
   for (std::size_t i = 0; i < s.fluid.size(); ++i) {
-    const Vec3 c = s.fluid.x[i] / s.d0;
-    const int parity = (static_cast<int>(c.x()) + static_cast<int>(c.y()) + static_cast<int>(c.z())) % 2;
+    const Vec3 x = s.fluid.x[i] / s.d0;
+    const int parity = (static_cast<int>(x.x()) + static_cast<int>(x.y()) + static_cast<int>(x.z())) % 2;
     s.fluid.v[i] = s.fluid.surface[i] ? Vec3(0, 0, parity ? 1.0 : -1.0) : Vec3::Zero();
     before += s.fluid.v[i].squaredNorm();
   }
-  filter_surface_velocity(s, nb, eps, scratch);
+  filter_surface_velocity(s, nb, blend, scratch);
   for (std::size_t i = 0; i < s.fluid.size(); ++i) after += s.fluid.v[i].squaredNorm();
-  EXPECT_LT(std::sqrt(after / before), 1.0 - 0.5 * eps);
+  EXPECT_LT(std::sqrt(after / before), 1.0 - 0.5 * (blend.quadratic + blend.linear));
 }
