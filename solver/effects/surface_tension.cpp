@@ -161,8 +161,9 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   // (Lamb: 4 %). Measured on the same drop (R = 8 d0): the force delivered is 98 % of the continuum
   // traction of the P_L the particles carry, and P_L reads 90 % of the mode's curvature. The same J
   // raises the Rayleigh-Plateau growth rate by about sqrt(J): at x = 0.697, +7.4 -> +12.7 % at
-  // R = 6 d0 and -3.0 % at 8 d0 (README, Known weaknesses). J -> 1 as d0 kappa -> 0: it changes only
-  // the first-order error.
+  // R = 6 d0 (measured with 0.4.0 from a column cut from the lattice, a start that 0.6.0 found to
+  // kick the mode; from the exact eigenmode, 0.6.0: -5.3 %). J -> 1 as d0 kappa -> 0: it changes
+  // only the first-order error.
   const auto& f = s.fluid;
   const auto& F = nb.fluid();
   const std::size_t n = f.size();
