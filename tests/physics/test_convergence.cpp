@@ -8,8 +8,8 @@
 #include "run_helper.hpp"
 
 // Mode-2 water drop, R = 1 mm = 12 d0 (d0 = 0.0833 mm, 7,200 particles), 16 ms. Rayleigh's period
-// 8.23 ms; tolerance 5 % (the issue's; measured -1.7 %, against +3.4 % at 8 d0 over the same 16 ms).
-// Volume within 1 % (measured -0.4 %).
+// 8.23 ms; tolerance 5 % (the issue's; measured 0.6.0: -3.0 %; 0.4.0: -1.7 %, against +3.4 % at
+// 8 d0 over the same 16 ms). Volume within 1 % (measured 0.6.0: -0.4 %).
 TEST(Convergence, Mode2DropPeriodAtTwelveParticleRadii) {
   int code = -1;
   const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/drop.toml", "mode2-drop-12",
@@ -23,8 +23,8 @@ TEST(Convergence, Mode2DropPeriodAtTwelveParticleRadii) {
 
 // Rayleigh-Plateau column at the fastest wavenumber x = 0.697, R = 1.5 mm = 8 d0
 // (d0 = 0.1875 mm, 14,600 particles), 80 ms. Reference: Rayleigh's inviscid growth rate,
-// 0.3433 sqrt(gamma / (rho R^3)) = 50.4 1/s; tolerance 10 % (the issue's; measured 48.9 1/s,
-// -3.0 % over 80 ms, against +12.7 % at 6 d0).
+// 0.3433 sqrt(gamma / (rho R^3)) = 50.4 1/s; tolerance 10 % (the issue's; measured 0.6.0 from
+// the exact eigenmode, eps0 cosh(omega t) fitted from t = 0: 50.05 1/s, -0.8 %).
 TEST(Convergence, RayleighPlateauGrowthAtEightParticleRadii) {
   int code = -1;
   const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/column.toml", "column-0697-8",
