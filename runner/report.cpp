@@ -59,12 +59,13 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
         why = fmt::format("failed with jetsph {} (this is {}): {}; re-run from t = 0 because of --rerun-outdated",
                           r.code_version, JETSPH_VERSION, r.error);
       } else if (r.state == "failed") {
-        state = r.failures < st.max_attempts ? "to retry" : "failed";
+        const bool retry = r.failures < st.max_attempts, this_version = r.code_version == JETSPH_VERSION;
+        state = retry ? "to retry" : "failed";
+        const std::string next = retry          ? "; retried from its newest checkpoint"
+                                 : this_version ? "; no attempts left"
+                                                : "; no attempts left, --rerun-outdated re-runs it";
         why = fmt::format("failed {} of {} allowed times{}: {}{}", r.failures, st.max_attempts,
-                          r.code_version == JETSPH_VERSION ? "" : fmt::format(" with jetsph {}", r.code_version), r.error,
-                          r.failures < st.max_attempts ? "; retried from its newest checkpoint"
-                          : r.code_version == JETSPH_VERSION ? "; no attempts left"
-                                                             : "; no attempts left, --rerun-outdated re-runs it");
+                          this_version ? "" : " with jetsph " + r.code_version, r.error, next);
       } else if (r.state == "queued") {
         state = "queued";
         why = fmt::format("on SLURM, task {}: not submitted again", r.slurm_job);

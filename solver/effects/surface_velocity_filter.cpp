@@ -43,12 +43,15 @@ void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilte
       B += w * p * scratch[j].transpose();
     }
     M.triangularView<Eigen::StrictlyUpper>() = M.transpose();
-    Vec3 v1, v2, dv = Vec3::Zero();
-    const bool linear = solve_fit<4>(M, B, v1);
-    if (linear) dv += eps.linear * (v1 - scratch[i]);
-    if (eps.quadratic > 0) {
-      if (solve_fit<10>(M, B, v2)) dv += eps.quadratic * (v2 - scratch[i]);
-      else if (linear) dv += eps.quadratic * (v1 - scratch[i]);  // too few neighbours for a quadratic
+    // The linear fit is solved only where it is used: for its own part, or in place of a quadratic
+    // fit that the neighbourhood cannot fix.
+    Vec3 v1, v2;
+    const bool quadratic = eps.quadratic > 0 && solve_fit<10>(M, B, v2);
+    const bool in_place = eps.quadratic > 0 && !quadratic;  // too few neighbours for a quadratic
+    Vec3 dv = quadratic ? Vec3(eps.quadratic * (v2 - scratch[i])) : Vec3::Zero();
+    if ((eps.linear > 0 || in_place) && solve_fit<4>(M, B, v1)) {
+      dv += eps.linear * (v1 - scratch[i]);
+      if (in_place) dv += eps.quadratic * (v1 - scratch[i]);
     }
     f.v[i] = scratch[i] + dv;
   }
