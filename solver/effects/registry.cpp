@@ -27,7 +27,7 @@ std::vector<KeySpec> effect_schema(const std::string& name) {
     return {{"effects.surface_tension.capillary_factor", Type::Real, Value{0.5}, in_range(0.0, 1.0, true),
              "C in dt <= C sqrt(rho0 d0^3 / (2 pi gamma))"},
             {"effects.surface_tension.plane_pairs", Type::Integer, Value{std::int64_t{2}}, in_range(1, SurfaceTension::kMaxPlanePairs),
-             "pairs of orthogonal curvature planes per surface particle (1: the paper's two planes)"},
+             "pairs of orthogonal curvature planes per surface particle (1: the paper's two planes, along the principal directions)"},
             {"effects.surface_tension.velocity_filter", Type::Real, Value{0.3}, in_range(0.0, 1.0),
              "eps2 of the surface band's velocity filter towards its quadratic fit (0: off)"},
             {"effects.surface_tension.velocity_filter_linear", Type::Real, Value{0.06}, in_range(0.0, 1.0),

@@ -19,7 +19,51 @@ Vec3 tangent_of(const Vec3& n) {
   const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
   return n.cross(helper).normalized();
 }
+
+std::pair<Vec3, Vec3> arbitrary_tangents(const Vec3& n) {
+  const Vec3 t1 = tangent_of(n);
+  return {t1, n.cross(t1)};
+}
 }  // namespace
+
+// The principal directions of the surface at i: the eigenvectors of the shape operator S, the
+// weighted least-squares fit of the smoothed normals' tangential part against the tangential
+// offsets of the surface neighbours, n_j,t = S x_ji,t (symmetrised). On a cylinder or a sphere the
+// normal-line estimate of each plane is then exact for exact normals, whatever the particles'
+// arrangement along the surface; in a plane at 45 degrees to the axis of a cylinder it is not,
+// and axial strain biases it (measured with radial normals on lattice columns: the 1/r part of
+// P_L responded 68 % of the theory with 45-degree planes, 91 % in the principal planes).
+// Falls back to an arbitrary tangent where the neighbours do not span the tangent plane.
+// Used with plane_pairs = 1. Measured in motion against two pairs (0.7.0): column, x = 0.697,
+// R = 6 d0, eps0 0.05: +3.3 % (two pairs +10.1 %); R = 3.75 d0 (a coarse jet's), eps0 0.02: 43.9
+// against Rayleigh's 50.4 1/s and breakup at 47 ms. But at x = 0.45 (6 d0) the mode stalls at
+// eps = 0.035, where the surface rows restructure on the lattice and the P_L pattern inverts
+// (two pairs: -4.6 %); the mode-2 drop at 7 d0 decays 15 1/s (two pairs 6, Lamb 5); a coarse jet
+// forced at 25 Hz still gives an irregular H(t) (7.4 Hz dominant, C = 4.05). So it is an option.
+std::pair<Vec3, Vec3> SurfaceTension::principal_tangents(const State& s, const NeighbourList& F, std::size_t i) const {
+  const auto& f = s.fluid;
+  const Vec3& ni = n_smooth_[i];
+  Vec3 t1 = tangent_of(ni);
+  const Vec3 t2 = ni.cross(t1);
+  Eigen::Matrix2d M = Eigen::Matrix2d::Zero(), N = Eigen::Matrix2d::Zero();
+  for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    const std::uint32_t j = F.index[k];
+    const Vec3& nj = n_smooth_[j];
+    if (nj.squaredNorm() == 0.0) continue;
+    const Vec3 xji = s.box.minimum_image(f.x[j] - f.x[i]);
+    const double w = s.kernel.W(xji.norm());
+    const Eigen::Vector2d u(xji.dot(t1), xji.dot(t2)), dn(nj.dot(t1), nj.dot(t2));
+    M += w * u * u.transpose();
+    N += w * dn * u.transpose();
+  }
+  const double det = M.determinant(), tr = M.trace();
+  if (!(det > 1e-3 * tr * tr)) return {t1, t2};
+  Eigen::Matrix2d S = N * M.inverse();
+  S = 0.5 * (S + S.transpose()).eval();
+  const double theta = 0.5 * std::atan2(2 * S(0, 1), S(0, 0) - S(1, 1));
+  const Vec3 e1 = std::cos(theta) * t1 + std::sin(theta) * t2;
+  return {e1, ni.cross(e1)};
+}
 
 void SurfaceTension::prepare(State& s, const Neighbours& nb) {
   const auto& f = s.fluid;
@@ -59,8 +103,8 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     // Planes through n_i at angles pi p / (2 pairs) around it: pairs = 1 is the paper's two
     // orthogonal planes; by Euler's theorem every orthogonal pair has the same kappa_1 + kappa_2,
     // so more pairs average the same quantity over more neighbours (measured: less lattice bias).
-    const Vec3 e1 = tangent_of(ni);
-    const Vec3 e2 = ni.cross(e1);
+    // One pair: the paper's two orthogonal planes, laid along the principal directions.
+    const auto [e1, e2] = plane_pairs_ == 1 ? principal_tangents(s, F, i) : arbitrary_tangents(ni);
     // Normal curvature of the particle-centre surface in each plane, kappa(phi_p).
     // kappa(phi) = A + B cos 2phi + C sin 2phi (Euler), fitted by least squares: the angles are
     // equally spaced over [0, pi), so A, B and C decouple.

@@ -13,7 +13,12 @@
 //     orthogonal pairs, rotated by pi/(2 pairs) about n_i, and averages their kappa_1 + kappa_2:
 //     by Euler's theorem each pair estimates the same sum; one pair (the paper) depends on which
 //     tangent happens to be t1 (measured, static drop: a lattice-aligned prolate drift; with two
-//     pairs the drop stays round and its volume drift falls from 9 % to 3 % in 20 ms).
+//     pairs the drop stays round and its volume drift falls from 9 % to 3 % in 20 ms). Since 0.7.0
+//     one pair is laid along the principal directions (principal_tangents), which makes each
+//     plane's estimate exact on a cylinder or a sphere for exact normals. The 45-degree planes of
+//     two pairs are biased by axial strain: they read 65 % of the varicose mode's azimuthal
+//     response (1/r), one principal pair 91-106 % (measured on lattice columns, R = 3.75-8 d0).
+//     Two pairs stay the default: see principal_tangents for what one principal pair did in motion.
 //  3. kappa_k is the average of kappa_ij weighted by H D^2 (the least-squares fit of
 //     kappa D = a): curvatures, not radii, are averaged, so a flat surface gives 0, and a pair with
 //     a tiny chord cannot dominate. The planes' kappa(phi) = A + B cos 2phi + C sin 2phi (Euler)
@@ -65,6 +70,7 @@ class SurfaceTension final : public Effect {
 
 
  private:
+  std::pair<Vec3, Vec3> principal_tangents(const State& s, const NeighbourList& F, std::size_t i) const;
   double gamma_, capillary_factor_;
   int plane_pairs_;
   VelocityFilter velocity_filter_;

@@ -5,10 +5,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "effects/surface_tension.hpp"
 #include "effects/surface_velocity_filter.hpp"
 #include "homogenise.hpp"
+#include "kinds/column.hpp"
 #include "lattice.hpp"
 #include "surface.hpp"
 
@@ -103,6 +105,51 @@ TEST(SurfaceTension, CylinderLaplacePressure) {
       if (R >= 7.5) EXPECT_LT(std::abs(error), 0.10) << "cylinder R = " << R << " d0, pairs " << pairs;
       EXPECT_LT(std::abs(error), 0.20) << "cylinder R = " << R << " d0, pairs " << pairs;
     }
+}
+
+// The response of P_L to the varicose mode r = R (1 + eps cos kz) of a lattice column, every
+// particle moved by the eigenmode's displacement (divergence-free: the radial stretch comes with an
+// axial compression). Reference: dP_L = gamma eps / R (x^2 - 1) cos kz, of which -1 is the
+// azimuthal curvature 1/r, the part that drives the Rayleigh-Plateau instability. At R = 6 d0 and
+// x = 0.4 (reference -0.84): one plane pair laid along the principal directions (shape operator)
+// must read it within 15 %. Measured: one pair -0.89 (+6.4 %); two pairs (the default), whose
+// 45-degree planes the axial compression biases, -0.55 (-35 %); both are printed.
+TEST(SurfaceTension, PrincipalPlanesReadTheVaricoseResponse) {
+  const double gamma = 0.0728, eps = 0.02, R_d0 = 6.0, x = 0.4;
+  const int length = static_cast<int>(std::lround(2 * std::numbers::pi * R_d0 / x));
+  const State rest = cylinder(R_d0, length);
+  const double R = R_d0 * rest.d0, k = 2 * std::numbers::pi / (length * rest.d0), xk = k * R;
+  State moved = rest;
+  for (auto& p : moved.fluid.x) {
+    p += Column::varicose_displacement(p, k, R, eps);
+    moved.box.wrap(p);
+  }
+  for (int pairs : {1, 2}) {
+    std::vector<double> P[2];
+    for (int m = 0; m < 2; ++m) {
+      State s = m ? moved : rest;
+      Neighbours nb(s, kSkinRatio * s.d0);
+      nb.build(s);
+      detect_surface(s, nb);
+      compute_density(s, nb);
+      SurfaceTension st(gamma, 0.5, pairs, VelocityFilter{});
+      st.prepare(s, nb);
+      P[m] = st.laplace_pressure();
+    }
+    // Least squares of dP = c0 + c1 cos kz over the particles that are surface in both states.
+    double S[2][2] = {{0, 0}, {0, 0}}, b[2] = {0, 0};
+    for (std::size_t i = 0; i < P[0].size(); ++i) {
+      if (P[0][i] == 0.0 || P[1][i] == 0.0) continue;
+      const double c = std::cos(k * moved.fluid.x[i].z()), dP = P[1][i] - P[0][i];
+      S[0][0] += 1; S[0][1] += c; S[1][1] += c * c;
+      b[0] += dP; b[1] += c * dP;
+    }
+    const double c1 = (S[0][0] * b[1] - S[0][1] * b[0]) / (S[0][0] * S[1][1] - S[0][1] * S[0][1]);
+    const double reference = gamma * eps / R * (xk * xk - 1);
+    std::printf("varicose response, x = %.3f, R = %.0f d0, %d plane pair(s): %.3f of gamma eps / R, reference %.3f "
+                "(%+.1f %%)\n", xk, R_d0, pairs, c1 / (gamma * eps / R), xk * xk - 1, 100 * (c1 / reference - 1));
+    if (pairs == 1) EXPECT_NEAR(c1, reference, 0.15 * std::abs(reference));
+  }
 }
 
 TEST(SurfaceTension, FlatSurfaceHasNoCurvature) {
