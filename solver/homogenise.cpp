@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "kernel_correction.hpp"
 
@@ -64,25 +65,56 @@ void Homogeniser::size_workspace(std::size_t n) {
   y_.resize(n);
 }
 
-// The scalar of every kernel gradient, grad_i W_ij = (dW/dr / r) x_ij, for the positions of one
-// linear solve: the CG products reuse it instead of a square root and two divisions per pair and
-// product (the same values, bit for bit). Valid until the positions move (cached_ = false).
+// The pairs of one linear solve, for the positions it is solved at: only the pairs inside the
+// kernel support (the Verlet lists also carry the skin, about 40 % of their pairs, whose gradient
+// is zero), each with the scalar of its kernel gradient, grad_i W_ij = (dW/dr / r) x_ij, so that
+// the CG products need neither a square root nor two divisions per pair. The scalar is stored in
+// single precision: a relative rounding of 6e-8, and every product of a solve and its final
+// J^T lambda use the same values, so the system CG solves stays symmetric and consistent. Also
+// G_i = sum of grad_i W over i's fluid and wall pairs, which takes the lambda_i and y_i parts of
+// the products out of the pair loops. Memory: 8 bytes per pair inside the support (about 60 per
+// particle), where 0.6.0 held 8 bytes per Verlet pair (about 100). Valid until the positions move
+// (cached_ = false).
 void Homogeniser::cache_gradients(const State& s, const Neighbours& nb) {
   const auto& f = s.fluid;
   const auto& F = nb.fluid();
   const auto& Wl = nb.wall();
-  gF_.resize(F.index.size());
-  gW_.resize(Wl.index.size());
+  const std::size_t n = f.size();
+  const double support2 = s.kernel.support * s.kernel.support;
+  pair_offset_.resize(n + 1);
+  pair_offset_[0] = 0;
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < f.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t count = 0;
+    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k)
+      count += s.box.minimum_image(f.x[i] - f.x[F.index[k]]).squaredNorm() < support2;
+    pair_offset_[i + 1] = count;
+  }
+  for (std::size_t i = 0; i < n; ++i) pair_offset_[i + 1] += pair_offset_[i];
+  pair_index_.resize(pair_offset_[n]);
+  gF_.resize(pair_offset_[n]);
+  G_.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 G = Vec3::Zero();
+    std::uint32_t q = pair_offset_[i];
     for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
-      const double r = s.box.minimum_image(f.x[i] - f.x[F.index[k]]).norm();
-      gF_[k] = r > 0.0 ? s.kernel.dWdr(r) / r : 0.0;
+      const std::uint32_t j = F.index[k];
+      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
+      const double r2 = xij.squaredNorm();
+      if (!(r2 < support2)) continue;
+      const double r = std::sqrt(r2);
+      pair_index_[q] = j;
+      gF_[q] = static_cast<float>(r > 0.0 ? s.kernel.dWdr(r) / r : 0.0);
+      G += static_cast<double>(gF_[q]) * xij;
+      ++q;
     }
     for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
-      const double r = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]).norm();
-      gW_[k] = r > 0.0 ? s.kernel.dWdr(r) / r : 0.0;
+      const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
+      const double r = xiw.norm();
+      if (r > 0.0) G += (s.kernel.dWdr(r) / r) * xiw;
     }
+    G_[i] = G;
   }
   cached_ = true;
 }
@@ -95,7 +127,7 @@ int Homogeniser::conjugate_gradients(const State& s, const Neighbours& nb, doubl
   cache_gradients(s, nb);
   double rz = dot(r_, z_);
   for (int k = 0; k < max_products && rz > 0; ++k) {
-    apply_A(s, nb, p_, Ap_);
+    apply_A(s, p_, Ap_);
     ++products;
     const double pAp = dot(p_, Ap_);
     if (!(pAp > 0)) break;
@@ -117,54 +149,51 @@ int Homogeniser::conjugate_gradients(const State& s, const Neighbours& nb, doubl
 }
 
 // y = J^T lambda: y_i = c [sum_j (lambda_i + lambda_j) grad_i W_ij + sum_w lambda_i grad_i W_iw]
-void Homogeniser::apply_JT(const State& s, const Neighbours& nb, const std::vector<double>& lambda,
+//                     = c [lambda_i G_i + sum_j lambda_j grad_i W_ij],
+// G_i = sum_j grad_i W_ij + sum_w grad_i W_iw of the cached gradients; corrected (L, the rate rows):
+//   y_i = c [lambda_i L_i G_i + sum_j lambda_j L_j grad_i W_ij].
+// Taking the lambda_i part out of the pair loop saves a 3x3 sum per pair and the wall loop
+// (measured: see the README's benchmark table).
+void Homogeniser::apply_JT(const State& s, const std::vector<double>& lambda,
                            std::vector<Vec3>& y) const {
+  if (!cached_) throw std::logic_error("Homogeniser::apply_JT needs the gradients of cache_gradients");
   const auto& f = s.fluid;
-  const auto& F = nb.fluid();
-  const auto& Wl = nb.wall();
   const double c = s.m / s.rho0;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < f.size(); ++i) {
-    Vec3 d = Vec3::Zero();
     if (f.driven[i]) {  // prescribed motion: a moving wall for the others
       y[i] = Vec3::Zero();
       continue;
     }
-    if (corrected_) {  // y_i = c sum_j (lambda_i L_i + lambda_j L_j) grad_i W_ij (+ walls, lambda_i L_i)
-      const Eigen::Matrix3d Li = lambda[i] * L_[i];
-      for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
-        const std::uint32_t j = F.index[k];
+    Vec3 d = Vec3::Zero();
+    if (corrected_) {
+      for (std::uint32_t k = pair_offset_[i]; k < pair_offset_[i + 1]; ++k) {
+        const std::uint32_t j = pair_index_[k];
+        if (lambda[j] == 0.0) continue;
         const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-        d += (Li + lambda[j] * L_[j]) * grad_fluid(s, xij, k);
+        d += lambda[j] * (L_[j] * grad_fluid(xij, k));
       }
-      if (lambda[i] != 0.0)
-        for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
-          const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-          d += Li * grad_wall(s, xiw, k);
-        }
-      y[i] = c * d;
-      continue;
-    }
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
-      const std::uint32_t j = F.index[k];
-      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-      d += (lambda[i] + lambda[j]) * grad_fluid(s, xij, k);
-    }
-    if (lambda[i] != 0.0)
-      for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
-        const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-        d += lambda[i] * grad_wall(s, xiw, k);
+      if (lambda[i] != 0.0) d += lambda[i] * (L_[i] * G_[i]);
+    } else {
+      for (std::uint32_t k = pair_offset_[i]; k < pair_offset_[i + 1]; ++k) {
+        const std::uint32_t j = pair_index_[k];
+        if (lambda[j] == 0.0) continue;
+        const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
+        d += lambda[j] * grad_fluid(xij, k);
       }
+      d += lambda[i] * G_[i];
+    }
     y[i] = c * d;
   }
 }
 
-// Ap = (J J^T + eps) p on the active rows: (J y)_i = c [sum_j grad_i W_ij . (y_i - y_j) + sum_w grad_i W_iw . y_i]
-void Homogeniser::apply_A(const State& s, const Neighbours& nb, const std::vector<double>& p, std::vector<double>& Ap) {
-  apply_JT(s, nb, p, y_);
+// Ap = (J J^T + eps) p on the active rows, y = J^T p:
+//   (J y)_i = c [sum_j g_ij . (y_i - y_j) + sum_w g_iw . y_i] = c [G_i . y_i - sum_j g_ij . y_j],
+// g = grad_i W, or L_i grad_i W when corrected: then G_i becomes L_i G_i and the pair sum
+// tr(L_i^T sum_j y_j g_ij^T).
+void Homogeniser::apply_A(const State& s, const std::vector<double>& p, std::vector<double>& Ap) {
+  apply_JT(s, p, y_);
   const auto& f = s.fluid;
-  const auto& F = nb.fluid();
-  const auto& Wl = nb.wall();
   const double c = s.m / s.rho0;
   const double eps = 1e-6 / (s.d0 * s.d0);  // keeps an empty constraint gradient finite
 #pragma omp parallel for schedule(static)
@@ -173,23 +202,23 @@ void Homogeniser::apply_A(const State& s, const Neighbours& nb, const std::vecto
       Ap[i] = 0;
       continue;
     }
-    // Row i: c sum_j g_ij . (y_i - y_j) (+ walls), g_ij = grad_i W_ij, or L_i grad_i W_ij when corrected.
-    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();  // corrected: sum_j (y_i - y_j) g_ij^T
     double sum = 0;
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
-      const std::uint32_t j = F.index[k];
-      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-      const Vec3 g = grad_fluid(s, xij, k);
-      if (corrected_) P += (y_[i] - y_[j]) * g.transpose();
-      else sum += g.dot(y_[i] - y_[j]);
+    if (corrected_) {
+      Eigen::Matrix3d P = Eigen::Matrix3d::Zero();  // sum_j y_j g_ij^T
+      for (std::uint32_t k = pair_offset_[i]; k < pair_offset_[i + 1]; ++k) {
+        const std::uint32_t j = pair_index_[k];
+        const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
+        P += y_[j] * grad_fluid(xij, k).transpose();
+      }
+      sum = (L_[i] * G_[i]).dot(y_[i]) - (L_[i].transpose() * P).trace();  // (L g) . w = tr(L^T w g^T)
+    } else {
+      for (std::uint32_t k = pair_offset_[i]; k < pair_offset_[i + 1]; ++k) {
+        const std::uint32_t j = pair_index_[k];
+        const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
+        sum -= grad_fluid(xij, k).dot(y_[j]);
+      }
+      sum += G_[i].dot(y_[i]);
     }
-    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
-      const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-      const Vec3 g = grad_wall(s, xiw, k);
-      if (corrected_) P += y_[i] * g.transpose();
-      else sum += g.dot(y_[i]);
-    }
-    if (corrected_) sum = (L_[i].transpose() * P).trace();  // (L g) . w = tr(L^T w g^T)
     Ap[i] = c * sum + eps * p[i];
   }
 }
@@ -243,7 +272,7 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
     // Preconditioned conjugate gradients from lambda = 0. (A warm start from the previous step's
     // lambda was measured: no fewer products on a tank at rest, and 3x its residual speed.)
     result.linear_iterations += conjugate_gradients(s, nb, linear_target, kMaxLinear);
-    apply_JT(s, nb, lambda_, y_);
+    apply_JT(s, lambda_, y_);
     cached_ = false;  // the positions move now
     // Trust region: no particle moves more than kMaxShift d0 per correction. The linearisation
     // holds only for small moves; two particles squeezed almost onto each other (a pinch-off,
@@ -308,7 +337,7 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
     return 0;
   }
   const int products = conjugate_gradients(s, nb, target, 50);
-  apply_JT(s, nb, lambda_, y_);
+  apply_JT(s, lambda_, y_);
   cached_ = false;
   corrected_ = false;
 #pragma omp parallel for schedule(static)

@@ -55,17 +55,13 @@ class Homogeniser {
   int project_velocity(State& s, const Neighbours& nb, double dt);
 
  private:
-  void apply_JT(const State& s, const Neighbours& nb, const std::vector<double>& lambda, std::vector<Vec3>& y) const;
-  void apply_A(const State& s, const Neighbours& nb, const std::vector<double>& p, std::vector<double>& Ap);
+  void apply_JT(const State& s, const std::vector<double>& lambda, std::vector<Vec3>& y) const;
+  void apply_A(const State& s, const std::vector<double>& p, std::vector<double>& Ap);
   void size_workspace(std::size_t n);  // no allocation once the particle count is reached
   int conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products);
   void cache_gradients(const State& s, const Neighbours& nb);
-  Vec3 grad_fluid(const State& s, const Vec3& xij, std::uint32_t k) const {
-    return cached_ ? Vec3(gF_[k] * xij) : s.kernel.gradW(xij, xij.norm());
-  }
-  Vec3 grad_wall(const State& s, const Vec3& xiw, std::uint32_t k) const {
-    return cached_ ? Vec3(gW_[k] * xiw) : s.kernel.gradW(xiw, xiw.norm());
-  }
+  // grad_i W_ij of support pair k from the cache (cache_gradients must have run for these positions).
+  Vec3 grad_fluid(const Vec3& xij, std::uint32_t k) const { return static_cast<double>(gF_[k]) * xij; }
 
   double tolerance_;
   int max_iterations_;
@@ -74,7 +70,9 @@ class Homogeniser {
   std::vector<Vec3> y_;
   std::vector<Eigen::Matrix3d> L_;  // kernel-gradient correction of the rate rows
   bool corrected_ = false;           // apply_JT / apply_A use L_ (velocity projection only)
-  std::vector<double> gF_, gW_;      // dW/dr / r per fluid and wall pair (cache_gradients)
+  std::vector<std::uint32_t> pair_offset_, pair_index_;  // fluid pairs inside the support (cache_gradients)
+  std::vector<float> gF_;            // dW/dr / r per such pair, rounded
+  std::vector<Vec3> G_;              // sum of grad_i W over the pairs of i, fluid and wall (cache_gradients)
   bool cached_ = false;
 };
 

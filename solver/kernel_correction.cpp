@@ -4,7 +4,8 @@
 
 namespace jetsph {
 
-void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::Matrix3d>& L) {
+void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::Matrix3d>& L,
+                       const std::vector<std::uint8_t>* needed) {
   const auto& f = s.fluid;
   const auto& F = nb.fluid();
   const auto& Wl = nb.wall();
@@ -12,6 +13,10 @@ void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::
   L.resize(f.size());
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < f.size(); ++i) {
+    if (needed && !(*needed)[i]) {
+      L[i] = Eigen::Matrix3d::Identity();
+      continue;
+    }
     Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
     for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[F.index[k]]);

@@ -15,6 +15,8 @@ namespace jetsph {
 
 constexpr double kMinCorrectionDeterminant = 0.05;
 
-void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::Matrix3d>& L);
+// L of every fluid particle, or, with `needed`, only where needed[i] != 0 (elsewhere I).
+void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::Matrix3d>& L,
+                       const std::vector<std::uint8_t>* needed = nullptr);
 
 }  // namespace jetsph

@@ -234,27 +234,37 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   }
   const double V = s.m / s.rho0;
   auto& a = s.fluid.a;
-  a_capillary_.resize(n);
   // The gradient is kernel-corrected (kernel_correction.hpp): at a surface particle the plain
   // difference form reads only about half of the tangential gradient of P_L, the very gradient that
   // drives capillary waves (measured, mode-2 drop R = 8 d0: period +21 % without, +10 % with it).
-  kernel_correction(s, nb, L_);
+  // The correction matrix is built only where the gradient is not zero (the surface band and its
+  // edge; 0.6.0 built it for every particle): the same forces, bit for bit.
+  auto& grad = a_capillary_;
+  grad.resize(n);
+  needs_correction_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    Vec3 grad = Vec3::Zero();
+    Vec3 g = Vec3::Zero();
     for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
       const std::uint32_t j = F.index[k];
       if (psi_[j] == psi_[i]) continue;
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-      grad += (psi_[j] - psi_[i]) * s.kernel.gradW(xij, xij.norm());
+      g += (psi_[j] - psi_[i]) * s.kernel.gradW(xij, xij.norm());
     }
+    grad[i] = g;
+    needs_correction_[i] = g != Vec3::Zero();
+  }
+  kernel_correction(s, nb, L_, &needs_correction_);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 g = grad[i];
     // On surface particles only the tangential part is corrected: the normal part of grad psi
     // there is the band's own step, and doubling it doubles the normal kicks of the P_L noise
     // (measured, static drop: +1.3 % volume in 20 ms with the full correction).
-    Vec3 correction = L_[i] * grad - grad;
+    Vec3 correction = L_[i] * g - g;
     const Vec3& ni = n_smooth_[i];
     if (ni.squaredNorm() > 0) correction -= ni * ni.dot(correction);
-    a_capillary_[i] = -J_band_[i] * (V / s.rho0) * (grad + correction);
+    a_capillary_[i] = -J_band_[i] * (V / s.rho0) * (g + correction);
   }
   // The force is internal to each body of liquid: its sum over a body is removed
   // (liquid_bodies.hpp), across the inflow only for a body held by a nozzle.

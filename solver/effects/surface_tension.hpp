@@ -79,6 +79,7 @@ class SurfaceTension final : public Effect {
   std::vector<Vec3> n_smooth_;
   std::vector<double> kappa_, area_ratio_, PL_, J_surface_, psi_, J_band_;
   std::vector<Vec3> a_capillary_, dv_;
+  std::vector<std::uint8_t> needs_correction_;  // grad psi != 0: L_ is built there only
   LiquidBodies bodies_;
 
 };
