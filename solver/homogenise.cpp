@@ -152,8 +152,8 @@ int Homogeniser::conjugate_gradients(const State& s, const Neighbours& nb, doubl
 //                     = c [lambda_i G_i + sum_j lambda_j grad_i W_ij],
 // G_i = sum_j grad_i W_ij + sum_w grad_i W_iw of the cached gradients; corrected (L, the rate rows):
 //   y_i = c [lambda_i L_i G_i + sum_j lambda_j L_j grad_i W_ij].
-// Taking the lambda_i part out of the pair loop saves a 3x3 sum per pair and the wall loop
-// (measured: see the README's benchmark table).
+// Taking the lambda_i part out of the pair loop saves a 3x3 sum per pair and the wall loop (in
+// time a small gain only: the products are bound by the gathers of x_j and L_j; README, Performance).
 void Homogeniser::apply_JT(const State& s, const std::vector<double>& lambda,
                            std::vector<Vec3>& y) const {
   if (!cached_) throw std::logic_error("Homogeniser::apply_JT needs the gradients of cache_gradients");

@@ -239,7 +239,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   // drives capillary waves (measured, mode-2 drop R = 8 d0: period +21 % without, +10 % with it).
   // The correction matrix is built only where the gradient is not zero (the surface band and its
   // edge; 0.6.0 built it for every particle): the same forces, bit for bit.
-  auto& grad = a_capillary_;
+  auto& grad = a_capillary_;  // holds grad psi until the loop below turns it into the acceleration
   grad.resize(n);
   needs_correction_.resize(n);
 #pragma omp parallel for schedule(static)

@@ -22,16 +22,21 @@ struct Estimate {
   int surface = 0;
 };
 
-Estimate laplace_pressure(State s, double gamma, int plane_pairs = 2) {
+// P_L of every particle (0 off the surface), as the solver's first step computes it.
+std::vector<double> laplace_pressure_field(State s, double gamma, int plane_pairs) {
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
   detect_surface(s, nb);
   compute_density(s, nb);
   SurfaceTension st(gamma, 0.5, plane_pairs, VelocityFilter{});
   st.prepare(s, nb);
+  return st.laplace_pressure();
+}
+
+Estimate laplace_pressure(const State& s, double gamma, int plane_pairs = 2) {
   double sum = 0, sum2 = 0;
   Estimate e;
-  for (double p : st.laplace_pressure()) {
+  for (double p : laplace_pressure_field(s, gamma, plane_pairs)) {
     EXPECT_TRUE(std::isfinite(p));
     if (p == 0.0) continue;
     sum += p;
@@ -125,17 +130,8 @@ TEST(SurfaceTension, PrincipalPlanesReadTheVaricoseResponse) {
     moved.box.wrap(p);
   }
   for (int pairs : {1, 2}) {
-    std::vector<double> P[2];
-    for (int m = 0; m < 2; ++m) {
-      State s = m ? moved : rest;
-      Neighbours nb(s, kSkinRatio * s.d0);
-      nb.build(s);
-      detect_surface(s, nb);
-      compute_density(s, nb);
-      SurfaceTension st(gamma, 0.5, pairs, VelocityFilter{});
-      st.prepare(s, nb);
-      P[m] = st.laplace_pressure();
-    }
+    const std::vector<double> P[2] = {laplace_pressure_field(rest, gamma, pairs),
+                                      laplace_pressure_field(moved, gamma, pairs)};
     // Least squares of dP = c0 + c1 cos kz over the particles that are surface in both states.
     double S[2][2] = {{0, 0}, {0, 0}}, b[2] = {0, 0};
     for (std::size_t i = 0; i < P[0].size(); ++i) {
