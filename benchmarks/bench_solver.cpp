@@ -57,6 +57,7 @@ void BM_NeighbourSearch(benchmark::State& state) {
   static Built b = build(kBlock, [](jetsph::State&) {});
   jetsph::State& s = b.solver->state();
   jetsph::Neighbours nb(s, jetsph::kSkinRatio * s.d0);
+  nb.build(s);  // the first build sizes the lists (neighbours.cpp); a run rebuilds into that room
   for (auto _ : state) nb.build(s);
   const double n = static_cast<double>(s.fluid.size());
   state.counters["particles"] = n;

@@ -17,7 +17,7 @@ void connected_roots(const State& s, const Neighbours& nb, double link, std::vec
   const auto& F = nb.fluid();
   const double link2 = link * link;
   for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       if (j < i && s.box.minimum_image(s.fluid.x[i] - s.fluid.x[j]).squaredNorm() < link2) {
         const std::uint32_t a = root(static_cast<std::uint32_t>(i)), b = root(j);

@@ -27,9 +27,9 @@ double compute_density(State& s, const Neighbours& nb) {
       continue;
     }
     double sum = W0;
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k)
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k)
       sum += s.kernel.W(s.box.minimum_image(f.x[i] - f.x[F.index[k]]).norm());
-    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k)
+    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k)
       sum += s.kernel.W(s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]).norm());
     f.rho[i] = s.m * sum;
     worst = std::max(worst, std::abs(density_constraint(f, i, s.rho0)));
@@ -86,7 +86,7 @@ void Homogeniser::cache_gradients(const State& s, const Neighbours& nb) {
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t count = 0;
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k)
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k)
       count += s.box.minimum_image(f.x[i] - f.x[F.index[k]]).squaredNorm() < support2;
     pair_offset_[i + 1] = count;
   }
@@ -98,7 +98,7 @@ void Homogeniser::cache_gradients(const State& s, const Neighbours& nb) {
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 G = Vec3::Zero();
     std::uint32_t q = pair_offset_[i];
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
       const double r2 = xij.squaredNorm();
@@ -109,7 +109,7 @@ void Homogeniser::cache_gradients(const State& s, const Neighbours& nb) {
       G += static_cast<double>(gF_[q]) * xij;
       ++q;
     }
-    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
       const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
       const double r = xiw.norm();
       if (r > 0.0) G += (s.kernel.dWdr(r) / r) * xiw;
@@ -252,13 +252,13 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
       Vec3 grad_i = Vec3::Zero();
       double sum2 = 0;
       if (active_[i]) {
-        for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+        for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
           const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[F.index[k]]);
           const Vec3 g = c * s.kernel.gradW(xij, xij.norm());
           grad_i += g;
           sum2 += g.squaredNorm();
         }
-        for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+        for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
           const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
           grad_i += c * s.kernel.gradW(xiw, xiw.norm());
         }
@@ -307,7 +307,7 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
   for (std::size_t i = 0; i < n; ++i) {
     double D = 0, sum2 = 0;
     Vec3 grad_i = Vec3::Zero();
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
       const Vec3 g = c * (L_[i] * s.kernel.gradW(xij, xij.norm()));
@@ -315,7 +315,7 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
       grad_i += g;
       sum2 += g.squaredNorm();
     }
-    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
       const std::uint32_t w = Wl.index[k];
       const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[w]);
       const Vec3 g = c * (L_[i] * s.kernel.gradW(xiw, xiw.norm()));
@@ -324,7 +324,7 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
     }
     C_[i] = D;
     // Every row, surface ones included: with the correction a surface row measures the true rate.
-    active_[i] = !f.driven[i] && (F.offset[i + 1] > F.offset[i] || Wl.offset[i + 1] > Wl.offset[i]);
+    active_[i] = !f.driven[i] && (F.end(i) > F.begin(i) || Wl.end(i) > Wl.begin(i));
     diag_[i] = grad_i.squaredNorm() + sum2 + eps;
     lambda_[i] = 0;
     r_[i] = active_[i] ? -D : 0.0;

@@ -18,11 +18,11 @@ void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::
       continue;
     }
     Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[F.index[k]]);
       M -= V * s.kernel.gradW(xij, xij.norm()) * xij.transpose();
     }
-    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
       const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
       M -= V * s.kernel.gradW(xiw, xiw.norm()) * xiw.transpose();
     }

@@ -3,6 +3,9 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <stdexcept>
 
 namespace jetsph {
 
@@ -53,10 +56,12 @@ void Neighbours::fill(const Box& box, const CellGrid& query, const CellGrid& tar
 
 // Cell by cell of the query set: the 27 candidate ranges of a cell are looked up once for all its
 // particles, and the candidates are read in cell order from contiguous memory. Each thread takes
-// a contiguous block of cells (split by particle count) and writes its rows into its own buffer;
-// the rows are then copied to their particles' places. A row lists its neighbours in the target
-// grid's cell order, which depends on the positions only: the lists, and every sum over them, are
-// the same for any thread count.
+// a contiguous block of cells (split by particle count) and writes its rows, in place, into its
+// region of `index`: the share of the capacity in proportion to its particles. A thread whose
+// region is too small (the first fill, a denser or larger set) only counts; the capacity then
+// grows to 1.15 times the largest need and the fill runs again. A row lists its neighbours in the
+// target grid's cell order, which depends on the positions only: the lists, and every sum over
+// them, are the same for any thread count.
 template <bool Periodic>
 void Neighbours::fill_cells(const Box& box, const CellGrid& query, const CellGrid& target, bool same_set,
                             NeighbourList& out) const {
@@ -66,114 +71,122 @@ void Neighbours::fill_cells(const Box& box, const CellGrid& query, const CellGri
   const double *qx = query.sorted_x(0).data(), *qy = query.sorted_x(1).data(), *qz = query.sorted_x(2).data();
   const double *tx = target.sorted_x(0).data(), *ty = target.sorted_x(1).data(), *tz = target.sorted_x(2).data();
   const std::uint32_t* tj = target.sorted().data();
-  out.offset.assign(n + 1, 0);
+  out.first.assign(n, 0);
+  out.last.assign(n, 0);
   const int threads = omp_get_max_threads();
-  if (scratch_.size() < static_cast<std::size_t>(threads)) scratch_.resize(static_cast<std::size_t>(threads));
-  if (rows_.size() < static_cast<std::size_t>(threads)) rows_.resize(static_cast<std::size_t>(threads));
   if (r2_.size() < static_cast<std::size_t>(threads)) r2_.resize(static_cast<std::size_t>(threads));
   if (cand_.size() < static_cast<std::size_t>(threads)) cand_.resize(static_cast<std::size_t>(threads));
-#pragma omp parallel num_threads(threads)
-  {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-    // This thread's cells: those whose particles start in its share of the particles.
-    auto first_cell = [&](std::size_t share) {
-      const std::size_t p = n * share / nt;
-      std::size_t lo = 0, hi = cells;
-      while (lo < hi) {
-        const std::size_t mid = (lo + hi) / 2;
-        if (query.cell_span(mid).first < p) lo = mid + 1;
-        else hi = mid;
-      }
-      return lo;
-    };
-    const std::size_t c0 = first_cell(t), c1 = first_cell(t + 1);
-    auto& buf = scratch_[t];
-    auto& rows = rows_[t];
-    buf.clear();
-    rows.clear();
-    std::array<std::pair<std::uint32_t, std::uint32_t>, 27> range;
-    std::vector<double>& r2 = r2_[t];
-    std::vector<std::uint32_t>& cand = cand_[t];
-    for (std::size_t c = c0; c < c1; ++c) {
-      const auto cc = query.cell_coords(c);
-      int m = 0;
-      for (std::int64_t dx = -1; dx <= 1; ++dx)
-        for (std::int64_t dy = -1; dy <= 1; ++dy) {
-          if (!Periodic || !box.periodic[2]) {
-            // Cells are ordered by (x, y, z): the three along z are one contiguous run.
-            std::uint32_t lo = 0, hi = 0;
-            for (std::int64_t dz = -1; dz <= 1; ++dz) {
-              const auto r = target.cell_range({cc[0] + dx, cc[1] + dy, cc[2] + dz});
-              if (r.first == r.second) continue;
-              if (lo == hi) lo = r.first;
-              hi = r.second;
-            }
-            if (lo < hi) range[m++] = {lo, hi};
-          } else {
-            for (std::int64_t dz = -1; dz <= 1; ++dz) {
-              const auto r = target.cell_range({cc[0] + dx, cc[1] + dy, cc[2] + dz});
-              if (r.first < r.second) range[m++] = r;
+  std::vector<std::uint64_t> need(static_cast<std::size_t>(threads)), share(static_cast<std::size_t>(threads));
+  for (;;) {
+    bool overflow = false;
+    const std::uint64_t capacity = out.index.size();
+#pragma omp parallel num_threads(threads) reduction(|| : overflow)
+    {
+      const auto t = static_cast<std::size_t>(omp_get_thread_num());
+      const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+      // This thread's cells: those whose particles start in its share of the particles.
+      auto first_cell = [&](std::size_t part) {
+        const std::size_t p = n * part / nt;
+        std::size_t lo = 0, hi = cells;
+        while (lo < hi) {
+          const std::size_t mid = (lo + hi) / 2;
+          if (query.cell_span(mid).first < p) lo = mid + 1;
+          else hi = mid;
+        }
+        return lo;
+      };
+      const std::size_t c0 = first_cell(t), c1 = first_cell(t + 1);
+      const std::uint64_t q0 = c0 < cells ? query.cell_span(c0).first : n, q1 = c1 < cells ? query.cell_span(c1).first : n;
+      // The region [capacity q0 / n, capacity q1 / n): adjacent threads' regions meet, never overlap.
+      std::uint64_t pos = n ? capacity * q0 / n : 0;
+      const std::uint64_t region_end = n ? capacity * q1 / n : 0;
+      std::uint64_t needed = 0;
+      std::array<std::pair<std::uint32_t, std::uint32_t>, 27> range;
+      std::vector<double>& r2 = r2_[t];
+      std::vector<std::uint32_t>& cand = cand_[t];
+      for (std::size_t c = c0; c < c1; ++c) {
+        const auto cc = query.cell_coords(c);
+        int m = 0;
+        for (std::int64_t dx = -1; dx <= 1; ++dx)
+          for (std::int64_t dy = -1; dy <= 1; ++dy) {
+            if (!Periodic || !box.periodic[2]) {
+              // Cells are ordered by (x, y, z): the three along z are one contiguous run.
+              std::uint32_t lo = 0, hi = 0;
+              for (std::int64_t dz = -1; dz <= 1; ++dz) {
+                const auto r = target.cell_range({cc[0] + dx, cc[1] + dy, cc[2] + dz});
+                if (r.first == r.second) continue;
+                if (lo == hi) lo = r.first;
+                hi = r.second;
+              }
+              if (lo < hi) range[m++] = {lo, hi};
+            } else {
+              for (std::int64_t dz = -1; dz <= 1; ++dz) {
+                const auto r = target.cell_range({cc[0] + dx, cc[1] + dy, cc[2] + dz});
+                if (r.first < r.second) range[m++] = r;
+              }
             }
           }
-        }
-      std::size_t candidates = 0;
-      for (int r = 0; r < m; ++r) candidates += range[r].second - range[r].first;
-      if (r2.size() < candidates) r2.resize(candidates);
-      const auto [b, e] = query.cell_span(c);
-      for (std::uint32_t q = b; q < e; ++q) {
-        const std::uint32_t i = qi[q];
-        const double xi = qx[q], yi = qy[q], zi = qz[q];
-        // Squared distances of every candidate (a loop the compiler vectorises), then the row.
-        double* d2 = r2.data();
-        for (int r = 0; r < m; ++r) {
-          const std::uint32_t k0 = range[r].first, k1 = range[r].second;
-          if constexpr (Periodic) {
-            for (std::uint32_t k = k0; k < k1; ++k)
-              *d2++ = box.minimum_image(Vec3(xi - tx[k], yi - ty[k], zi - tz[k])).squaredNorm();
-          } else {
-            for (std::uint32_t k = k0; k < k1; ++k) {
-              const double ex = xi - tx[k], ey = yi - ty[k], ez = zi - tz[k];
-              d2[k - k0] = ex * ex + ey * ey + ez * ez;
-            }
-            d2 += k1 - k0;
-          }
-        }
-        // The row is written into `cand` (room for every candidate, grown only when a cell needs
-        // more), then its neighbours appended: no per-particle resize of the row buffer.
+        std::size_t candidates = 0;
+        for (int r = 0; r < m; ++r) candidates += range[r].second - range[r].first;
+        if (r2.size() < candidates) r2.resize(candidates);
         if (cand.size() < candidates) cand.resize(candidates);
-        std::uint32_t* row = cand.data();
-        std::uint32_t count = 0;
-        d2 = r2.data();
-        for (int r = 0; r < m; ++r)
-          for (std::uint32_t k = range[r].first; k < range[r].second; ++k) {
-            row[count] = tj[k];  // branch-free: written always, kept when in range
-            count += static_cast<std::uint32_t>(*d2++ < r2max);
-          }
-        if (same_set)  // the particle itself is a candidate of its own cell: drop it
-          for (std::uint32_t k = 0; k < count; ++k)
-            if (row[k] == i) {
-              std::copy(row + k + 1, row + count, row + k);
-              --count;
-              break;
+        const auto [b, e] = query.cell_span(c);
+        for (std::uint32_t q = b; q < e; ++q) {
+          const std::uint32_t i = qi[q];
+          const double xi = qx[q], yi = qy[q], zi = qz[q];
+          // Squared distances of every candidate (a loop the compiler vectorises), then the row.
+          double* d2 = r2.data();
+          for (int r = 0; r < m; ++r) {
+            const std::uint32_t k0 = range[r].first, k1 = range[r].second;
+            if constexpr (Periodic) {
+              for (std::uint32_t k = k0; k < k1; ++k)
+                *d2++ = box.minimum_image(Vec3(xi - tx[k], yi - ty[k], zi - tz[k])).squaredNorm();
+            } else {
+              for (std::uint32_t k = k0; k < k1; ++k) {
+                const double ex = xi - tx[k], ey = yi - ty[k], ez = zi - tz[k];
+                d2[k - k0] = ex * ex + ey * ey + ez * ez;
+              }
+              d2 += k1 - k0;
             }
-        const auto start = static_cast<std::uint32_t>(buf.size());
-        buf.insert(buf.end(), row, row + count);
-        rows.push_back({i, start, count});
+          }
+          // The row is written into `cand` (room for every candidate), then copied to its place.
+          std::uint32_t* row = cand.data();
+          std::uint32_t count = 0;
+          d2 = r2.data();
+          for (int r = 0; r < m; ++r)
+            for (std::uint32_t k = range[r].first; k < range[r].second; ++k) {
+              row[count] = tj[k];  // branch-free: written always, kept when in range
+              count += static_cast<std::uint32_t>(*d2++ < r2max);
+            }
+          if (same_set)  // the particle itself is a candidate of its own cell: drop it
+            for (std::uint32_t k = 0; k < count; ++k)
+              if (row[k] == i) {
+                std::copy(row + k + 1, row + count, row + k);
+                --count;
+                break;
+              }
+          needed += count;
+          if (pos + count <= region_end) {
+            std::copy(row, row + count, out.index.begin() + static_cast<std::ptrdiff_t>(pos));
+            out.first[i] = static_cast<std::uint32_t>(pos);
+            out.last[i] = static_cast<std::uint32_t>(pos + count);
+            pos += count;
+          } else {
+            overflow = true;  // keep counting: the retry sizes the regions from `needed`
+          }
+        }
       }
+      need[t] = needed;
+      share[t] = q1 - q0;
     }
-#pragma omp barrier
-#pragma omp single
-    {  // counts, then their prefix sums: by one thread, without false sharing
-      for (std::size_t u = 0; u < nt; ++u)
-        for (const Row& row : rows_[u]) out.offset[row.i + 1] = row.count;
-      for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
-    }
-    // (implicit barrier)
-#pragma omp single
-    out.index.resize(out.offset[n]);
-    for (const Row& row : rows)
-      std::copy(buf.begin() + row.start, buf.begin() + row.start + row.count, out.index.begin() + out.offset[row.i]);
+    if (!overflow) return;
+    // Grow so that every thread's region holds its need, with room for the next builds.
+    std::uint64_t grown = out.index.size();
+    for (std::size_t t = 0; t < need.size(); ++t)
+      if (share[t] > 0) grown = std::max<std::uint64_t>(grown, (need[t] * n + share[t] - 1) / share[t]);
+    grown = grown + grown / 8 + grown / 32 + 64;  // about 1.15 times
+    if (grown > UINT32_MAX) throw std::length_error("neighbour lists beyond 2^32 pairs");
+    out.index.resize(grown);
   }
 }
 
@@ -181,14 +194,16 @@ NeighbourList brute_force_neighbours(const State& s, const std::vector<Vec3>& xj
                                      double radius) {
   NeighbourList out;
   const auto& x = s.fluid.x;
-  out.offset.assign(x.size() + 1, 0);
+  out.first.assign(x.size(), 0);
+  out.last.assign(x.size(), 0);
   for (std::size_t i = 0; i < x.size(); ++i) {
+    out.first[i] = static_cast<std::uint32_t>(out.index.size());
     for (std::size_t j = 0; j < xj.size(); ++j) {
       if (same_set && j == i) continue;
       if (s.box.minimum_image(x[i] - xj[j]).squaredNorm() < radius * radius)
         out.index.push_back(static_cast<std::uint32_t>(j));
     }
-    out.offset[i + 1] = static_cast<std::uint32_t>(out.index.size());
+    out.last[i] = static_cast<std::uint32_t>(out.index.size());
   }
   return out;
 }

@@ -11,10 +11,21 @@
 
 namespace jetsph {
 
-struct NeighbourList {  // compressed rows: neighbours of i are index[offset[i] .. offset[i+1])
-  std::vector<std::uint32_t> offset;
+// The neighbours of i are index[begin(i) .. end(i)). Rows lie where the thread that filled them
+// wrote them, in cell order, with gaps between the threads' regions: the lists are written once,
+// in place (no per-thread copy), and `index` holds about 1.15 times the pairs.
+struct NeighbourList {
+  std::vector<std::uint32_t> first, last;  // per row: [first, last) into index
   std::vector<std::uint32_t> index;
-  std::size_t pairs() const { return index.size(); }
+  std::uint32_t begin(std::size_t i) const { return first[i]; }
+  std::uint32_t end(std::size_t i) const { return last[i]; }
+  std::uint32_t count(std::size_t i) const { return last[i] - first[i]; }
+  std::size_t rows() const { return first.size(); }
+  std::size_t pairs() const {
+    std::size_t sum = 0;
+    for (std::size_t i = 0; i < first.size(); ++i) sum += count(i);
+    return sum;
+  }
 };
 
 // Skin of the Verlet lists, in particle diameters: lists are rebuilt once a particle moved skin/2.
@@ -52,11 +63,6 @@ class Neighbours {
   void fill(const Box& box, const CellGrid& query, const CellGrid& target, bool same_set, NeighbourList& out) const;
   template <bool Periodic>
   void fill_cells(const Box& box, const CellGrid& query, const CellGrid& target, bool same_set, NeighbourList& out) const;
-  struct Row {
-    std::uint32_t i, start, count;
-  };
-  mutable std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread rows of fill(), in cell order
-  mutable std::vector<std::vector<Row>> rows_;               // where each of them belongs
   mutable std::vector<std::vector<double>> r2_;              // per-thread squared distances
   mutable std::vector<std::vector<std::uint32_t>> cand_;     // per-thread row being filled
 

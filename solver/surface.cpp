@@ -14,13 +14,13 @@ std::size_t detect_surface(State& s, const Neighbours& nb) {
   for (std::size_t i = 0; i < f.size(); ++i) {
     double sumW = 0;
     Vec3 sumWx = Vec3::Zero();  // sum_j W_ij (x_j - x_i)
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const Vec3 xji = s.box.minimum_image(f.x[F.index[k]] - f.x[i]);
       const double w = s.kernel.W(xji.norm());
       sumW += w;
       sumWx += w * xji;
     }
-    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
       const Vec3 xwi = s.box.minimum_image(s.walls.x[Wl.index[k]] - f.x[i]);
       const double w = s.kernel.W(xwi.norm());
       sumW += w;
@@ -56,7 +56,7 @@ std::size_t detect_surface(State& s, const Neighbours& nb) {
   for (std::size_t i = 0; i < f.size(); ++i) {
     std::uint8_t near = f.near_surface[i];
     if (!f.surface[i] && !near)
-      for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1] && !near; ++k) {
+      for (std::uint32_t k = F.begin(i); k < F.end(i) && !near; ++k) {
         const std::uint32_t j = F.index[k];
         near = f.surface[j] && s.box.minimum_image(f.x[i] - f.x[j]).squaredNorm() < support2;
       }

@@ -46,7 +46,7 @@ std::pair<Vec3, Vec3> SurfaceTension::principal_tangents(const State& s, const N
   Vec3 t1 = tangent_of(ni);
   const Vec3 t2 = ni.cross(t1);
   Eigen::Matrix2d M = Eigen::Matrix2d::Zero(), N = Eigen::Matrix2d::Zero();
-  for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+  for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
     const std::uint32_t j = F.index[k];
     const Vec3& nj = n_smooth_[j];
     if (nj.squaredNorm() == 0.0) continue;
@@ -85,7 +85,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
       continue;
     }
     Vec3 sum = s.kernel.W(0.0) * f.n[i];
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       if (f.surface[j]) sum += s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm()) * f.n[j];
     }
@@ -115,7 +115,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
       const Vec3 tk = std::cos(phi) * e1 + std::sin(phi) * e2;
       const Vec3 plane_normal = ni.cross(tk);  // the plane contains n_i and t_k
       double num = 0, den = 0;
-      for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+      for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
         const std::uint32_t j = F.index[k];
         const Vec3& nj = n_smooth_[j];
         if (nj.squaredNorm() == 0.0) continue;
@@ -168,7 +168,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     J_surface_[i] = 0;
     if (n_smooth_[i].squaredNorm() == 0.0) continue;
     double sumW = s.kernel.W(0.0), sum = sumW * kappa_[i], sumJ = sumW * area_ratio_[i];
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       if (n_smooth_[j].squaredNorm() == 0.0) continue;
       const double W = s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm());
@@ -221,7 +221,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
       sumWP = sumW * PL_[i];
       sumWJ = sumW * J_surface_[i];
     }
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       if (PL_[j] == 0.0) continue;
       const double W = s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm());
@@ -245,7 +245,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 g = Vec3::Zero();
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       if (psi_[j] == psi_[i]) continue;
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);

@@ -31,7 +31,7 @@ void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilte
     Eigen::Matrix<double, 10, 3> B = Eigen::Matrix<double, 10, 3>::Zero();
     M(0, 0) = w0;
     B.row(0) = w0 * scratch[i].transpose();
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       const Vec3 xji = s.box.minimum_image(f.x[j] - f.x[i]);
       if (xji.squaredNorm() >= support2) continue;

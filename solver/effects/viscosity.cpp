@@ -18,7 +18,7 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
   for (std::size_t w = 0; w < s.walls.size(); ++w) {
     double sumW = 0;
     Vec3 sumWv = Vec3::Zero();
-    for (std::uint32_t k = WF.offset[w]; k < WF.offset[w + 1]; ++k) {
+    for (std::uint32_t k = WF.begin(w); k < WF.end(w); ++k) {
       const std::uint32_t j = WF.index[k];
       const double W = s.kernel.W(s.box.minimum_image(s.walls.x[w] - x[j]).norm());
       sumW += W;
@@ -29,7 +29,7 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < x.size(); ++i) {
     Vec3 sum = Vec3::Zero();
-    for (std::uint32_t k = F.offset[i]; k < F.offset[i + 1]; ++k) {
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       const Vec3 xij = s.box.minimum_image(x[i] - x[j]);
       const double r2 = xij.squaredNorm();
@@ -37,7 +37,7 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
       const double xgradW = r * s.kernel.dWdr(r);  // x_ij . grad_i W_ij
       sum += (xgradW / (rho[j] * (r2 + eta2_))) * (v[i] - v[j]);
     }
-    for (std::uint32_t k = Wl.offset[i]; k < Wl.offset[i + 1]; ++k) {
+    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
       const std::uint32_t w = Wl.index[k];
       const Vec3 xiw = s.box.minimum_image(x[i] - s.walls.x[w]);
       const double r2 = xiw.squaredNorm();

@@ -1,6 +1,7 @@
 // The cell-linked list must find exactly the pairs a brute-force search finds: on random and
 // lattice sets, with empty cells, particles exactly on cell borders, periodic images, walls.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <random>
@@ -14,10 +15,10 @@ using namespace jetsph;
 
 namespace {
 void expect_same(const NeighbourList& a, const NeighbourList& b, const char* what) {
-  ASSERT_EQ(a.offset.size(), b.offset.size()) << what;
-  for (std::size_t i = 0; i + 1 < a.offset.size(); ++i) {
-    std::vector<std::uint32_t> x(a.index.begin() + a.offset[i], a.index.begin() + a.offset[i + 1]);
-    std::vector<std::uint32_t> y(b.index.begin() + b.offset[i], b.index.begin() + b.offset[i + 1]);
+  ASSERT_EQ(a.rows(), b.rows()) << what;
+  for (std::size_t i = 0; i < a.rows(); ++i) {
+    std::vector<std::uint32_t> x(a.index.begin() + a.begin(i), a.index.begin() + a.end(i));
+    std::vector<std::uint32_t> y(b.index.begin() + b.begin(i), b.index.begin() + b.end(i));
     std::sort(x.begin(), x.end());
     std::sort(y.begin(), y.end());
     ASSERT_EQ(x, y) << what << ": particle " << i;
@@ -74,6 +75,34 @@ TEST(Neighbours, RebuildWhenParticlesLeaveTheSkin) {
   EXPECT_FALSE(nb.valid_for(s));
   nb.ensure(s);
   expect_same(nb.fluid(), brute_force_neighbours(s, s.fluid.x, true, nb.radius()), "after move");
+}
+
+TEST(Neighbours, ListsGrowWithADenserSetAndKeepTheirOrderForAnyThreadCount) {
+  // The lists are written in place into per-thread regions (neighbours.cpp); a set that needs more
+  // room than the last build's must regrow them and still list every pair, and the rows (their
+  // order too, which fixes every sum) must not depend on the thread count.
+  State s = test::lattice(8, false);
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  const std::size_t pairs_before = nb.fluid().pairs();
+  const std::size_t n = s.fluid.size();
+  for (std::size_t i = 0; i < n; i += 2) s.fluid.add(s.fluid.x[i] + 0.5 * s.d0 * Vec3(1, 1, 1), Vec3::Zero(), s.next_id++);
+  nb.invalidate();
+  nb.ensure(s);
+  EXPECT_GT(nb.fluid().pairs(), pairs_before * 5 / 4);
+  expect_same(nb.fluid(), brute_force_neighbours(s, s.fluid.x, true, nb.radius()), "denser");
+  auto rows = [](const NeighbourList& l) {
+    std::vector<std::vector<std::uint32_t>> out;
+    for (std::size_t i = 0; i < l.rows(); ++i) out.emplace_back(l.index.begin() + l.begin(i), l.index.begin() + l.end(i));
+    return out;
+  };
+  const auto two = rows(nb.fluid());
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  Neighbours single(s, kSkinRatio * s.d0);
+  single.build(s);
+  omp_set_num_threads(threads);
+  EXPECT_EQ(rows(single.fluid()), two);
 }
 
 TEST(Neighbours, ShortPeriodIsAnInputError) {
