@@ -139,6 +139,16 @@ void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out
   out["column_length_mean"] = H.empty() ? 0.0 : Hsum / static_cast<double>(H.size());
   out["column_length_peak_to_peak"] = Hmax - Hmin;
   out["column_length_frequency"] = dominant_frequency(t, H);
+  // A column that reaches the end of the domain is cut there (nozzle_inflow.hpp): its H(t) and any
+  // later pinch-off are then the domain's, not the jet's. Flagged over the analysed window, within
+  // two particle diameters of the plane.
+  const bool reached = Hmax >= domain_ - 2 * s.d0 && !H.empty();
+  out["column_reached_domain_end"] = reached;
+  if (reached)
+    log.push_back(fmt::format("warning: the attached column reached the end of the domain (H = {:.4g} m against "
+                              "jet.domain_length = {:.4g} m) and was cut there; H(t) and the pinch-off lengths "
+                              "are not the jet's: increase jet.domain_length",
+                              Hmax, domain_));
   for (const auto& e : effects)
     if (const auto* inflow = dynamic_cast<const NozzleInflow*>(e.get())) {
       out["injected_volume"] = inflow->injected_volume(s);

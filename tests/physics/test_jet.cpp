@@ -19,7 +19,18 @@ TEST(Jet, ShortCoarseJetInjectsItsVolume) {
         << amplitude;
     EXPECT_EQ(m["homogenise_unconverged_steps"].get<int>(), 0);
     EXPECT_GT(m["fluid_particles_final"].get<int>(), m["fluid_particles_initial"].get<int>());
+    EXPECT_FALSE(m["column_reached_domain_end"].get<bool>()) << amplitude;  // about 20 mm of 150 mm
   }
+}
+
+TEST(Jet, ColumnCutByTheDomainEndIsFlagged) {
+  // domain_length = 8 mm: the column (centre speed 2 ubar = 0.76 m/s) reaches the plane after about
+  // 10 ms, long before the start-up head could pinch off; metrics.json and the log say so.
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-cut",
+                                            {"jet.domain_length=0.008", "scene.end_time=0.04"}, &code);
+  ASSERT_EQ(code, 0);
+  EXPECT_TRUE(m["column_reached_domain_end"].get<bool>());
 }
 
 TEST(Jet, PaperNozzleParticleCounts) {
