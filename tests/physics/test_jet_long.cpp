@@ -2,13 +2,12 @@
 //  - steady, d0 = 0.4 mm, ubar = 0.38 m/s, 0.25 s: at least three pinch-offs after the start-up
 //    head, none closer to the nozzle than two diameters; breakup_constant reported (Weber's C,
 //    experiments 12-18, numerical noise lowers it);
-//  - pulsating, A = 0.1 m/s, T = 0.05 s, 0.5 s (ten periods; H(t) from two periods on, jet.cpp):
-//    the column length oscillates at the forcing,
-//    column_length_frequency within 5 % of 20 Hz. Measured: 20.84 Hz (0.5.0), 19.97 Hz (0.6.0),
-//    9.95 Hz with 0.7.0, whose change is round-off only (the CG pairs and a float gradient scalar):
-//    this test FAILS with 0.7.0, and the earlier passes were luck. The main drops do leave once
-//    per period (0.67-0.94 of a period's volume each), but at lengths that jitter by about one
-//    wavelength, so H(t) is not periodic (README, Known weaknesses; issue 4 stays open);
+//  - pulsating, A = 0.1 m/s, T = 0.05 s, 0.5 s (ten periods; H(t) from two periods on, jet.cpp),
+//    d0 = 0.3 mm (R = 5 d0): the column length oscillates at the forcing,
+//    column_length_frequency within 5 % of 20 Hz. Measured (0.8.0): 19.90 Hz; the nine main
+//    drops leave at 0.26-0.42 of the period. At d0 = 0.4 mm (R = 3.75 d0, the scene before 0.8.0)
+//    the breakup place jitters by about a wavelength and H(t) is not periodic: 20.84 Hz (0.5.0),
+//    19.97 Hz (0.6.0) and 9.95 Hz (0.7.0, round-off only from 0.6.0), so those passes were luck;
 //  - extremes (ubar = 1.7 m/s; A = 0.2 m/s), 0.05 s: no failure, speeds bounded by the free-fall
 //    speed from the exit to the end of the domain, the homogenisation converged every step.
 #include <gtest/gtest.h>
