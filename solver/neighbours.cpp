@@ -71,16 +71,19 @@ void Neighbours::fill_cells(const Box& box, const CellGrid& query, const CellGri
   const double *qx = query.sorted_x(0).data(), *qy = query.sorted_x(1).data(), *qz = query.sorted_x(2).data();
   const double *tx = target.sorted_x(0).data(), *ty = target.sorted_x(1).data(), *tz = target.sorted_x(2).data();
   const std::uint32_t* tj = target.sorted().data();
-  out.first.assign(n, 0);
-  out.last.assign(n, 0);
-  const int threads = omp_get_max_threads();
-  if (r2_.size() < static_cast<std::size_t>(threads)) r2_.resize(static_cast<std::size_t>(threads));
-  if (cand_.size() < static_cast<std::size_t>(threads)) cand_.resize(static_cast<std::size_t>(threads));
-  std::vector<std::uint64_t> need(static_cast<std::size_t>(threads)), share(static_cast<std::size_t>(threads));
+  out.first.resize(n);  // every row is written below (each particle lies in one cell)
+  out.last.resize(n);
+  const auto threads = static_cast<std::size_t>(omp_get_max_threads());
+  if (r2_.size() < threads) r2_.resize(threads);
+  if (cand_.size() < threads) cand_.resize(threads);
+  auto& need = need_;
+  auto& share = share_;
+  need.assign(threads, 0);
+  share.assign(threads, 0);
   for (;;) {
     bool overflow = false;
     const std::uint64_t capacity = out.index.size();
-#pragma omp parallel num_threads(threads) reduction(|| : overflow)
+#pragma omp parallel num_threads(static_cast<int>(threads)) reduction(|| : overflow)
     {
       const auto t = static_cast<std::size_t>(omp_get_thread_num());
       const auto nt = static_cast<std::size_t>(omp_get_num_threads());

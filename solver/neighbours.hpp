@@ -65,6 +65,7 @@ class Neighbours {
   void fill_cells(const Box& box, const CellGrid& query, const CellGrid& target, bool same_set, NeighbourList& out) const;
   mutable std::vector<std::vector<double>> r2_;              // per-thread squared distances
   mutable std::vector<std::vector<std::uint32_t>> cand_;     // per-thread row being filled
+  mutable std::vector<std::uint64_t> need_, share_;          // per thread: pairs found, particles
 
   double skin_ = 0;
   double radius_ = 0;

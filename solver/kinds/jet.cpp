@@ -142,7 +142,7 @@ void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out
   // A column that reaches the end of the domain is cut there (nozzle_inflow.hpp): its H(t) and any
   // later pinch-off are then the domain's, not the jet's. Flagged over the analysed window, within
   // two particle diameters of the plane.
-  const bool reached = Hmax >= domain_ - 2 * s.d0 && !H.empty();
+  const bool reached = Hmax >= domain_ - 2 * s.d0;  // Hmax = 0 for an empty window
   out["column_reached_domain_end"] = reached;
   if (reached)
     log.push_back(fmt::format("warning: the attached column reached the end of the domain (H = {:.4g} m against "

@@ -25,7 +25,7 @@ TEST(Jet, ShortCoarseJetInjectsItsVolume) {
 
 TEST(Jet, ColumnCutByTheDomainEndIsFlagged) {
   // domain_length = 8 mm: the column (centre speed 2 ubar = 0.76 m/s) reaches the plane after about
-  // 10 ms, long before the start-up head could pinch off; metrics.json and the log say so.
+  // 10 ms, long before the start-up head could pinch off; metrics.json says so.
   int code = -1;
   const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-cut",
                                             {"jet.domain_length=0.008", "scene.end_time=0.04"}, &code);
