@@ -1,5 +1,7 @@
 #include "homogenise.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -27,10 +29,14 @@ double compute_density(State& s, const Neighbours& nb) {
       continue;
     }
     double sum = W0;
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k)
-      sum += s.kernel.W(s.box.minimum_image(f.x[i] - f.x[F.index[k]]).norm());
-    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k)
-      sum += s.kernel.W(s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]).norm());
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
+      const double r2 = s.box.minimum_image(f.x[i] - f.x[F.index[k]]).squaredNorm();
+      if (!s.kernel.outside(r2)) sum += s.kernel.W(std::sqrt(r2));
+    }
+    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
+      const double r2 = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]).squaredNorm();
+      if (!s.kernel.outside(r2)) sum += s.kernel.W(std::sqrt(r2));
+    }
     f.rho[i] = s.m * sum;
     worst = std::max(worst, std::abs(density_constraint(f, i, s.rho0)));
   }
@@ -57,6 +63,7 @@ double max_abs(const std::vector<double>& a) {
   for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(a[i]));
   return worst;
 }
+
 }  // namespace
 
 void Homogeniser::size_workspace(std::size_t n) {
@@ -204,13 +211,20 @@ void Homogeniser::apply_A(const State& s, const std::vector<double>& p, std::vec
     }
     double sum = 0;
     if (corrected_) {
-      Eigen::Matrix3d P = Eigen::Matrix3d::Zero();  // sum_j y_j g_ij^T
+      // P = sum_j y_j g_ij^T in nine scalars: Eigen's 3x3 temporary per pair went through the
+      // stack, and its reloads stalled on store forwarding (measured: 3/4 of this loop's time).
+      double P[3][3] = {};
       for (std::uint32_t k = pair_offset_[i]; k < pair_offset_[i + 1]; ++k) {
         const std::uint32_t j = pair_index_[k];
-        const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-        P += y_[j] * grad_fluid(xij, k).transpose();
+        const Vec3 g = grad_fluid(s.box.minimum_image(f.x[i] - f.x[j]), k);
+        const Vec3& yj = y_[j];
+        for (int r = 0; r < 3; ++r)
+          for (int q = 0; q < 3; ++q) P[r][q] += yj[r] * g[q];
       }
-      sum = (L_[i] * G_[i]).dot(y_[i]) - (L_[i].transpose() * P).trace();  // (L g) . w = tr(L^T w g^T)
+      Eigen::Matrix3d Pm;
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q) Pm(r, q) = P[r][q];
+      sum = (L_[i] * G_[i]).dot(y_[i]) - (L_[i].transpose() * Pm).trace();  // (L g) . w = tr(L^T w g^T)
     } else {
       for (std::uint32_t k = pair_offset_[i]; k < pair_offset_[i + 1]; ++k) {
         const std::uint32_t j = pair_index_[k];
@@ -254,13 +268,16 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
       if (active_[i]) {
         for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
           const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[F.index[k]]);
-          const Vec3 g = c * s.kernel.gradW(xij, xij.norm());
+          const double r2 = xij.squaredNorm();
+          if (s.kernel.outside(r2)) continue;
+          const Vec3 g = c * s.kernel.gradW(xij, std::sqrt(r2));
           grad_i += g;
           sum2 += g.squaredNorm();
         }
         for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
           const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-          grad_i += c * s.kernel.gradW(xiw, xiw.norm());
+          const double r2 = xiw.squaredNorm();
+          if (!s.kernel.outside(r2)) grad_i += c * s.kernel.gradW(xiw, std::sqrt(r2));
         }
       }
       diag_[i] = grad_i.squaredNorm() + sum2 + eps;
@@ -301,35 +318,62 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
   // Uncorrected, a surface row reads the normal strain n.(grad v).n of a divergence-free flow as
   // compression (its kernel tensor is anisotropic) and resists it: a mode-2 drop lost a third of its
   // amplitude per half period (measured; with the correction about 2 % per period).
-  kernel_correction(s, nb, L_);
+  // L_i and the row are built in one pass over i's pairs inside the support: their kernel
+  // gradients are kept in a per-thread list between the moment (L_i) and the sums that use L_i.
+  L_.resize(n);
   corrected_ = true;
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    double D = 0, sum2 = 0;
-    Vec3 grad_i = Vec3::Zero();
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-      const std::uint32_t j = F.index[k];
-      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-      const Vec3 g = c * (L_[i] * s.kernel.gradW(xij, xij.norm()));
-      D += g.dot(f.v[i] - f.v[j]);
-      grad_i += g;
-      sum2 += g.squaredNorm();
+  const auto threads = static_cast<std::size_t>(omp_get_max_threads());
+  if (rate_pairs_.size() < threads) rate_pairs_.resize(threads);
+#pragma omp parallel num_threads(static_cast<int>(threads))
+  {
+    std::vector<RatePair>& pairs = rate_pairs_[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      pairs.clear();
+      KernelMoment M;
+      for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
+        const std::uint32_t j = F.index[k];
+        const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
+        const double r2 = xij.squaredNorm();
+        if (s.kernel.outside(r2)) continue;  // the skin of the lists: grad W = 0
+        const Vec3 g = s.kernel.gradW(xij, std::sqrt(r2));
+        M.add(c * g, xij);
+        pairs.push_back({g, j});
+      }
+      const std::size_t fluid_pairs = pairs.size();
+      for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
+        const std::uint32_t w = Wl.index[k];
+        const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[w]);
+        const double r2 = xiw.squaredNorm();
+        if (s.kernel.outside(r2)) continue;
+        const Vec3 g = s.kernel.gradW(xiw, std::sqrt(r2));
+        M.add(c * g, xiw);
+        pairs.push_back({g, w});
+      }
+      L_[i] = M.correction();
+      const Eigen::Matrix3d& L = L_[i];
+      double D = 0, sum2 = 0;
+      Vec3 grad_i = Vec3::Zero();
+      for (std::size_t p = 0; p < fluid_pairs; ++p) {
+        const Vec3 g = c * (L * pairs[p].gradW);
+        D += g.dot(f.v[i] - f.v[pairs[p].j]);
+        grad_i += g;
+        sum2 += g.squaredNorm();
+      }
+      for (std::size_t p = fluid_pairs; p < pairs.size(); ++p) {
+        const Vec3 g = c * (L * pairs[p].gradW);
+        D += g.dot(f.v[i] - s.walls.v[pairs[p].j]);
+        grad_i += g;
+      }
+      C_[i] = D;
+      // Every row, surface ones included: with the correction a surface row measures the true rate.
+      active_[i] = !f.driven[i] && (F.end(i) > F.begin(i) || Wl.end(i) > Wl.begin(i));
+      diag_[i] = grad_i.squaredNorm() + sum2 + eps;
+      lambda_[i] = 0;
+      r_[i] = active_[i] ? -D : 0.0;
+      z_[i] = r_[i] / diag_[i];
+      p_[i] = z_[i];
     }
-    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
-      const std::uint32_t w = Wl.index[k];
-      const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[w]);
-      const Vec3 g = c * (L_[i] * s.kernel.gradW(xiw, xiw.norm()));
-      D += g.dot(f.v[i] - s.walls.v[w]);
-      grad_i += g;
-    }
-    C_[i] = D;
-    // Every row, surface ones included: with the correction a surface row measures the true rate.
-    active_[i] = !f.driven[i] && (F.end(i) > F.begin(i) || Wl.end(i) > Wl.begin(i));
-    diag_[i] = grad_i.squaredNorm() + sum2 + eps;
-    lambda_[i] = 0;
-    r_[i] = active_[i] ? -D : 0.0;
-    z_[i] = r_[i] / diag_[i];
-    p_[i] = z_[i];
   }
   const double target = 0.1 * tolerance_ / dt;
   if (max_abs(r_) <= target) {

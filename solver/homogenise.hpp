@@ -69,6 +69,11 @@ class Homogeniser {
   std::vector<double> C_, diag_, lambda_, r_, z_, p_, Ap_;
   std::vector<Vec3> y_;
   std::vector<Eigen::Matrix3d> L_;  // kernel-gradient correction of the rate rows
+  struct RatePair {
+    Vec3 gradW;       // grad_i W_ij
+    std::uint32_t j;  // fluid or wall particle
+  };
+  std::vector<std::vector<RatePair>> rate_pairs_;  // per thread: the pairs of the row being built
   bool corrected_ = false;           // apply_JT / apply_A use L_ (velocity projection only)
   std::vector<std::uint32_t> pair_offset_, pair_index_;  // fluid pairs inside the support (cache_gradients)
   std::vector<float> gF_;            // dW/dr / r per such pair, rounded

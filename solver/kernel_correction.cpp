@@ -1,8 +1,18 @@
 #include "kernel_correction.hpp"
 
 #include <Eigen/LU>
+#include <cmath>
 
 namespace jetsph {
+
+Eigen::Matrix3d KernelMoment::correction() const {
+  Eigen::Matrix3d M, inverse;
+  for (int r = 0; r < 3; ++r)
+    for (int q = 0; q < 3; ++q) M(r, q) = m[r][q];
+  bool invertible = false;
+  M.computeInverseWithCheck(inverse, invertible, kMinCorrectionDeterminant);
+  return invertible && inverse.allFinite() ? inverse : Eigen::Matrix3d::Identity();
+}
 
 void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::Matrix3d>& L,
                        const std::vector<std::uint8_t>* needed) {
@@ -17,19 +27,14 @@ void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::
       L[i] = Eigen::Matrix3d::Identity();
       continue;
     }
-    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[F.index[k]]);
-      M -= V * s.kernel.gradW(xij, xij.norm()) * xij.transpose();
-    }
-    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
-      const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
-      M -= V * s.kernel.gradW(xiw, xiw.norm()) * xiw.transpose();
-    }
-    Eigen::Matrix3d inverse;
-    bool invertible = false;
-    M.computeInverseWithCheck(inverse, invertible, kMinCorrectionDeterminant);
-    L[i] = invertible && inverse.allFinite() ? inverse : Eigen::Matrix3d::Identity();
+    KernelMoment M;
+    auto add = [&](const Vec3& xij) {
+      const double r2 = xij.squaredNorm();
+      if (!s.kernel.outside(r2)) M.add(V * s.kernel.gradW(xij, std::sqrt(r2)), xij);  // skin pairs: grad W = 0
+    };
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) add(s.box.minimum_image(f.x[i] - f.x[F.index[k]]));
+    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) add(s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]));
+    L[i] = M.correction();
   }
 }
 

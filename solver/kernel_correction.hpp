@@ -15,6 +15,18 @@ namespace jetsph {
 
 constexpr double kMinCorrectionDeterminant = 0.05;
 
+// The moment M_i = -sum_j V_j grad_i W_ij x_ij^T of one particle, summed pair by pair in nine
+// scalars (an Eigen 3x3 temporary per pair went through the stack and stalled on store
+// forwarding), and its correction L_i = M_i^-1, or I where M_i is nearly singular.
+struct KernelMoment {
+  double m[3][3] = {};
+  void add(const Vec3& V_gradW, const Vec3& xij) {  // V_j grad_i W_ij and x_ij of one pair
+    for (int q = 0; q < 3; ++q)
+      for (int r = 0; r < 3; ++r) m[r][q] -= xij[q] * V_gradW[r];
+  }
+  Eigen::Matrix3d correction() const;
+};
+
 // L of every fluid particle, or, with `needed`, only where needed[i] != 0 (elsewhere I).
 void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::Matrix3d>& L,
                        const std::vector<std::uint8_t>* needed = nullptr);

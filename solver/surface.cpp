@@ -1,5 +1,7 @@
 #include "surface.hpp"
 
+#include <cmath>
+
 namespace jetsph {
 
 std::size_t detect_surface(State& s, const Neighbours& nb) {
@@ -16,13 +18,17 @@ std::size_t detect_surface(State& s, const Neighbours& nb) {
     Vec3 sumWx = Vec3::Zero();  // sum_j W_ij (x_j - x_i)
     for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const Vec3 xji = s.box.minimum_image(f.x[F.index[k]] - f.x[i]);
-      const double w = s.kernel.W(xji.norm());
+      const double r2 = xji.squaredNorm();
+      if (s.kernel.outside(r2)) continue;
+      const double w = s.kernel.W(std::sqrt(r2));
       sumW += w;
       sumWx += w * xji;
     }
     for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
       const Vec3 xwi = s.box.minimum_image(s.walls.x[Wl.index[k]] - f.x[i]);
-      const double w = s.kernel.W(xwi.norm());
+      const double r2 = xwi.squaredNorm();
+      if (s.kernel.outside(r2)) continue;
+      const double w = s.kernel.W(std::sqrt(r2));
       sumW += w;
       sumWx += w * xwi;
     }

@@ -87,7 +87,9 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     Vec3 sum = s.kernel.W(0.0) * f.n[i];
     for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
-      if (f.surface[j]) sum += s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm()) * f.n[j];
+      if (!f.surface[j]) continue;
+      const double r2 = s.box.minimum_image(f.x[i] - f.x[j]).squaredNorm();
+      if (!s.kernel.outside(r2)) sum += s.kernel.W(std::sqrt(r2)) * f.n[j];
     }
     const double len = sum.norm();
     n_smooth_[i] = len > 0 ? Vec3(sum / len) : Vec3::Zero();
@@ -171,7 +173,9 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       if (n_smooth_[j].squaredNorm() == 0.0) continue;
-      const double W = s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm());
+      const double r2 = s.box.minimum_image(f.x[i] - f.x[j]).squaredNorm();
+      if (s.kernel.outside(r2)) continue;
+      const double W = s.kernel.W(std::sqrt(r2));
       sumW += W;
       sum += W * kappa_[j];
       sumJ += W * area_ratio_[j];
@@ -224,7 +228,9 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
     for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
       if (PL_[j] == 0.0) continue;
-      const double W = s.kernel.W(s.box.minimum_image(f.x[i] - f.x[j]).norm());
+      const double r2 = s.box.minimum_image(f.x[i] - f.x[j]).squaredNorm();
+      if (s.kernel.outside(r2)) continue;
+      const double W = s.kernel.W(std::sqrt(r2));
       sumW += W;
       sumWP += W * PL_[j];
       sumWJ += W * J_surface_[j];
@@ -249,7 +255,8 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
       const std::uint32_t j = F.index[k];
       if (psi_[j] == psi_[i]) continue;
       const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-      g += (psi_[j] - psi_[i]) * s.kernel.gradW(xij, xij.norm());
+      const double r2 = xij.squaredNorm();
+      if (!s.kernel.outside(r2)) g += (psi_[j] - psi_[i]) * s.kernel.gradW(xij, std::sqrt(r2));
     }
     grad[i] = g;
     needs_correction_[i] = g != Vec3::Zero();

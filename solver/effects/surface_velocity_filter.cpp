@@ -39,8 +39,14 @@ void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilte
       const Vec3 d = xji / s.d0;
       Eigen::Matrix<double, 10, 1> p;
       p << 1.0, d.x(), d.y(), d.z(), d.x() * d.x(), d.y() * d.y(), d.z() * d.z(), d.x() * d.y(), d.x() * d.z(), d.y() * d.z();
-      M.selfadjointView<Eigen::Lower>().rankUpdate(p, w);
-      B += w * p * scratch[j].transpose();
+      // M += w p p^T (lower half) and B += w p v_j^T, written out: Eigen's rankUpdate is a call per
+      // pair, and these loops give the same roundings (checked against it on 2e5 random inputs).
+      const Vec3& vj = scratch[j];
+      for (int c = 0; c < 10; ++c) {
+        const double wp = w * p[c];
+        for (int r = c; r < 10; ++r) M(r, c) += wp * p[r];
+        for (int q = 0; q < 3; ++q) B(c, q) += vj[q] * wp;
+      }
     }
     M.triangularView<Eigen::StrictlyUpper>() = M.transpose();
     // The linear fit is solved only where it is used: for its own part, or in place of a quadratic

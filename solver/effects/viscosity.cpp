@@ -33,6 +33,7 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
       const std::uint32_t j = F.index[k];
       const Vec3 xij = s.box.minimum_image(x[i] - x[j]);
       const double r2 = xij.squaredNorm();
+      if (s.kernel.outside(r2)) continue;
       const double r = std::sqrt(r2);
       const double xgradW = r * s.kernel.dWdr(r);  // x_ij . grad_i W_ij
       sum += (xgradW / (rho[j] * (r2 + eta2_))) * (v[i] - v[j]);
@@ -41,6 +42,7 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
       const std::uint32_t w = Wl.index[k];
       const Vec3 xiw = s.box.minimum_image(x[i] - s.walls.x[w]);
       const double r2 = xiw.squaredNorm();
+      if (s.kernel.outside(r2)) continue;
       const double r = std::sqrt(r2);
       sum += (r * s.kernel.dWdr(r) / (s.rho0 * (r2 + eta2_))) * (v[i] - vw_[w]);
     }
