@@ -5,6 +5,7 @@
 //                       perturbed by 0.05 d0 (the CG solve inside included);
 //   BM_StepCollision    one full step of the collision scene at ~40k particles (two 1 mm drops,
 //                       d0 = 0.0595 mm, surface tension and viscosity, no gravity);
+//   BM_StepCollisionScaling  the same scene from 10k to 1M particles, one thread;
 //   BM_StepJet          one full step of the paper's steady jet at d0 = 0.2 mm grown to ~50k
 //                       particles (the nozzle plus a 53 mm liquid column below it, moving at u).
 // Counters: particles, particle-steps (or particle-searches) per second, ns per particle per
@@ -14,8 +15,11 @@
 #include <omp.h>
 #include <malloc.h>
 
+#include <cmath>
 #include <memory>
+#include <numbers>
 #include <random>
+#include <string>
 
 #include "built_scene.hpp"
 #include "homogenise.hpp"
@@ -139,6 +143,28 @@ void BM_StepCollision(benchmark::State& state) {
 // A fixed number of steps: the scene evolves as it steps (the drops meet), so a time-based count
 // would give 1 and 2 threads different work.
 BENCHMARK(BM_StepCollision)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(12);
+
+// The collision scene at another size: two drops of radius R = d0 (3 N / (8 pi))^(1/3) hold about
+// N particles together, at the benchmark's d0, speed and gap.
+std::string collision_of(double particles) {
+  const double d0 = 0.0595e-3, radius = d0 * std::cbrt(3.0 * particles / (8.0 * std::numbers::pi));
+  std::string text = kCollision;
+  const std::string key = "radius = 1.0e-3";
+  text.replace(text.find(key), key.size(), "radius = " + std::to_string(radius));
+  return text;
+}
+
+// Linear scaling (issue 8: cost per particle-step within 25 % from 10k to 1M particles): one
+// thread, the argument is the target particle count in thousands. Three timed steps: a step of the
+// 1M scene takes about 10 s.
+void BM_StepCollisionScaling(benchmark::State& state) {
+  omp_set_num_threads(1);
+  const std::size_t heap_before = heap_in_use();
+  Built b = build(collision_of(1e3 * static_cast<double>(state.range(0))), [](jetsph::State&) {});
+  time_steps(state, b, heap_before);
+}
+BENCHMARK(BM_StepCollisionScaling)->Arg(10)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond)
+    ->UseRealTime()->Iterations(3);
 
 const char* kJet = R"(
 [scene]

@@ -20,6 +20,8 @@ print("| --- | --- | --- | --- | --- | --- | --- | --- |")
 for b in rows:
     name = b["run_name"].split("/")[0] if "run_name" in b else b["name"].split("/")[0]
     threads = b["name"].split("/")[1] if "/" in b["name"] and b["name"].split("/")[1].isdigit() else "1"
+    if name == "BM_StepCollisionScaling":  # its argument is the size; it runs on one thread
+        threads = "1"
     unit = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[b.get("time_unit", "ns")]
     wall = b["real_time"] * unit
     n = b.get("particles", 0)
@@ -30,3 +32,11 @@ for b in rows:
                     key=lambda kv: -kv[1])[:5]
     stage_text = ", ".join(f"{k} {v:.0f}" for k, v in stages)
     print(f"| {name} | {threads} | {n:,.0f} | {1e3 * wall:.2f} ms | {per} | {pss} | {bpp} | {stage_text} |")
+
+scaling = [b for b in rows if b["name"].startswith("BM_StepCollisionScaling")]
+if scaling:
+    cost = [(b["particles"], 1e9 / b["particle_steps_per_s"]) for b in scaling]
+    lo, hi = min(c for _, c in cost), max(c for _, c in cost)
+    print("\nScaling, collision scene, 1 thread, one run each: ns per particle-step " +
+          ", ".join(f"{n:,.0f} particles {c:,.0f}" for n, c in cost) +
+          f"; largest / smallest {hi / lo:.2f} (target: within 1.25).")

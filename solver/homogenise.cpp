@@ -172,22 +172,38 @@ void Homogeniser::apply_JT(const State& s, const std::vector<double>& lambda,
       y[i] = Vec3::Zero();
       continue;
     }
-    Vec3 d = Vec3::Zero();
+    // The pair sum in three scalars: an Eigen Vec3 accumulator was kept on the stack, a
+    // store-to-load round trip per pair on the loop's critical path.
+    double d0 = 0, d1 = 0, d2 = 0;
     if (corrected_) {
       for (std::uint32_t k = pair_offset_[i]; k < pair_offset_[i + 1]; ++k) {
         const std::uint32_t j = pair_index_[k];
-        if (lambda[j] == 0.0) continue;
-        const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-        d += lambda[j] * (L_[j] * grad_fluid(xij, k));
+        const double lj = lambda[j];
+        if (lj == 0.0) continue;
+        const Vec3 g = grad_fluid(s.box.minimum_image(f.x[i] - f.x[j]), k);
+        const Eigen::Matrix3d& L = L_[j];
+        // lambda_j (L_j g) with the roundings of Eigen's `lambda_j * (L_j * g)`, which it evaluates
+        // as (lambda_j L_j) g, rows 0 and 1 summed as (a0 + a1) + a2, row 2 as a0 + (a1 + a2)
+        // (found by comparing the two on 10^6 random inputs; the jet's state_checksum holds).
+        d0 += ((lj * L(0, 0)) * g[0] + (lj * L(0, 1)) * g[1]) + (lj * L(0, 2)) * g[2];
+        d1 += ((lj * L(1, 0)) * g[0] + (lj * L(1, 1)) * g[1]) + (lj * L(1, 2)) * g[2];
+        d2 += (lj * L(2, 0)) * g[0] + ((lj * L(2, 1)) * g[1] + (lj * L(2, 2)) * g[2]);
       }
-      if (lambda[i] != 0.0) d += lambda[i] * (L_[i] * G_[i]);
     } else {
       for (std::uint32_t k = pair_offset_[i]; k < pair_offset_[i + 1]; ++k) {
         const std::uint32_t j = pair_index_[k];
-        if (lambda[j] == 0.0) continue;
-        const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-        d += lambda[j] * grad_fluid(xij, k);
+        const double lj = lambda[j];
+        if (lj == 0.0) continue;
+        const Vec3 g = grad_fluid(s.box.minimum_image(f.x[i] - f.x[j]), k);
+        d0 += lj * g[0];
+        d1 += lj * g[1];
+        d2 += lj * g[2];
       }
+    }
+    Vec3 d(d0, d1, d2);
+    if (corrected_) {
+      if (lambda[i] != 0.0) d += lambda[i] * (L_[i] * G_[i]);
+    } else {
       d += lambda[i] * G_[i];
     }
     y[i] = c * d;
