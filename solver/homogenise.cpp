@@ -342,7 +342,7 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
   if (rate_pairs_.size() < threads) rate_pairs_.resize(threads);
 #pragma omp parallel num_threads(static_cast<int>(threads))
   {
-    std::vector<RatePair>& pairs = rate_pairs_[static_cast<std::size_t>(omp_get_thread_num())];
+    std::vector<RatePair>& pairs = rate_pairs_[static_cast<std::size_t>(omp_get_thread_num())].pairs;
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       pairs.clear();

@@ -73,7 +73,10 @@ class Homogeniser {
     Vec3 gradW;       // grad_i W_ij
     std::uint32_t j;  // fluid or wall particle
   };
-  std::vector<std::vector<RatePair>> rate_pairs_;  // per thread: the pairs of the row being built
+  struct alignas(64) RatePairs {  // one cache line per thread's list header: no false sharing
+    std::vector<RatePair> pairs;
+  };
+  std::vector<RatePairs> rate_pairs_;  // per thread: the pairs of the row being built
   bool corrected_ = false;           // apply_JT / apply_A use L_ (velocity projection only)
   std::vector<std::uint32_t> pair_offset_, pair_index_;  // fluid pairs inside the support (cache_gradients)
   std::vector<float> gF_;            // dW/dr / r per such pair, rounded
