@@ -88,19 +88,7 @@ void Homogeniser::cache_gradients(const State& s, const Neighbours& nb) {
   const auto& Wl = nb.wall();
   const std::size_t n = f.size();
   const double support2 = s.kernel.support * s.kernel.support;
-  pair_offset_.resize(n + 1);
-  pair_offset_[0] = 0;
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t count = 0;
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k)
-      count += s.box.minimum_image(f.x[i] - f.x[F.index[k]]).squaredNorm() < support2;
-    pair_offset_[i + 1] = count;
-  }
-  for (std::size_t i = 0; i < n; ++i) pair_offset_[i + 1] += pair_offset_[i];
-  pair_index_.resize(pair_offset_[n]);
-  gF_.resize(pair_offset_[n]);
-  G_.resize(n);
+  size_gradient_cache(s, nb);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 G = Vec3::Zero();
@@ -126,12 +114,33 @@ void Homogeniser::cache_gradients(const State& s, const Neighbours& nb) {
   cached_ = true;
 }
 
+// The rows of the gradient cache: pair_offset_ from the count of i's fluid pairs inside the support.
+void Homogeniser::size_gradient_cache(const State& s, const Neighbours& nb) {
+  const auto& f = s.fluid;
+  const auto& F = nb.fluid();
+  const std::size_t n = f.size();
+  const double support2 = s.kernel.support * s.kernel.support;
+  pair_offset_.resize(n + 1);
+  pair_offset_[0] = 0;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t count = 0;
+    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k)
+      count += s.box.minimum_image(f.x[i] - f.x[F.index[k]]).squaredNorm() < support2;
+    pair_offset_[i + 1] = count;
+  }
+  for (std::size_t i = 0; i < n; ++i) pair_offset_[i + 1] += pair_offset_[i];
+  pair_index_.resize(pair_offset_[n]);
+  gF_.resize(pair_offset_[n]);
+  G_.resize(n);
+}
+
 // Preconditioned CG on (J J^T + eps) lambda = r from the r_, z_ = r_/diag_, p_ = z_, lambda_ set up
 // by the caller, until max |r| <= target or max_products; returns the products used.
 int Homogeniser::conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products) {
   const std::size_t n = s.fluid.size();
   int products = 0;
-  cache_gradients(s, nb);
+  if (!cached_) cache_gradients(s, nb);  // the velocity projection fills the cache with its rows
   double rz = dot(r_, z_);
   for (int k = 0; k < max_products && rz > 0; ++k) {
     apply_A(s, p_, Ap_);
@@ -334,8 +343,11 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
   // Uncorrected, a surface row reads the normal strain n.(grad v).n of a divergence-free flow as
   // compression (its kernel tensor is anisotropic) and resists it: a mode-2 drop lost a third of its
   // amplitude per half period (measured; with the correction about 2 % per period).
-  // L_i and the row are built in one pass over i's pairs inside the support: their kernel
-  // gradients are kept in a per-thread list between the moment (L_i) and the sums that use L_i.
+  // L_i, the row and the gradient cache of the CG products (cache_gradients, the same values) are
+  // built in one pass over i's pairs inside the support: their kernel gradients are kept in a
+  // per-thread list between the moment (L_i) and the sums that use L_i.
+  const double support2 = s.kernel.support * s.kernel.support;
+  size_gradient_cache(s, nb);
   L_.resize(n);
   corrected_ = true;
   const auto threads = static_cast<std::size_t>(omp_get_max_threads());
@@ -347,14 +359,24 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
     for (std::size_t i = 0; i < n; ++i) {
       pairs.clear();
       KernelMoment M;
+      Vec3 G = Vec3::Zero();
+      std::uint32_t q = pair_offset_[i];
       for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
         const std::uint32_t j = F.index[k];
         const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
         const double r2 = xij.squaredNorm();
         if (s.kernel.outside(r2)) continue;  // the skin of the lists: grad W = 0
-        const Vec3 g = s.kernel.gradW(xij, std::sqrt(r2));
+        const double r = std::sqrt(r2);
+        const double gs = r > 0.0 ? s.kernel.dWdr(r) / r : 0.0;  // grad W = gs x_ij (CubicSpline::gradW)
+        const Vec3 g = r > 0.0 ? Vec3(gs * xij) : Vec3::Zero();
         M.add(c * g, xij);
         pairs.push_back({g, j});
+        if (r2 < support2) {  // a pair of the CG products, as cache_gradients stores it
+          pair_index_[q] = j;
+          gF_[q] = static_cast<float>(gs);
+          G += static_cast<double>(gF_[q]) * xij;
+          ++q;
+        }
       }
       const std::size_t fluid_pairs = pairs.size();
       for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
@@ -365,7 +387,9 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
         const Vec3 g = s.kernel.gradW(xiw, std::sqrt(r2));
         M.add(c * g, xiw);
         pairs.push_back({g, w});
+        G += g;
       }
+      G_[i] = G;
       L_[i] = M.correction();
       const Eigen::Matrix3d& L = L_[i];
       double D = 0, sum2 = 0;
@@ -392,7 +416,9 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
     }
   }
   const double target = 0.1 * tolerance_ / dt;
+  cached_ = true;  // filled above, for these positions
   if (max_abs(r_) <= target) {
+    cached_ = false;
     corrected_ = false;
     return 0;
   }

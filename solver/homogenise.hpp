@@ -60,6 +60,7 @@ class Homogeniser {
   void size_workspace(std::size_t n);  // no allocation once the particle count is reached
   int conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products);
   void cache_gradients(const State& s, const Neighbours& nb);
+  void size_gradient_cache(const State& s, const Neighbours& nb);  // pair_offset_ and the arrays
   // grad_i W_ij of support pair k from the cache (cache_gradients must have run for these positions).
   Vec3 grad_fluid(const Vec3& xij, std::uint32_t k) const { return static_cast<double>(gF_[k]) * xij; }
 
