@@ -101,6 +101,12 @@ void report_step(benchmark::State& state, const jetsph::Solver& solver, std::int
   state.counters["particle_steps_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
   for (const auto& [name, sec] : solver.timer().report())
     if (sec > 0) state.counters["ns_" + name] = 1e9 * sec / (n * static_cast<double>(steps));
+  // The surface band's share: surface particles and those with one inside their support (their
+  // stages cost more: the curvature, the Laplace pressure, the velocity filter).
+  const auto& f = solver.state().fluid;
+  std::size_t band = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) band += f.surface[i] || f.near_surface[i];
+  state.counters["surface_band_share"] = static_cast<double>(band) / n;
   const double particles = static_cast<double>(solver.state().fluid.size() + solver.state().walls.size());
   state.counters["bytes_per_particle"] = static_cast<double>(heap_in_use() - heap_before) / particles;
 }

@@ -39,4 +39,5 @@ if scaling:
     lo, hi = min(c for _, c in cost), max(c for _, c in cost)
     print("\nScaling, collision scene, 1 thread, one run each: ns per particle-step " +
           ", ".join(f"{n:,.0f} particles {c:,.0f}" for n, c in cost) +
+          " (surface band: " + ", ".join(f"{100 * b.get('surface_band_share', 0):.0f} %" for b in scaling) + " of the particles)" +
           f"; largest / smallest {hi / lo:.2f} (target: within 1.25).")
