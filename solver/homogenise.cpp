@@ -22,7 +22,7 @@ double compute_density(State& s, const Neighbours& nb) {
   const auto& Wl = nb.wall();
   const double W0 = s.kernel.W(0.0);
   double worst = 0;
-#pragma omp parallel for schedule(static) reduction(max : worst)
+#pragma omp parallel for schedule(static, kPairChunk) reduction(max : worst)
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (f.surface[i]) {
       f.rho[i] = s.rho0;
@@ -89,7 +89,7 @@ void Homogeniser::cache_gradients(const State& s, const Neighbours& nb) {
   const std::size_t n = f.size();
   const double support2 = s.kernel.support * s.kernel.support;
   size_gradient_cache(s, nb);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 G = Vec3::Zero();
     std::uint32_t q = pair_offset_[i];
@@ -122,7 +122,7 @@ void Homogeniser::size_gradient_cache(const State& s, const Neighbours& nb) {
   const double support2 = s.kernel.support * s.kernel.support;
   pair_offset_.resize(n + 1);
   pair_offset_[0] = 0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t count = 0;
     for (std::uint32_t k = F.begin(i); k < F.end(i); ++k)
@@ -175,7 +175,7 @@ void Homogeniser::apply_JT(const State& s, const std::vector<double>& lambda,
   if (!cached_) throw std::logic_error("Homogeniser::apply_JT needs the gradients of cache_gradients");
   const auto& f = s.fluid;
   const double c = s.m / s.rho0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (f.driven[i]) {  // prescribed motion: a moving wall for the others
       y[i] = Vec3::Zero();
@@ -228,7 +228,7 @@ void Homogeniser::apply_A(const State& s, const std::vector<double>& p, std::vec
   const auto& f = s.fluid;
   const double c = s.m / s.rho0;
   const double eps = 1e-6 / (s.d0 * s.d0);  // keeps an empty constraint gradient finite
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (!active_[i]) {
       Ap[i] = 0;
@@ -284,7 +284,7 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
     const auto& F = nb.fluid();
     const auto& Wl = nb.wall();
     // Right-hand side -C and the PBF diagonal |grad_i C_i|^2 + sum_j |grad_j C_i|^2.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
     for (std::size_t i = 0; i < n; ++i) {
       C_[i] = density_constraint(f, i, s.rho0);
       active_[i] = !f.surface[i] && !f.driven[i] && (!f.near_surface[i] || C_[i] > 0);
@@ -355,7 +355,7 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
 #pragma omp parallel num_threads(static_cast<int>(threads))
   {
     std::vector<RatePair>& pairs = rate_pairs_[static_cast<std::size_t>(omp_get_thread_num())].pairs;
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, kPairChunk)
     for (std::size_t i = 0; i < n; ++i) {
       pairs.clear();
       KernelMoment M;

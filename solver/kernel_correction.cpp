@@ -21,7 +21,7 @@ void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::
   const auto& Wl = nb.wall();
   const double V = s.m / s.rho0;
   L.resize(f.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (needed && !(*needed)[i]) {
       L[i] = Eigen::Matrix3d::Identity();

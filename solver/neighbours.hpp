@@ -31,6 +31,12 @@ struct NeighbourList {
 // Skin of the Verlet lists, in particle diameters: lists are rebuilt once a particle moved skin/2.
 constexpr double kSkinRatio = 0.3;
 
+// Chunk of the static OpenMP schedules of the pair loops: threads take turns at blocks of this many
+// particles instead of one half each, so that cheap rows (driven nozzle liquid, interior rows that
+// skip the surface work) and expensive ones are shared out evenly. Each row is computed alone, so
+// the results do not depend on the schedule.
+constexpr int kPairChunk = 256;
+
 class Neighbours {
  public:
   Neighbours() = default;

@@ -12,7 +12,7 @@ std::size_t detect_surface(State& s, const Neighbours& nb) {
   const double near_threshold = kNearSurfaceShiftThreshold * s.d0;
   const double W0 = s.kernel.W(0.0);
   std::size_t count = 0;
-#pragma omp parallel for schedule(static) reduction(+ : count)
+#pragma omp parallel for schedule(static, kPairChunk) reduction(+ : count)
   for (std::size_t i = 0; i < f.size(); ++i) {
     double sumW = 0;
     Vec3 sumWx = Vec3::Zero();  // sum_j W_ij (x_j - x_i)
@@ -58,7 +58,7 @@ std::size_t detect_surface(State& s, const Neighbours& nb) {
     count += f.surface[i];
   }
   const double support2 = s.kernel.support * s.kernel.support;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
     std::uint8_t near = f.near_surface[i];
     if (!f.surface[i] && !near)

@@ -78,7 +78,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
   const double kappa_max = 2.0 / s.d0;
 
   // 1. Smoothed normals.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     if (!f.surface[i] || f.n[i].squaredNorm() == 0.0) {
       n_smooth_[i] = Vec3::Zero();
@@ -96,7 +96,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
   }
 
   // 2-3. Two-plane curvature.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     kappa_[i] = 0;
     area_ratio_[i] = 1;
@@ -164,7 +164,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
   }
 
   // P_L = gamma (1/R1 + 1/R2) and the area ratio, averaged over neighbouring surface particles.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     PL_[i] = 0;
     J_surface_[i] = 0;
@@ -217,7 +217,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   const std::size_t n = f.size();
   psi_.resize(n);
   J_band_.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     double sumW = 0, sumWP = 0, sumWJ = 0;
     if (PL_[i] != 0.0) {
@@ -248,7 +248,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   auto& grad = a_capillary_;  // holds grad psi until the loop below turns it into the acceleration
   grad.resize(n);
   needs_correction_.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 g = Vec3::Zero();
     for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {

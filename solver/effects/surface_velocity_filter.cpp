@@ -22,7 +22,7 @@ void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilte
   scratch = f.v;  // every fit reads the unfiltered velocities: independent of the order
   const double support2 = s.kernel.support * s.kernel.support;
   const double w0 = s.kernel.W(0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
     if ((!f.surface[i] && !f.near_surface[i]) || f.driven[i]) continue;
     // Normal equations in the monomials p = (1, d, d_x^2, d_y^2, d_z^2, d_x d_y, d_x d_z, d_y d_z),

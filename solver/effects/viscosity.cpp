@@ -26,7 +26,7 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
     }
     vw_[w] = sumW > 0 ? Vec3(2.0 * s.walls.v[w] - sumWv / sumW) : s.walls.v[w];
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < x.size(); ++i) {
     Vec3 sum = Vec3::Zero();
     for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
