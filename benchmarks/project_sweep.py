@@ -44,15 +44,15 @@ def main(path):
           f"model check: {check:.3g} particle-steps for the coarse pulsating run, 1.22e8 measured.\n")
     print("| case | mean particles | steps | particle-steps | wall, 2 threads |")
     print("| --- | --- | --- | --- | --- |")
-    total = 0.0
+    hours = []
     for name, u, amplitude, fluid in CASES:
         n, steps, ps = particle_steps(u, amplitude, fluid)
-        wall = ps / rate["2"]
-        total += wall
-        print(f"| {name} | {n:,.0f} | {steps:,.0f} | {ps:.3g} | {wall / 3600:.1f} h |")
-    print(f"\nThe sweep: {total / 3600:.0f} h on this machine (2 threads, one case after the other); "
-          f"the goal is one night (8 h): {total / 3600 / 8:.1f} times too slow here. On a cluster, one "
-          f"case per 2-core node: the longest case, {max(particle_steps(u, a, f)[2] for _, u, a, f in CASES) / rate['2'] / 3600:.1f} h.")
+        hours.append(ps / rate["2"] / 3600)
+        print(f"| {name} | {n:,.0f} | {steps:,.0f} | {ps:.3g} | {hours[-1]:.1f} h |")
+    total = sum(hours)
+    print(f"\nThe sweep: {total:.0f} h on this machine (2 threads, one case after the other); "
+          f"the goal is one night (8 h): {total / 8:.1f} times too slow here. On a cluster, one "
+          f"case per 2-core node: the longest case, {max(hours):.1f} h.")
 
 
 if __name__ == "__main__":

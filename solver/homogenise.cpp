@@ -99,10 +99,7 @@ void Homogeniser::cache_gradients(const State& s, const Neighbours& nb) {
       const double r2 = xij.squaredNorm();
       if (!(r2 < support2)) continue;
       const double r = std::sqrt(r2);
-      pair_index_[q] = j;
-      gF_[q] = static_cast<float>(r > 0.0 ? s.kernel.dWdr(r) / r : 0.0);
-      G += static_cast<double>(gF_[q]) * xij;
-      ++q;
+      cache_pair(q++, j, r > 0.0 ? s.kernel.dWdr(r) / r : 0.0, xij, G);
     }
     for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
       const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]);
@@ -371,12 +368,7 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
         const Vec3 g = r > 0.0 ? Vec3(gs * xij) : Vec3::Zero();
         M.add(c * g, xij);
         pairs.push_back({g, j});
-        if (r2 < support2) {  // a pair of the CG products, as cache_gradients stores it
-          pair_index_[q] = j;
-          gF_[q] = static_cast<float>(gs);
-          G += static_cast<double>(gF_[q]) * xij;
-          ++q;
-        }
+        if (r2 < support2) cache_pair(q++, j, gs, xij, G);  // a pair of the CG products
       }
       const std::size_t fluid_pairs = pairs.size();
       for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {

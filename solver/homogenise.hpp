@@ -61,6 +61,14 @@ class Homogeniser {
   int conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products);
   void cache_gradients(const State& s, const Neighbours& nb);
   void size_gradient_cache(const State& s, const Neighbours& nb);  // pair_offset_ and the arrays
+  // Stores support pair q of the cache: neighbour j, its gradient scalar (dW/dr)/r rounded to
+  // single precision, and adds the rounded gradient to G_i (cache_gradients and the projection's row
+  // pass fill the cache through this, so both store the same values).
+  void cache_pair(std::uint32_t q, std::uint32_t j, double dWdr_over_r, const Vec3& xij, Vec3& G) {
+    pair_index_[q] = j;
+    gF_[q] = static_cast<float>(dWdr_over_r);
+    G += static_cast<double>(gF_[q]) * xij;
+  }
   // grad_i W_ij of support pair k from the cache (cache_gradients must have run for these positions).
   Vec3 grad_fluid(const Vec3& xij, std::uint32_t k) const { return static_cast<double>(gF_[k]) * xij; }
 

@@ -14,15 +14,15 @@ namespace jetsph {
 using Vec3 = Eigen::Vector3d;
 
 struct CubicSpline {
-  double h = 1.0;
-  double sigma = 1.0 / std::numbers::pi;
-  double support = 2.0;  // 2h
+  double h;
+  double sigma;
+  double support;  // 2h
   // Squared distances beyond which W, dW/dr and grad W are exactly 0 (q >= 2 even after the
   // rounding of sqrt and r/h): pair loops skip such pairs, the skin of the Verlet lists, without
   // a square root or a division, and their sums keep the same bits.
-  double outside2 = 4.0 * (1.0 + 1e-9);
+  double outside2;
 
-  CubicSpline() = default;
+  CubicSpline() : CubicSpline(1.0) {}
   explicit CubicSpline(double h_)
       : h(h_), sigma(1.0 / (std::numbers::pi * h_ * h_ * h_)), support(2.0 * h_),
         outside2(4.0 * h_ * h_ * (1.0 + 1e-9)) {}
