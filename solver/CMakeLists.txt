@@ -1,5 +1,5 @@
 add_library(jetsph_core STATIC
-  cell_grid.cpp neighbours.cpp scene.cpp surface.cpp homogenise.cpp solver.cpp output.cpp run.cpp
+  cell_grid.cpp neighbours.cpp support_pairs.cpp scene.cpp surface.cpp homogenise.cpp solver.cpp time_step.cpp output.cpp run.cpp
   effects/registry.cpp effects/viscosity.cpp effects/surface_tension.cpp kernel_correction.cpp effects/surface_velocity_filter.cpp
   kinds/kind.cpp kinds/registry.cpp kinds/tank.cpp kinds/channel.cpp kinds/drop.cpp kinds/column.cpp kinds/jet.cpp
   kinds/nozzle_inflow.cpp kinds/pinch_off.cpp kinds/collision.cpp

@@ -19,8 +19,8 @@ struct Clusters {
 
 Clusters find_clusters(const State& s, const Neighbours& nb, double link);
 
-// The union-find itself: root[i] = the smallest particle index of i's connected set (link below
-// the list radius). Reuses root's storage: no allocation once it has the particle count.
+// The union-find itself: root[i] = the smallest particle index of i's connected set (link at most
+// the kernel support; needs the support pairs of the current positions). Reuses root's storage.
 void connected_roots(const State& s, const Neighbours& nb, double link, std::vector<std::uint32_t>& root);
 
 }  // namespace jetsph

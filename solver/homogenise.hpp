@@ -44,33 +44,23 @@ class Homogeniser {
  public:
   static constexpr double kMaxShift = 0.25;  // largest move per correction, in d0
   Homogeniser(double tolerance, int max_iterations) : tolerance_(tolerance), max_iterations_(max_iterations) {}
-  // Moves State::fluid.x; rebuilds the neighbour lists when particles leave the skin.
+  // Moves State::fluid.x. Needs lists and support pairs valid for the positions it starts from, and
+  // leaves them valid for the final ones (Neighbours::refresh after every correction).
   HomogeniseResult run(State& s, Neighbours& nb);
   // Velocity projection (the divergence-free solver of DFSPH, Bender & Koschier 2015): removes the
   // density rate D_i = J_i v = d(rho_i/rho0)/dt with the same system, (J J^T) mu = -D,
   // v += J^T mu, until dt max|D| <= tolerance / 10. The position correction acts only once an
   // error passes the tolerance; within that dead band a force moves particles freely and leaves
   // velocity noise of about sqrt(2 a delta). This step takes the compressive part out of it.
-  // Returns the CG products used.
+  // Needs the support pairs of the current positions. Returns the CG products used.
   int project_velocity(State& s, const Neighbours& nb, double dt);
 
  private:
-  void apply_JT(const State& s, const std::vector<double>& lambda, std::vector<Vec3>& y) const;
-  void apply_A(const State& s, const std::vector<double>& p, std::vector<double>& Ap);
+  void apply_JT(const State& s, const SupportPairs& P, const std::vector<double>& lambda, std::vector<Vec3>& y) const;
+  void apply_A(const State& s, const SupportPairs& P, const std::vector<double>& p, std::vector<double>& Ap);
   void size_workspace(std::size_t n);  // no allocation once the particle count is reached
-  int conjugate_gradients(const State& s, const Neighbours& nb, double target, int max_products);
-  void cache_gradients(const State& s, const Neighbours& nb);
-  void size_gradient_cache(const State& s, const Neighbours& nb);  // pair_offset_ and the arrays
-  // Stores support pair q of the cache: neighbour j, its gradient scalar (dW/dr)/r rounded to
-  // single precision, and adds the rounded gradient to G_i (cache_gradients and the projection's row
-  // pass fill the cache through this, so both store the same values).
-  void cache_pair(std::uint32_t q, std::uint32_t j, double dWdr_over_r, const Vec3& xij, Vec3& G) {
-    pair_index_[q] = j;
-    gF_[q] = static_cast<float>(dWdr_over_r);
-    G += static_cast<double>(gF_[q]) * xij;
-  }
-  // grad_i W_ij of support pair k from the cache (cache_gradients must have run for these positions).
-  Vec3 grad_fluid(const Vec3& xij, std::uint32_t k) const { return static_cast<double>(gF_[k]) * xij; }
+  int conjugate_gradients(const State& s, const SupportPairs& P, double target, int max_products);
+  void gradient_sums(const State& s, const Neighbours& nb);  // G_ of the current support pairs
 
   double tolerance_;
   int max_iterations_;
@@ -78,19 +68,8 @@ class Homogeniser {
   std::vector<double> C_, diag_, lambda_, r_, z_, p_, Ap_;
   std::vector<Vec3> y_;
   std::vector<Eigen::Matrix3d> L_;  // kernel-gradient correction of the rate rows
-  struct RatePair {
-    Vec3 gradW;       // grad_i W_ij
-    std::uint32_t j;  // fluid or wall particle
-  };
-  struct alignas(64) RatePairs {  // one cache line per thread's list header: no false sharing
-    std::vector<RatePair> pairs;
-  };
-  std::vector<RatePairs> rate_pairs_;  // per thread: the pairs of the row being built
+  std::vector<Vec3> G_;              // sum of grad_i W over the support pairs of i, fluid and wall
   bool corrected_ = false;           // apply_JT / apply_A use L_ (velocity projection only)
-  std::vector<std::uint32_t> pair_offset_, pair_index_;  // fluid pairs inside the support (cache_gradients)
-  std::vector<float> gF_;            // dW/dr / r per such pair, rounded
-  std::vector<Vec3> G_;              // sum of grad_i W over the pairs of i, fluid and wall (cache_gradients)
-  bool cached_ = false;
 };
 
 // Mass per particle so that a particle inside a full cubic lattice of spacing d0 has rho0.

@@ -17,8 +17,7 @@ Eigen::Matrix3d KernelMoment::correction() const {
 void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::Matrix3d>& L,
                        const std::vector<std::uint8_t>* needed) {
   const auto& f = s.fluid;
-  const auto& F = nb.fluid();
-  const auto& Wl = nb.wall();
+  const SupportPairs& P = nb.support();
   const double V = s.m / s.rho0;
   L.resize(f.size());
 #pragma omp parallel for schedule(static, kPairChunk)
@@ -28,12 +27,14 @@ void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::
       continue;
     }
     KernelMoment M;
-    auto add = [&](const Vec3& xij) {
-      const double r2 = xij.squaredNorm();
-      if (!s.kernel.outside(r2)) M.add(V * s.kernel.gradW(xij, std::sqrt(r2)), xij);  // skin pairs: grad W = 0
-    };
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) add(s.box.minimum_image(f.x[i] - f.x[F.index[k]]));
-    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) add(s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]));
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[P.j(k)]);
+      M.add((V * P.g(k)) * xij, xij);
+    }
+    for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
+      const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[P.w(k)]);
+      M.add((V * P.wall_g(k)) * xiw, xiw);
+    }
     L[i] = M.correction();
   }
 }

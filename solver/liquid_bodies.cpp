@@ -16,7 +16,8 @@ std::size_t LiquidBodies::count() const {
 
 void LiquidBodies::remove_mean(const State& s, std::vector<Vec3>& q) const {
   const auto& f = s.fluid;
-  const std::size_t n = f.size();
+  // Particles added since find() (the inflow's, emitted after predict) are driven: not counted.
+  const std::size_t n = std::min(f.size(), root_.size());
   sum_.assign(n, Vec3::Zero());
   axis_.assign(n, Vec3::Zero());
   free_.assign(n, 0);

@@ -17,6 +17,7 @@ Neighbours::Neighbours(const State& s, double skin) : skin_(skin), radius_(s.ker
 void Neighbours::build(State& s) {
   for (auto& xi : s.fluid.x) s.box.wrap(xi);
   build_from(s, s.fluid.x);
+  update_support(s);
   ++builds_;
 }
 
@@ -36,6 +37,53 @@ void Neighbours::build_from(const State& s, const std::vector<Vec3>& x) {
   fill(s.box, fluid_grid_, wall_grid_, false, wall_);
   if (want_wall_fluid_) fill(s.box, wall_grid_, fluid_grid_, false, wall_fluid_);
   x_ref_ = x;
+}
+
+namespace {
+constexpr std::uint32_t kGone = UINT32_MAX;
+
+// Keeps, in place, the entries of each row whose particle stays, renumbered.
+void filter_entries(NeighbourList& list, const std::vector<std::uint32_t>& renumber) {
+#pragma omp parallel for schedule(static, kPairChunk)
+  for (std::size_t r = 0; r < list.rows(); ++r) {
+    std::uint32_t out = list.first[r];
+    for (std::uint32_t k = list.first[r]; k < list.last[r]; ++k)
+      if (const std::uint32_t j = renumber[list.index[k]]; j != kGone) list.index[out++] = j;
+    list.last[r] = out;
+  }
+}
+
+// Removes the rows of the particles that go (their entries stay where they are, unused).
+void drop_rows(NeighbourList& list, const std::vector<std::uint8_t>& keep) {
+  std::size_t out = 0;
+  for (std::size_t r = 0; r < list.rows(); ++r)
+    if (keep[r]) {
+      list.first[out] = list.first[r];
+      list.last[out] = list.last[r];
+      ++out;
+    }
+  list.first.resize(out);
+  list.last.resize(out);
+}
+}  // namespace
+
+void Neighbours::compact(const std::vector<std::uint8_t>& keep) {
+  if (x_ref_.size() != keep.size()) {  // not built for these particles: the next ensure() builds
+    invalidate();
+    return;
+  }
+  renumber_.resize(keep.size());
+  std::uint32_t next = 0;
+  for (std::size_t i = 0; i < keep.size(); ++i) renumber_[i] = keep[i] ? next++ : kGone;
+  drop_rows(fluid_, keep);
+  filter_entries(fluid_, renumber_);
+  drop_rows(wall_, keep);
+  if (want_wall_fluid_) filter_entries(wall_fluid_, renumber_);
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (keep[i]) x_ref_[out++] = x_ref_[i];
+  x_ref_.resize(out);
+  support_.compact(keep);
 }
 
 bool Neighbours::valid_for(const State& s) const {

@@ -7,50 +7,40 @@
 #include <vector>
 
 #include "cell_grid.hpp"
+#include "neighbour_list.hpp"
 #include "state.hpp"
+#include "support_pairs.hpp"
 
 namespace jetsph {
 
-// The neighbours of i are index[begin(i) .. end(i)). Rows lie where the thread that filled them
-// wrote them, in cell order, with gaps between the threads' regions: the lists are written once,
-// in place (no per-thread copy), and `index` holds about 1.15 times the pairs.
-struct NeighbourList {
-  std::vector<std::uint32_t> first, last;  // per row: [first, last) into index
-  std::vector<std::uint32_t> index;
-  std::uint32_t begin(std::size_t i) const { return first[i]; }
-  std::uint32_t end(std::size_t i) const { return last[i]; }
-  std::uint32_t count(std::size_t i) const { return last[i] - first[i]; }
-  std::size_t rows() const { return first.size(); }
-  std::size_t pairs() const {
-    std::size_t sum = 0;
-    for (std::size_t i = 0; i < first.size(); ++i) sum += count(i);
-    return sum;
-  }
-};
-
 // Skin of the Verlet lists, in particle diameters: lists are rebuilt once a particle moved skin/2.
 constexpr double kSkinRatio = 0.3;
-
-// Chunk of the static OpenMP schedules of the pair loops: threads take turns at blocks of this many
-// particles instead of one half each, so that cheap rows (driven nozzle liquid, interior rows that
-// skip the surface work) and expensive ones are shared out evenly. Each row is computed alone, so
-// the results do not depend on the schedule.
-constexpr int kPairChunk = 256;
 
 class Neighbours {
  public:
   Neighbours() = default;
   Neighbours(const State& s, double skin);
 
-  // Rebuild now (wraps periodic positions first). Walls are gridded once, they never move.
+  // Rebuild now (wraps periodic positions first), the support pairs too. Walls are gridded once,
+  // they never move.
   void build(State& s);
   // True while the lists still contain every pair closer than the kernel support.
   bool valid_for(const State& s) const;
   void ensure(State& s) {
     if (!valid_for(s)) build(s);
   }
+  // Lists and support pairs for the current positions (after a move): a rebuild if a particle left
+  // the skin, else the support pairs only.
+  void refresh(State& s) {
+    if (!valid_for(s)) build(s);
+    else update_support(s);
+  }
   // Forces the next ensure() to rebuild (particles were added or removed).
   void invalidate() { x_ref_.clear(); }
+  // Drops the fluid particles with keep[i] == 0 from rows and entries and renumbers the others as
+  // FluidParticles::compact does. The lists stay valid: they are those a build from the compacted
+  // reference positions gives (each row keeps its cell order), so no rebuild is needed.
+  void compact(const std::vector<std::uint8_t>& keep);
   // For checkpoints: the positions the lists were built from, and the build count. restore()
   // rebuilds exactly the lists of those positions, so a resumed run sums in the same order.
   const std::vector<Vec3>& reference_positions() const { return x_ref_; }
@@ -58,6 +48,10 @@ class Neighbours {
 
   const NeighbourList& fluid() const { return fluid_; }  // fluid-fluid, i excluded
   const NeighbourList& wall() const { return wall_; }    // fluid-wall
+  // The pairs inside the support with their kernel values (support_pairs.hpp), for the positions of
+  // the last build() or update_support(); the solver refreshes them after every move.
+  const SupportPairs& support() const { return support_; }
+  void update_support(const State& s) { support_.build(s, fluid_, wall_); }
   // Wall-fluid lists (fluid neighbours of every wall particle), built only once requested.
   void request_wall_fluid() { want_wall_fluid_ = true; }
   const NeighbourList& wall_fluid() const { return wall_fluid_; }
@@ -72,11 +66,13 @@ class Neighbours {
   mutable std::vector<std::vector<double>> r2_;              // per-thread squared distances
   mutable std::vector<std::vector<std::uint32_t>> cand_;     // per-thread row being filled
   mutable std::vector<std::uint64_t> need_, share_;          // per thread: pairs found, particles
+  std::vector<std::uint32_t> renumber_;                      // compact()'s old -> new index
 
   double skin_ = 0;
   double radius_ = 0;
   CellGrid fluid_grid_, wall_grid_;
   NeighbourList fluid_, wall_, wall_fluid_;
+  SupportPairs support_;
   bool want_wall_fluid_ = false;
   std::vector<Vec3> x_ref_;
   std::size_t walls_gridded_ = static_cast<std::size_t>(-1);

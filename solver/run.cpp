@@ -12,6 +12,7 @@
 #include <iostream>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 
@@ -43,6 +44,7 @@ Setup set_up(const RunOptions& o) {
   u.kind = make_kind(u.scene.kind());
   State s = initial_state(u.scene);
   u.kind->build(u.scene, s);
+  perturb_initial_positions(u.scene, s);
   auto effects = make_effects(u.scene, s);
   for (auto& e : u.kind->own_effects(u.scene, s)) effects.push_back(std::move(e));
   u.solver = std::make_unique<Solver>(u.scene, std::move(s), std::move(effects));
@@ -81,8 +83,8 @@ std::size_t fastest(const State& s) {
   return best;
 }
 
-// Which limit set dt, counted over the steps (metrics "dt_binding").
-const std::vector<std::string> kBindings = {"cfl", "force", "viscous", "capillary", "effect", "max_dt", "output"};
+// The labels of dt_binding in checkpoints that stored the counts without their names.
+const std::vector<std::string> kUnnamedBindings = {"cfl", "force", "viscous", "capillary", "effect", "max_dt", "output"};
 
 // The run loop's own state: totals behind the metrics and the output schedule. Checkpoints carry
 // it, so that the metrics of a resumed run equal those of an uninterrupted one.
@@ -91,6 +93,7 @@ struct Progress {
   double density_error_max = 0;
   std::int64_t iterations = 0;
   std::int64_t linear_iterations = 0;
+  std::int64_t projection_products = 0;  // CG products of the velocity projection
   std::int64_t unconverged_steps = 0;
   std::int64_t consecutive_unconverged = 0;
   std::int64_t particles_max = 0;
@@ -101,14 +104,22 @@ struct Progress {
   std::uintmax_t series_bytes = 0;    // series.csv up to the checkpoint
   double max_speed = 0;               // over every step
   double ke_max = 0;                  // kinetic energy, over every step
-  std::vector<std::int64_t> binding = std::vector<std::int64_t>(kBindings.size(), 0);
+  std::map<std::string, std::int64_t> binding;  // which limit set dt, counted over the steps
 
   void save(Archive& ar) const {
     ar.put_ints("run/counters", {particle_steps, iterations, linear_iterations, unconverged_steps,
                                  consecutive_unconverged, particles_max, fluid_initial, next_observation, resumes,
                                  static_cast<std::int64_t>(series_bytes)});
     ar.put_reals("run/reals", {density_error_max, wall_seconds, max_speed, ke_max});
-    ar.put_ints("run/dt_binding", binding);
+    ar.put_int("run/projection_products", projection_products);
+    std::string names;
+    std::vector<std::int64_t> counts;
+    for (const auto& [name, count] : binding) {
+      names += (names.empty() ? "" : " ") + name;
+      counts.push_back(count);
+    }
+    ar.put_text("run/dt_binding_names", names);
+    ar.put_ints("run/dt_binding", counts);
   }
   void load(const Archive& ar) {
     const auto& c = ar.ints("run/counters");
@@ -121,9 +132,19 @@ struct Progress {
     // Checkpoints of 0.1.0 have neither the speed nor the binding counts: they start from zero.
     max_speed = r.size() > 2 ? r[2] : 0.0;
     ke_max = r.size() > 3 ? r[3] : 0.0;
-    binding.assign(kBindings.size(), 0);
-    if (ar.has("run/dt_binding")) binding = ar.ints("run/dt_binding");
-    if (binding.size() != kBindings.size()) throw CheckpointError("checkpoint entry 'run/dt_binding' has the wrong size");
+    projection_products = ar.has("run/projection_products") ? ar.integer("run/projection_products") : 0;
+    binding.clear();
+    if (!ar.has("run/dt_binding")) return;
+    std::vector<std::string> names = kUnnamedBindings;
+    if (ar.has("run/dt_binding_names")) {
+      names.clear();
+      std::istringstream words(ar.text("run/dt_binding_names"));
+      for (std::string w; words >> w;) names.push_back(w);
+    }
+    const auto& counts = ar.ints("run/dt_binding");
+    if (counts.size() != names.size()) throw CheckpointError("checkpoint entry 'run/dt_binding' has the wrong size");
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (counts[k]) binding[names[k]] = counts[k];
   }
 };
 
@@ -139,8 +160,8 @@ CaseEstimate estimate_case(const RunOptions& o) {
   e.end_time = u.scene.real("scene.end_time");
   const auto l = u.solver->limits();
   const double vscale = u.kind->velocity_scale(u.scene);
-  e.dt = std::min({vscale > 0 ? u.scene.real("time.cfl") * s.d0 / vscale : l.cfl, l.force, l.effects, l.max_dt,
-                   e.end_time});
+  e.dt = std::min({vscale > 0 ? u.scene.real("time.max_travel") * s.d0 / vscale : l.travel, l.cfl, l.force,
+                   l.effects, l.max_dt, e.end_time});
   return e;
 }
 
@@ -158,11 +179,13 @@ int check_scene(const RunOptions& o) {
     std::cout << "\n";
     const auto l = u.solver->limits();
     const double vscale = u.kind->velocity_scale(u.scene);
-    const double cfl = u.scene.real("time.cfl");
-    std::cout << fmt::format("time-step limits: cfl {} (at the expected speed {:.4g} m/s), force {}, "
-                             "effects {}, max_dt {}\n",
-                             seconds_text(vscale > 0 ? cfl * s.d0 / vscale : l.cfl), vscale,
-                             seconds_text(l.force), seconds_text(l.effects), seconds_text(l.max_dt));
+    const double travel = u.scene.real("time.max_travel");
+    std::cout << fmt::format("time-step limits: cfl {} (relative speeds at t = 0), force {}, travel {} (at the "
+                             "expected speed {:.4g} m/s), {} {}, max_dt {}\n",
+                             seconds_text(l.cfl), seconds_text(l.force),
+                             seconds_text(vscale > 0 ? travel * s.d0 / vscale : l.travel), vscale,
+                             l.effects_label.empty() ? "effects" : l.effects_label, seconds_text(l.effects),
+                             seconds_text(l.max_dt));
     return kFinished;
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -203,6 +226,7 @@ nlohmann::json run_metrics(const Scene& scene, const Solver& solver, Kind& kind,
   const double steps = s.step > 0 ? static_cast<double>(s.step) : 1.0;
   m["homogenise_iterations_mean"] = static_cast<double>(p.iterations) / steps;
   m["homogenise_linear_iterations_mean"] = static_cast<double>(p.linear_iterations) / steps;
+  m["projection_products_mean"] = static_cast<double>(p.projection_products) / steps;
   m["homogenise_unconverged_steps"] = p.unconverged_steps;
   m["neighbour_builds"] = solver.neighbours().builds();
   double vmax = 0;
@@ -212,8 +236,7 @@ nlohmann::json run_metrics(const Scene& scene, const Solver& solver, Kind& kind,
   m["kinetic_energy_max_any_step"] = p.ke_max;
   m["speed_bound"] = kind.speed_bound(scene);
   nlohmann::json binding = nlohmann::json::object();
-  for (std::size_t k = 0; k < kBindings.size(); ++k)
-    if (p.binding[k]) binding[kBindings[k]] = p.binding[k];
+  for (const auto& [name, count] : p.binding) binding[name] = count;
   m["dt_binding"] = binding;
   m["state_checksum"] = state_checksum(s);
   rusage usage{};
@@ -462,6 +485,7 @@ int run_scene(const RunOptions& o) {
     p.particles_max = std::max<std::int64_t>(p.particles_max, static_cast<std::int64_t>(s.fluid.size()));
     p.iterations += last.homogenise.iterations;
     p.linear_iterations += last.homogenise.linear_iterations;
+    p.projection_products += last.projection_products;
     if (last.homogenise.converged) {
       p.consecutive_unconverged = 0;
       p.density_error_max = std::max(p.density_error_max, last.homogenise.max_error);
@@ -475,8 +499,7 @@ int run_scene(const RunOptions& o) {
     if (abort_after && s.step == static_cast<std::int64_t>(*abort_after)) std::abort();
     if (kick_after && s.step == static_cast<std::int64_t>(*kick_after) && s.fluid.size() > 0)
       s.fluid.v[0] += Vec3(1000.0, 0.0, 0.0);  // JETSPH_FAULT=kick-after:K (fault.hpp)
-    const auto bind = std::find(kBindings.begin(), kBindings.end(), solver.binding_limit());
-    if (bind != kBindings.end()) ++p.binding[static_cast<std::size_t>(bind - kBindings.begin())];
+    ++p.binding[solver.binding_limit()];
     const Scan sc = scan(s);
     p.max_speed = std::max(p.max_speed, sc.vmax);
     double ke = 0;  // serial: the same sum for any thread count

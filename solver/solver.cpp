@@ -23,6 +23,24 @@ State initial_state(const Scene& scene) {
   return s;
 }
 
+void perturb_initial_positions(const Scene& scene, State& s) {
+  std::uint64_t state = static_cast<std::uint64_t>(scene.integer("particles.perturbation_seed"));
+  if (state == 0) return;
+  auto uniform = [&] {  // splitmix64, then 53 bits to [-1, 1)
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-52 - 1.0;
+  };
+  for (auto& x : s.fluid.x) {
+    Vec3 d;
+    do d = Vec3(uniform(), uniform(), uniform());
+    while (d.squaredNorm() > 1.0 || d.squaredNorm() < 1e-6);
+    x += (1e-9 * s.d0 / d.norm()) * d;
+  }
+}
+
 Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effect>> effects)
     : s_(std::move(state)),
       effects_(std::move(effects)),
@@ -30,6 +48,7 @@ Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effe
       homogeniser_(scene.real("incompressibility.tolerance"),
                    static_cast<int>(scene.integer("incompressibility.max_iterations"))),
       cfl_(scene.real("time.cfl")),
+      max_travel_(scene.real("time.max_travel")),
       max_dt_(scene.real("time.max_dt")),
       project_velocity_(scene.boolean("incompressibility.project_velocity")) {
   if (const auto f = test_fault("dt-times")) dt_fault_ = *f;
@@ -73,7 +92,7 @@ void Solver::run_stage(std::size_t slot, unsigned stage) {
         else if (stage == kPrepare) eff.prepare(s_, nb_);
         else if (stage == kAccelerate) eff.accelerate(s_, nb_);
         else if (stage == kFinishVelocity) eff.finish_velocity(s_, nb_);
-        else if (stage == kRemove) eff.remove(s_, nb_);
+        else if (stage == kRemove) eff.remove(s_, nb_, keep_);
       });
     }
   });
@@ -82,49 +101,57 @@ void Solver::run_stage(std::size_t slot, unsigned stage) {
 StepReport Solver::step(double t_stop) {
   StepReport report;
   auto& f = s_.fluid;
-  const std::int64_t ids_before = s_.next_id;
-  run_stage(t_emit_, kEmit);
-  if (s_.next_id != ids_before) nb_.invalidate();
-  timer_.time(t_neighbours_, [&] { nb_.ensure(s_); });
+  timer_.time(t_neighbours_, [&] {  // built after the last move (homogenise): current unless resumed
+    if (nb_.support().rows() != f.size()) nb_.refresh(s_);
+  });
   timer_.time(t_surface_, [&] { report.surface_particles = detect_surface(s_, nb_); });
   run_stage(t_prepare_, kPrepare);
   timer_.time(t_accelerate_, [&] { std::fill(f.a.begin(), f.a.end(), Vec3::Zero()); });
   run_stage(t_accelerate_, kAccelerate);
-  double dt = 0;
-  timer_.time(t_timestep_, [&] { dt = choose_dt(t_stop); });
-  timer_.time(t_predict_, [&] {
-    x_old_.resize(f.size());
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      x_old_[i] = f.x[i];
-      if (!f.driven[i]) f.v[i] += dt * f.a[i];  // driven particles keep the velocity set at emit
-      f.x[i] += dt * f.v[i];
-    }
-  });
+  timer_.time(t_timestep_, [&] { s_.dt = choose_dt(t_stop); });
+  const double dt = s_.dt;
+  timer_.time(t_predict_, [&] { predict(dt); });
+  run_stage(t_emit_, kEmit);  // at the predicted positions: the one neighbour build below includes the new rows
+  timer_.time(t_neighbours_, [&] { nb_.refresh(s_); });
   timer_.time(t_homogenise_, [&] { report.homogenise = homogeniser_.run(s_, nb_); });
-  timer_.time(t_correct_, [&] {
-    const double inv_dt = 1.0 / dt;
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < f.size(); ++i) f.v[i] = inv_dt * s_.box.minimum_image(f.x[i] - x_old_[i]);
-  });
-  if (project_velocity_) {
-    timer_.time(t_project_, [&] {
-      nb_.ensure(s_);
-      report.homogenise.linear_iterations += homogeniser_.project_velocity(s_, nb_, dt);
-    });
-  }
+  timer_.time(t_correct_, [&] { correct(dt); });
+  if (project_velocity_)  // the homogenisation left the lists and support pairs of these positions
+    timer_.time(t_project_, [&] { report.projection_products = homogeniser_.project_velocity(s_, nb_, dt); });
   run_stage(t_finish_, kFinishVelocity);
-  const std::size_t count_before = f.size();
-  if (has_remove_) timer_.time(t_neighbours_, [&] { nb_.ensure(s_); });  // removal looks at connected sets
-  run_stage(t_remove_, kRemove);
-  if (f.size() != count_before) {  // the lists must be valid for the observers after the step
-    nb_.invalidate();
-    timer_.time(t_neighbours_, [&] { nb_.ensure(s_); });
+  if (has_remove_) {
+    keep_.assign(f.size(), 1);
+    run_stage(t_remove_, kRemove);
+    if (std::find(keep_.begin(), keep_.end(), 0) != keep_.end()) {
+      f.compact(keep_);
+      nb_.compact(keep_);  // the lists without the removed particles: still valid, no rebuild
+    }
   }
-  s_.dt = dt;
   s_.t += dt;
   ++s_.step;
   return report;
+}
+
+// v* = v + dt a, x* = x + dt v*; driven particles move with the velocity their owner set.
+void Solver::predict(double dt) {
+  auto& f = s_.fluid;
+  x_old_.resize(f.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    x_old_[i] = f.x[i];
+    if (!f.driven[i]) f.v[i] += dt * f.a[i];
+    f.x[i] += dt * f.v[i];
+  }
+}
+
+// v = (x - x_old) / dt of every free particle that was there at predict(); driven ones keep the
+// velocity their owner set (emitted ones included).
+void Solver::correct(double dt) {
+  auto& f = s_.fluid;
+  const double inv_dt = 1.0 / dt;
+  const std::size_t moved = std::min(x_old_.size(), f.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < moved; ++i)
+    if (!f.driven[i]) f.v[i] = inv_dt * s_.box.minimum_image(f.x[i] - x_old_[i]);
 }
 
 void Solver::save(Archive& ar) const {
@@ -179,24 +206,25 @@ void Solver::load(const Archive& ar) {
   s_.next_id = ar.integer("solver/next_id");
   binding_ = ar.text("solver/binding_limit");
   nb_.restore(s_, ar.vec3s("solver/neighbours/reference_positions"), ar.integer("solver/neighbours/builds"));
+  nb_.update_support(s_);
   timer_.restore(ar.reals("solver/stage_seconds"));
   for (auto& e : effects_) e->load(ar, "effects/" + e->name() + "/");
 }
 
 TimeStepLimits Solver::limits() const {
+  const RelativeMotion m = relative_motion(s_, nb_);
   TimeStepLimits l;
-  double vmax2 = 0, amax2 = 0;
-  const auto& f = s_.fluid;
-#pragma omp parallel for schedule(static) reduction(max : vmax2, amax2)
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    vmax2 = std::max(vmax2, f.v[i].squaredNorm());
-    amax2 = std::max(amax2, f.a[i].squaredNorm());
-  }
-  l.cfl = vmax2 > 0 ? cfl_ * s_.d0 / std::sqrt(vmax2) : kInf;
-  // A particle starting from rest must not move more than cfl d0 in one step either.
-  l.force = amax2 > 0 ? cfl_ * std::sqrt(s_.d0 / std::sqrt(amax2)) : kInf;
+  l.cfl = m.rate > 0 ? cfl_ / m.rate : kInf;
+  l.force = m.acceleration > 0 ? cfl_ * std::sqrt(s_.d0 / m.acceleration) : kInf;
+  l.travel = m.absolute_speed > 0 ? max_travel_ * s_.d0 / m.absolute_speed : kInf;
   l.effects = kInf;
-  for (const auto& e : effects_) l.effects = std::min(l.effects, e->time_step_limit(s_));
+  for (const auto& e : effects_) {
+    const double limit = e->time_step_limit(s_);
+    if (limit < l.effects) {
+      l.effects = limit;
+      l.effects_label = e->time_step_label();
+    }
+  }
   l.max_dt = max_dt_;
   return l;
 }
@@ -205,7 +233,7 @@ double Solver::choose_dt(double t_stop) {
   const TimeStepLimits l = limits();
   double dt = l.max_dt;
   binding_ = "max_dt";
-  auto take = [&](double limit, const char* name) {
+  auto take = [&](double limit, const std::string& name) {
     if (limit < dt) {
       dt = limit;
       binding_ = name;
@@ -213,20 +241,17 @@ double Solver::choose_dt(double t_stop) {
   };
   take(l.cfl, "cfl");
   take(l.force, "force");
-  for (const auto& e : effects_) take(e->time_step_limit(s_), e->name() == "viscosity"         ? "viscous"
-                                        : e->name() == "surface_tension" ? "capillary"
-                                                                         : "effect");
+  take(l.travel, "travel");
+  take(l.effects, l.effects_label);
   dt *= dt_fault_;
   const double remaining = t_stop - s_.t;
-  // Land exactly on output times; avoid a sliver step just before one.
-  if (remaining <= dt * 1.000001) {
-    dt = remaining;
-    binding_ = "output";
-  } else if (remaining < 2 * dt) {
-    dt = 0.5 * remaining;
-    binding_ = "output";
-  }
-  return dt;
+  // Land exactly on t_stop (the next output time) in equal steps: the fewest steps of at most dt that
+  // reach it, rather than full steps and a sliver. The binding stays the limit that set the count,
+  // unless the landing cut the step to less than half of it ("output": outputs closer than dt).
+  const double steps = std::ceil(remaining / dt * (1 - 1e-9));
+  const double landed = std::min(dt, remaining / steps);
+  if (landed < 0.5 * dt) binding_ = "output";
+  return landed;
 }
 
 }  // namespace jetsph

@@ -1,8 +1,12 @@
-// The incompressible SPH step of the paper, as named stages (see README, "The step"):
-//   emit -> neighbours -> surface -> prepare -> accelerate -> timestep -> predict
-//   -> homogenise -> correct -> project_velocity -> remove
+// The incompressible SPH step of the paper, as named stages:
+//   surface -> prepare -> accelerate -> timestep -> predict -> emit -> neighbours -> homogenise
+//   -> correct -> project_velocity -> finish_velocity -> remove
 // predict: v* = v + dt a, x* = x + dt v*;  homogenise: positions corrected until every
 // non-surface density is within the tolerance (paper §2.1);  correct: v = (x - x_old) / dt.
+// The neighbour lists are built once per step, after the particles moved and the inflow added its
+// new ones; the homogenisation's corrections stay within their skin, so the same lists serve the
+// rest of the step and the next step's surface, prepare and accelerate (a rebuild happens only if
+// a correction moved a particle farther). Removal compacts the lists with the particles.
 #pragma once
 #include <memory>
 #include <string>
@@ -14,16 +18,13 @@
 #include "scene.hpp"
 #include "stage_timer.hpp"
 #include "state.hpp"
+#include "time_step.hpp"
 
 namespace jetsph {
 
-struct TimeStepLimits {  // each limit on dt, seconds; infinity when it does not apply
-  double cfl = 0, force = 0, effects = 0, max_dt = 0;
-  std::string binding;   // which limit set the last dt
-};
-
 struct StepReport {
-  HomogeniseResult homogenise;
+  HomogeniseResult homogenise;  // the position correction
+  int projection_products = 0;  // CG products of the velocity projection
   std::size_t surface_particles = 0;
 };
 
@@ -53,6 +54,8 @@ class Solver {
 
  private:
   double choose_dt(double t_stop);
+  void predict(double dt);
+  void correct(double dt);
   void run_stage(std::size_t slot, unsigned stage);
 
   State s_;
@@ -60,12 +63,13 @@ class Solver {
   Neighbours nb_;
   Homogeniser homogeniser_;
   StageTimer timer_;
-  double cfl_, max_dt_;
+  double cfl_, max_travel_, max_dt_;
   double dt_fault_ = 1.0;  // JETSPH_FAULT=dt-times:F (fault.hpp), 1 in every normal run
   bool project_velocity_;
   bool has_remove_ = false;  // an effect deletes particles (it reads the connected sets)
   std::string binding_;
   std::vector<Vec3> x_old_;
+  std::vector<std::uint8_t> keep_;  // the remove stage's marks: 0 = delete
   std::vector<std::size_t> effect_slot_;
   std::size_t t_emit_, t_neighbours_, t_surface_, t_prepare_, t_accelerate_, t_timestep_, t_predict_,
       t_homogenise_, t_correct_, t_project_, t_finish_, t_remove_;
@@ -73,5 +77,9 @@ class Solver {
 
 // State from a scene: kernel, mass, viscosity; particles from the kind.
 State initial_state(const Scene& scene);
+
+// particles.perturbation_seed: displaces every fluid particle by a vector of length 1e-9 d0 in a
+// direction drawn from the seed (splitmix64, the same on every machine), after the kind built them.
+void perturb_initial_positions(const Scene& scene, State& s);
 
 }  // namespace jetsph

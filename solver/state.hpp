@@ -88,7 +88,7 @@ struct State {
   double m = 0;      // particle mass, calibrated so a full lattice has rho = rho0
   double mu = 0;     // dynamic viscosity rho0 * nu
   double t = 0;
-  double dt = 0;     // the step just taken
+  double dt = 0;     // the step being taken (set once chosen), after it the step just taken
   std::int64_t step = 0;
   std::int64_t next_id = 0;
 };

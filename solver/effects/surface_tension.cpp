@@ -40,18 +40,18 @@ std::pair<Vec3, Vec3> arbitrary_tangents(const Vec3& n) {
 // eps = 0.035, where the surface rows restructure on the lattice and the P_L pattern inverts
 // (two pairs: -4.6 %); the mode-2 drop at 7 d0 decays 15 1/s (two pairs 6, Lamb 5); a coarse jet
 // forced at 25 Hz still gives an irregular H(t) (7.4 Hz dominant, C = 4.05). So it is an option.
-std::pair<Vec3, Vec3> SurfaceTension::principal_tangents(const State& s, const NeighbourList& F, std::size_t i) const {
+std::pair<Vec3, Vec3> SurfaceTension::principal_tangents(const State& s, const SupportPairs& P, std::size_t i) const {
   const auto& f = s.fluid;
   const Vec3& ni = n_smooth_[i];
   Vec3 t1 = tangent_of(ni);
   const Vec3 t2 = ni.cross(t1);
   Eigen::Matrix2d M = Eigen::Matrix2d::Zero(), N = Eigen::Matrix2d::Zero();
-  for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-    const std::uint32_t j = F.index[k];
+  for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+    const std::uint32_t j = P.j(k);
     const Vec3& nj = n_smooth_[j];
     if (nj.squaredNorm() == 0.0) continue;
     const Vec3 xji = s.box.minimum_image(f.x[j] - f.x[i]);
-    const double w = s.kernel.W(xji.norm());
+    const double w = P.W(k);
     const Eigen::Vector2d u(xji.dot(t1), xji.dot(t2)), dn(nj.dot(t1), nj.dot(t2));
     M += w * u * u.transpose();
     N += w * dn * u.transpose();
@@ -67,7 +67,7 @@ std::pair<Vec3, Vec3> SurfaceTension::principal_tangents(const State& s, const N
 
 void SurfaceTension::prepare(State& s, const Neighbours& nb) {
   const auto& f = s.fluid;
-  const auto& F = nb.fluid();
+  const SupportPairs& P = nb.support();
   const std::size_t n = f.size();
   n_smooth_.resize(n);
   kappa_.resize(n);
@@ -85,12 +85,8 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
       continue;
     }
     Vec3 sum = s.kernel.W(0.0) * f.n[i];
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-      const std::uint32_t j = F.index[k];
-      if (!f.surface[j]) continue;
-      const double r2 = s.box.minimum_image(f.x[i] - f.x[j]).squaredNorm();
-      if (!s.kernel.outside(r2)) sum += s.kernel.W(std::sqrt(r2)) * f.n[j];
-    }
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k)
+      if (f.surface[P.j(k)]) sum += P.W(k) * f.n[P.j(k)];
     const double len = sum.norm();
     n_smooth_[i] = len > 0 ? Vec3(sum / len) : Vec3::Zero();
   }
@@ -106,7 +102,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     // orthogonal planes; by Euler's theorem every orthogonal pair has the same kappa_1 + kappa_2,
     // so more pairs average the same quantity over more neighbours (measured: less lattice bias).
     // One pair: the paper's two orthogonal planes, laid along the principal directions.
-    const auto [e1, e2] = plane_pairs_ == 1 ? principal_tangents(s, F, i) : arbitrary_tangents(ni);
+    const auto [e1, e2] = plane_pairs_ == 1 ? principal_tangents(s, P, i) : arbitrary_tangents(ni);
     // Normal curvature of the particle-centre surface in each plane, kappa(phi_p).
     // kappa(phi) = A + B cos 2phi + C sin 2phi (Euler), fitted by least squares: the angles are
     // equally spaced over [0, pi), so A, B and C decouple.
@@ -117,13 +113,13 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
       const Vec3 tk = std::cos(phi) * e1 + std::sin(phi) * e2;
       const Vec3 plane_normal = ni.cross(tk);  // the plane contains n_i and t_k
       double num = 0, den = 0;
-      for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-        const std::uint32_t j = F.index[k];
+      for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+        const std::uint32_t j = P.j(k);
         const Vec3& nj = n_smooth_[j];
         if (nj.squaredNorm() == 0.0) continue;
         const Vec3 xji = s.box.minimum_image(f.x[j] - f.x[i]);
         const double r = std::abs(xji.dot(plane_normal));
-        if (r > h || xji.squaredNorm() > s.kernel.support * s.kernel.support) continue;
+        if (r > h) continue;
         const double H = std::cos(std::numbers::pi * r / (2 * h));  // eq. 2
         const double sj = xji.dot(tk), zj = xji.dot(ni);
         double a = nj.dot(tk), b = nj.dot(ni);
@@ -170,12 +166,10 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     J_surface_[i] = 0;
     if (n_smooth_[i].squaredNorm() == 0.0) continue;
     double sumW = s.kernel.W(0.0), sum = sumW * kappa_[i], sumJ = sumW * area_ratio_[i];
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-      const std::uint32_t j = F.index[k];
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const std::uint32_t j = P.j(k);
       if (n_smooth_[j].squaredNorm() == 0.0) continue;
-      const double r2 = s.box.minimum_image(f.x[i] - f.x[j]).squaredNorm();
-      if (s.kernel.outside(r2)) continue;
-      const double W = s.kernel.W(std::sqrt(r2));
+      const double W = P.W(k);
       sumW += W;
       sum += W * kappa_[j];
       sumJ += W * area_ratio_[j];
@@ -213,7 +207,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   // kick the mode; from the exact eigenmode, 0.6.0: -5.3 %). J -> 1 as d0 kappa -> 0: it changes
   // only the first-order error.
   const auto& f = s.fluid;
-  const auto& F = nb.fluid();
+  const SupportPairs& P = nb.support();
   const std::size_t n = f.size();
   psi_.resize(n);
   J_band_.resize(n);
@@ -225,12 +219,10 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
       sumWP = sumW * PL_[i];
       sumWJ = sumW * J_surface_[i];
     }
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-      const std::uint32_t j = F.index[k];
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const std::uint32_t j = P.j(k);
       if (PL_[j] == 0.0) continue;
-      const double r2 = s.box.minimum_image(f.x[i] - f.x[j]).squaredNorm();
-      if (s.kernel.outside(r2)) continue;
-      const double W = s.kernel.W(std::sqrt(r2));
+      const double W = P.W(k);
       sumW += W;
       sumWP += W * PL_[j];
       sumWJ += W * J_surface_[j];
@@ -251,12 +243,9 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 g = Vec3::Zero();
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-      const std::uint32_t j = F.index[k];
-      if (psi_[j] == psi_[i]) continue;
-      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[j]);
-      const double r2 = xij.squaredNorm();
-      if (!s.kernel.outside(r2)) g += (psi_[j] - psi_[i]) * s.kernel.gradW(xij, std::sqrt(r2));
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const std::uint32_t j = P.j(k);
+      if (psi_[j] != psi_[i]) g += ((psi_[j] - psi_[i]) * P.g(k)) * s.box.minimum_image(f.x[i] - f.x[j]);
     }
     grad[i] = g;
     needs_correction_[i] = g != Vec3::Zero();

@@ -62,6 +62,7 @@ class SurfaceTension final : public Effect {
   void accelerate(State& s, const Neighbours& nb) override;
   void finish_velocity(State& s, const Neighbours& nb) override;
   double time_step_limit(const State& s) const override;
+  std::string time_step_label() const override { return "capillary"; }
 
   // Per-particle fields this effect owns (zero away from the surface).
   const std::vector<double>& laplace_pressure() const { return PL_; }
@@ -70,7 +71,7 @@ class SurfaceTension final : public Effect {
 
 
  private:
-  std::pair<Vec3, Vec3> principal_tangents(const State& s, const NeighbourList& F, std::size_t i) const;
+  std::pair<Vec3, Vec3> principal_tangents(const State& s, const SupportPairs& P, std::size_t i) const;
   double gamma_, capillary_factor_;
   int plane_pairs_;
   VelocityFilter velocity_filter_;

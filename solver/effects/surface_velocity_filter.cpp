@@ -18,9 +18,8 @@ bool solve_fit(const Eigen::Matrix<double, 10, 10>& M, const Eigen::Matrix<doubl
 
 void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilter& eps, std::vector<Vec3>& scratch) {
   auto& f = s.fluid;
-  const auto& F = nb.fluid();
+  const SupportPairs& P = nb.support();
   scratch = f.v;  // every fit reads the unfiltered velocities: independent of the order
-  const double support2 = s.kernel.support * s.kernel.support;
   const double w0 = s.kernel.W(0.0);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
@@ -31,11 +30,10 @@ void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilte
     Eigen::Matrix<double, 10, 3> B = Eigen::Matrix<double, 10, 3>::Zero();
     M(0, 0) = w0;
     B.row(0) = w0 * scratch[i].transpose();
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-      const std::uint32_t j = F.index[k];
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const std::uint32_t j = P.j(k);
       const Vec3 xji = s.box.minimum_image(f.x[j] - f.x[i]);
-      if (xji.squaredNorm() >= support2) continue;
-      const double w = s.kernel.W(xji.norm());
+      const double w = P.W(k);
       const Vec3 d = xji / s.d0;
       Eigen::Matrix<double, 10, 1> p;
       p << 1.0, d.x(), d.y(), d.z(), d.x() * d.x(), d.y() * d.y(), d.z() * d.z(), d.x() * d.y(), d.x() * d.z(), d.y() * d.z();

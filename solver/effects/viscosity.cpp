@@ -9,8 +9,7 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
   const auto& v = s.fluid.v;
   const auto& rho = s.fluid.rho;
   auto& a = s.fluid.a;
-  const auto& F = nb.fluid();
-  const auto& Wl = nb.wall();
+  const SupportPairs& P = nb.support();
   const double two_mu_m = 2.0 * s.mu * s.m;  // (mu_i + mu_j) m, one fluid
   const auto& WF = nb.wall_fluid();
   vw_.resize(s.walls.size());
@@ -29,22 +28,16 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < x.size(); ++i) {
     Vec3 sum = Vec3::Zero();
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-      const std::uint32_t j = F.index[k];
-      const Vec3 xij = s.box.minimum_image(x[i] - x[j]);
-      const double r2 = xij.squaredNorm();
-      if (s.kernel.outside(r2)) continue;
-      const double r = std::sqrt(r2);
-      const double xgradW = r * s.kernel.dWdr(r);  // x_ij . grad_i W_ij
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const std::uint32_t j = P.j(k);
+      const double r2 = s.box.minimum_image(x[i] - x[j]).squaredNorm();
+      const double xgradW = P.g(k) * r2;  // x_ij . grad_i W_ij
       sum += (xgradW / (rho[j] * (r2 + eta2_))) * (v[i] - v[j]);
     }
-    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
-      const std::uint32_t w = Wl.index[k];
-      const Vec3 xiw = s.box.minimum_image(x[i] - s.walls.x[w]);
-      const double r2 = xiw.squaredNorm();
-      if (s.kernel.outside(r2)) continue;
-      const double r = std::sqrt(r2);
-      sum += (r * s.kernel.dWdr(r) / (s.rho0 * (r2 + eta2_))) * (v[i] - vw_[w]);
+    for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
+      const std::uint32_t w = P.w(k);
+      const double r2 = s.box.minimum_image(x[i] - s.walls.x[w]).squaredNorm();
+      sum += (P.wall_g(k) * r2 / (s.rho0 * (r2 + eta2_))) * (v[i] - vw_[w]);
     }
     a[i] += (two_mu_m / rho[i]) * sum;
   }

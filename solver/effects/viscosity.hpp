@@ -19,6 +19,7 @@ class Viscosity final : public Effect {
   unsigned stages() const override { return kAccelerate; }
   void accelerate(State& s, const Neighbours& nb) override;
   double time_step_limit(const State& s) const override;
+  std::string time_step_label() const override { return "viscous"; }
   bool needs_wall_fluid_lists() const override { return true; }
 
  private:

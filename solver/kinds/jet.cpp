@@ -16,6 +16,9 @@ std::vector<KeySpec> Jet::schema() {
           {"jet.pulsation_period", Type::Real, Value{0.05}, positive(), "T [s] (paper: 0.05 s)"},
           {"jet.domain_length", Type::Real, Value{0.1}, positive(),
            "liquid farther than this below the exit is removed [m]"},
+          {"jet.drop_removal_distance", Type::Real, Value{6e-3}, positive(),
+           "a detached piece is removed once it is this far below the attached column's end [m] (keep it above "
+           "the distance a drop falls in two observe intervals, so that every piece is counted first)"},
           {"jet.min_drop_diameter", Type::Real, Value{0.0}, non_negative(),
            "smallest detached drop that counts as a pinch-off [m]; 0: half the nozzle diameter"}};
 }
@@ -27,6 +30,7 @@ void Jet::build(const Scene& scene, State& s) {
   R_ = 0.5 * scene.real("jet.nozzle_diameter");
   length_ = static_cast<double>(nz) * d0;
   domain_ = scene.real("jet.domain_length");
+  drop_removal_ = scene.real("jet.drop_removal_distance");
   nu_ = scene.real("fluid.kinematic_viscosity");
   gamma_ = scene.real("fluid.surface_tension");
   rho_ = scene.real("fluid.density");
@@ -48,7 +52,7 @@ void Jet::build(const Scene& scene, State& s) {
       if (c.norm() < R_) columns_.push_back(c);
     }
   inlet_z_ = cell_centre(nz - 1, d0);
-  NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, columns_);
+  NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_);
   for (long k = 0; k < nz; ++k)
     for (long j = -reach; j < reach; ++j)
       for (long i = -reach; i < reach; ++i) {
@@ -65,7 +69,7 @@ void Jet::build(const Scene& scene, State& s) {
 
 std::vector<std::unique_ptr<Effect>> Jet::own_effects(const Scene&, const State& s) {
   std::vector<std::unique_ptr<Effect>> out;
-  out.push_back(std::make_unique<NozzleInflow>(R_, s.d0, pulsation_, inlet_z_, domain_, columns_));
+  out.push_back(std::make_unique<NozzleInflow>(R_, s.d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_));
   return out;
 }
 

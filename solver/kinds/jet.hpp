@@ -2,7 +2,8 @@
 // nozzle_length, exit plane at z = 0, the jet pointing down (-z). The nozzle starts full of liquid
 // moving with the Poiseuille profile; the inflow (nozzle_inflow.hpp) keeps it so, with the mean
 // velocity ubar(t) = mean_velocity + pulsation_amplitude sin(2 pi t / pulsation_period) (eq. 4).
-// Liquid farther than domain_length below the exit is removed. Gravity, viscosity and surface
+// A detached piece is removed once it is drop_removal_distance below the attached column's end,
+// and any liquid farther than domain_length below the exit. Gravity, viscosity and surface
 // tension are the scene's [effects]; gravity acts only outside the nozzle.
 // Observables (pinch_off.hpp): the column length H(t) of the liquid attached to the nozzle, and the
 // pinch-off events (t, L, volume); detached pieces smaller than a drop of jet.min_drop_diameter
@@ -41,7 +42,7 @@ class Jet final : public Kind {
   void load(const Archive& ar, const std::string& prefix) override;
 
  private:
-  double R_ = 0, length_ = 0, domain_ = 0, nu_ = 0, gamma_ = 0, rho_ = 0, inlet_z_ = 0;
+  double R_ = 0, length_ = 0, domain_ = 0, drop_removal_ = 0, nu_ = 0, gamma_ = 0, rho_ = 0, inlet_z_ = 0;
   Pulsation pulsation_;
   std::vector<Eigen::Vector2d> columns_;
   PinchOffObserver observer_{0.0};

@@ -82,14 +82,14 @@ TEST(Checkpoint, ResumeIsBitIdenticalForEveryKind) {
   }
 }
 
-// A coarse jet for 0.03 s (about 6 s of wall time on 2 cores), interrupted and resumed to the end.
+// A coarse jet for 0.06 s (about 6 s of wall time on 2 cores, 360 steps), interrupted and resumed to the end.
 class Interrupted : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     reference_ = fresh("ckpt-reference");
     ASSERT_EQ(run("run " + jet_ + " --out " + reference_.string()), 0);
   }
-  static inline const std::string jet_ = kScenes + "/jet-steady-coarse.toml --quiet --set scene.end_time=0.03 "
+  static inline const std::string jet_ = kScenes + "/jet-steady-coarse.toml --quiet --set scene.end_time=0.06 "
                                                    "--set output.checkpoint_interval=0.005";
   static inline fs::path reference_;
 };
@@ -100,7 +100,7 @@ TEST_F(Interrupted, BySigtermThenResumed) {
   const auto m = metrics(out);
   EXPECT_EQ(m["stop_reason"], "SIGTERM");
   EXPECT_FALSE(m["finished"].get<bool>());
-  EXPECT_LT(m["simulated_time"].get<double>(), 0.03);
+  EXPECT_LT(m["simulated_time"].get<double>(), 0.06);
   ASSERT_EQ(run("run " + jet_ + " --out " + out.string() + " --resume"), 0);
   expect_same_run(reference_, out, "SIGTERM");
 }
@@ -214,7 +214,7 @@ TEST(Frames, XdmfIndexIsWellFormedAndPointsAtExistingDatasets) {
   const fs::path out = fresh("frames");
   const std::string jet = kScenes + "/jet-steady-coarse.toml --quiet --set scene.end_time=0.02 "
                                     "--set output.frame_interval=0.005 --out " + out.string();
-  ASSERT_EQ(run("run " + jet + " --max-steps 120"), 4);
+  ASSERT_EQ(run("run " + jet + " --max-steps 50"), 4);
   ASSERT_EQ(run("run " + jet + " --resume"), 0);
   const fs::path xdmf = out / "frames" / "frames.xdmf";
   ASSERT_EQ(std::system(("python3 -c 'import xml.etree.ElementTree as E; E.parse(\"" + xdmf.string() + "\")'").c_str()), 0)

@@ -54,7 +54,7 @@ TEST(Jetsweep, FourCasesRunAndTheQueryAgreesWithEachCasesMetrics) {
 
 TEST(Jetsweep, KillNineOfTheRunnerMidStudyThenRunAgain) {
   const fs::path dir = fresh("kill9"), out = dir / "out.txt";
-  const fs::path study = tiny_study(dir, 0.04);
+  const fs::path study = tiny_study(dir, 0.1);
   const std::string results = " --results " + (dir / "results").string();
   const fs::path code = dir / "code";
   // The runner is killed 5 s in: its two running cases get SIGTERM (parent-death signal),

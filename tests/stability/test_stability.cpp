@@ -113,11 +113,15 @@ TEST(Stability, LooseAndTightHomogenisationTolerance) {
 }
 
 TEST(Stability, LargestTimeStepFactors) {
-  // time.cfl = 1 (dt = d0 / |v|max), the largest the schema accepts, on the fastest jet, where the
-  // CFL limit binds; and effects.surface_tension.capillary_factor = 1, its largest, on the stiff drop.
-  const auto jet = run(kSteady, "cfl1", {"jet.mean_velocity=1.7", "time.cfl=1.0", "scene.end_time=0.015"});
+  // time.cfl = 1 and time.max_travel = 1 (a particle moves up to its distance to a neighbour, and up
+  // to d0, in one step), the largest the schema accepts, on the fastest jet, where these limits bind
+  // (travel: the head falls at up to 3.4 m/s); and effects.surface_tension.capillary_factor = 1, its
+  // largest, on the stiff drop.
+  const auto jet = run(kSteady, "cfl1", {"jet.mean_velocity=1.7", "time.cfl=1.0", "time.max_travel=1.0",
+                                         "scene.end_time=0.015"});
   expect_stable(jet, 0.01, "cfl 1");
-  EXPECT_GT(jet.m["dt_binding"].value("cfl", 0), jet.m["steps"].get<int>() / 2) << jet.m["dt_binding"].dump();
+  EXPECT_GT(jet.m["dt_binding"].value("cfl", 0) + jet.m["dt_binding"].value("travel", 0), jet.m["steps"].get<int>() / 2)
+      << jet.m["dt_binding"].dump();
   const auto drop = run("drop.toml", "capillary1",
                         {"fluid.surface_tension=7.28", "effects.surface_tension.capillary_factor=1.0",
                          "scene.end_time=4e-4", "output.observe_interval=4e-5"});

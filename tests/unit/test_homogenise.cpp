@@ -21,11 +21,19 @@ double second_moment(const State& s) {
 }  // namespace
 
 TEST(Homogenise, LatticeIsCalibratedToTheReferenceDensity) {
+  // The mass: a particle inside a full lattice has rho0, to double precision (the kernel sum taken
+  // here in double from the distances). compute_density sums the support pairs' kernel values,
+  // which are stored in single precision: it agrees to 1e-6 (60 terms of relative rounding 6e-8).
   State s = test::lattice(9, true);
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
   detect_surface(s, nb);
-  EXPECT_LT(compute_density(s, nb), 1e-12);
+  const std::size_t i = s.fluid.size() / 2;
+  double sum = s.kernel.W(0.0);
+  for (std::size_t j = 0; j < s.fluid.size(); ++j)
+    if (j != i) sum += s.kernel.W(s.box.minimum_image(s.fluid.x[i] - s.fluid.x[j]).norm());
+  EXPECT_LT(std::abs(s.m * sum / s.rho0 - 1.0), 1e-12);
+  EXPECT_LT(compute_density(s, nb), 1e-6);
 }
 
 TEST(Homogenise, PerturbedPeriodicLatticeReachesTheTolerance) {

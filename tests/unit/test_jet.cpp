@@ -119,14 +119,14 @@ TEST(NozzleInflow, InjectsTheVolumeOfTheMeanVelocity) {
         const Eigen::Vector2d c((i + 0.5) * d0, (j + 0.5) * d0);
         if (c.norm() < R) columns.push_back(c);
       }
-    NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, columns);
+    NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, 0.1, columns);
     const double dt = 50e-6;
-    for (int step = 0; step < 2000; ++step) {
-      inflow.emit(s);
+    for (int step = 0; step < 2000; ++step) {  // as Solver::step orders them
       for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.x[i] += dt * s.fluid.v[i];  // predict()
+      s.dt = dt;
+      inflow.emit(s);
       s.t += dt;
     }
-    inflow.emit(s);
     const double expected = p.integral(0, s.t) * std::numbers::pi * R * R;
     EXPECT_NEAR(inflow.injected_volume(s) / expected, 1.0, 0.01) << "amplitude " << p.amplitude;
     EXPECT_NEAR(inflow.expected_volume() / expected, 1.0, 1e-3) << "the left Riemann sum of the steps";
@@ -145,10 +145,12 @@ TEST(NozzleInflow, RemovesDetachedPiecesWholeAndCutsTheAttachedColumnAtTheDomain
   for (int k = 0; k < 10; ++k) s.fluid.add(Vec3(10 * d0, 0, -(15.5 + k) * d0), Vec3::Zero(), s.next_id++);
   for (int k = 0; k < 5; ++k) s.fluid.add(Vec3(-10 * d0, 0, -(5.5 + k) * d0), Vec3::Zero(), s.next_id++);
   const std::size_t before = s.fluid.size();
-  NozzleInflow inflow(1.5e-3, d0, Pulsation{0.38, 0.0, 0.05}, 3.5 * d0, 20 * d0, {});
+  NozzleInflow inflow(1.5e-3, d0, Pulsation{0.38, 0.0, 0.05}, 3.5 * d0, 20 * d0, 100 * d0, {});
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
-  inflow.remove(s, nb);
+  std::vector<std::uint8_t> keep(s.fluid.size(), 1);
+  inflow.remove(s, nb, keep);
+  s.fluid.compact(keep);
   EXPECT_EQ(inflow.removed(), 15);
   EXPECT_EQ(s.fluid.size(), before - 15);
   double lowest_attached = 0;

@@ -109,3 +109,32 @@ TEST(Neighbours, ShortPeriodIsAnInputError) {
   State s = test::lattice(5, true);  // 5 d0 < 3 neighbour radii
   EXPECT_THROW(Neighbours nb(s, kSkinRatio * s.d0), InputError);
 }
+
+TEST(Neighbours, CompactedListsEqualARebuildWithoutTheRemovedParticles) {
+  // Removal compacts the lists instead of rebuilding them (Neighbours::compact): every row, in its
+  // order (which fixes every sum), must equal the row a build from the compacted positions gives,
+  // fluid-fluid, fluid-wall and wall-fluid alike. Reference: that build, exact.
+  State s = test::lattice(8, false, 0.3);
+  for (int i = -4; i < 12; ++i)
+    for (int j = -4; j < 12; ++j) s.walls.add(s.d0 * Vec3(i, j, -1.5));
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.request_wall_fluid();
+  nb.build(s);
+  std::vector<std::uint8_t> keep(s.fluid.size(), 1);
+  for (std::size_t i = 0; i < keep.size(); i += 3) keep[i] = 0;
+  s.fluid.compact(keep);
+  nb.compact(keep);
+  EXPECT_TRUE(nb.valid_for(s));
+  Neighbours fresh(s, kSkinRatio * s.d0);
+  fresh.request_wall_fluid();
+  fresh.build(s);
+  auto rows = [](const NeighbourList& l) {
+    std::vector<std::vector<std::uint32_t>> out;
+    for (std::size_t i = 0; i < l.rows(); ++i) out.emplace_back(l.index.begin() + l.begin(i), l.index.begin() + l.end(i));
+    return out;
+  };
+  EXPECT_EQ(rows(nb.fluid()), rows(fresh.fluid()));
+  EXPECT_EQ(rows(nb.wall()), rows(fresh.wall()));
+  EXPECT_EQ(rows(nb.wall_fluid()), rows(fresh.wall_fluid()));
+  EXPECT_GT(nb.fluid().pairs(), 0u);
+}
