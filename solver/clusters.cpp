@@ -48,7 +48,7 @@ void connected_roots(const State& s, const Neighbours& nb, double link, std::vec
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
       const std::uint32_t j = P.j(k);
-      if (j < i && (every_pair || s.box.minimum_image(s.fluid.x[i] - s.fluid.x[j]).squaredNorm() < link2))
+      if (j < i && (every_pair || P.x(k).squaredNorm() < link2))
         unite(parent, static_cast<std::uint32_t>(i), j);
     }
 #pragma omp parallel for schedule(static)

@@ -75,9 +75,9 @@ void Homogeniser::gradient_sums(const State& s, const Neighbours& nb) {
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
     Vec3 G = Vec3::Zero();
-    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) G += P.g(k) * s.box.minimum_image(f.x[i] - f.x[P.j(k)]);
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) G += P.g(k) * P.x(k);
     for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k)
-      G += P.wall_g(k) * s.box.minimum_image(f.x[i] - s.walls.x[P.w(k)]);
+      G += P.wall_g(k) * P.wall_x(k);
     G_[i] = G;
   }
 }
@@ -110,6 +110,63 @@ int Homogeniser::conjugate_gradients(const State& s, const SupportPairs& P, doub
   return products;
 }
 
+namespace {
+// The pair sums of the CG products for one row i, over its support pairs (g_ij = g_k x_ij), in
+// local scalars: the accumulators must stay in registers (as Eigen vectors, or sums the compiler
+// kept on the stack, every pair waited on a store-to-load round trip).
+
+// sum_j lambda_j L_j g_ij (corrected) or sum_j lambda_j g_ij.
+template <bool Corrected>
+Vec3 transposed_row(const SupportPairs& P, std::size_t i, const double* lambda, const Eigen::Matrix3d* L) {
+  const float *gk = P.g_data(), *x0 = P.x(0), *x1 = P.x(1), *x2 = P.x(2);
+  const std::uint32_t* js = P.j_data();
+  double d0 = 0, d1 = 0, d2 = 0;
+  for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+    const std::uint32_t j = js[k];
+    const double w = lambda[j] * gk[k];
+    const double g0 = w * x0[k], g1 = w * x1[k], g2 = w * x2[k];
+    if constexpr (Corrected) {
+      const double* Lj = L[j].data();  // column-major
+      d0 += Lj[0] * g0 + Lj[3] * g1 + Lj[6] * g2;
+      d1 += Lj[1] * g0 + Lj[4] * g1 + Lj[7] * g2;
+      d2 += Lj[2] * g0 + Lj[5] * g1 + Lj[8] * g2;
+    } else {
+      d0 += g0;
+      d1 += g1;
+      d2 += g2;
+    }
+  }
+  return {d0, d1, d2};
+}
+
+// Corrected: tr(L_i^T Q), Q = sum_j y_j g_ij^T, i.e. sum_j (L_i g_ij) . y_j; else sum_j g_ij . y_j.
+template <bool Corrected>
+double row_product(const SupportPairs& P, std::size_t i, const Vec3* y, const Eigen::Matrix3d* L) {
+  const float *gk = P.g_data(), *x0 = P.x(0), *x1 = P.x(1), *x2 = P.x(2);
+  const std::uint32_t* js = P.j_data();
+  if constexpr (Corrected) {
+    double q00 = 0, q01 = 0, q02 = 0, q10 = 0, q11 = 0, q12 = 0, q20 = 0, q21 = 0, q22 = 0;
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const double* yj = y[js[k]].data();
+      const double g0 = gk[k] * x0[k], g1 = gk[k] * x1[k], g2 = gk[k] * x2[k];
+      q00 += yj[0] * g0, q01 += yj[0] * g1, q02 += yj[0] * g2;
+      q10 += yj[1] * g0, q11 += yj[1] * g1, q12 += yj[1] * g2;
+      q20 += yj[2] * g0, q21 += yj[2] * g1, q22 += yj[2] * g2;
+    }
+    const double* Li = L[i].data();  // column-major: L(r, q) = Li[r + 3 q]
+    return Li[0] * q00 + Li[3] * q01 + Li[6] * q02 + Li[1] * q10 + Li[4] * q11 + Li[7] * q12 + Li[2] * q20 +
+           Li[5] * q21 + Li[8] * q22;
+  } else {
+    double sum = 0;
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const double* yj = y[js[k]].data();
+      sum += gk[k] * (x0[k] * yj[0] + x1[k] * yj[1] + x2[k] * yj[2]);
+    }
+    return sum;
+  }
+}
+}  // namespace
+
 // y = J^T lambda: y_i = c [sum_j (lambda_i + lambda_j) grad_i W_ij + sum_w lambda_i grad_i W_iw]
 //                     = c [lambda_i G_i + sum_j lambda_j grad_i W_ij],
 // G_i = sum_j grad_i W_ij + sum_w grad_i W_iw (gradient_sums); corrected (L, the rate rows):
@@ -124,45 +181,15 @@ void Homogeniser::apply_JT(const State& s, const SupportPairs& P, const std::vec
       y[i] = Vec3::Zero();
       continue;
     }
-    // The pair sum in three scalars: an Eigen Vec3 accumulator was kept on the stack, a
-    // store-to-load round trip per pair on the loop's critical path.
-    double d0 = 0, d1 = 0, d2 = 0;
-    if (corrected_) {
-      for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-        const std::uint32_t j = P.j(k);
-        const double lj = lambda[j];
-        if (lj == 0.0) continue;
-        const Vec3 g = P.g(k) * s.box.minimum_image(f.x[i] - f.x[j]);
-        const Eigen::Matrix3d& L = L_[j];
-        d0 += lj * (L(0, 0) * g[0] + L(0, 1) * g[1] + L(0, 2) * g[2]);
-        d1 += lj * (L(1, 0) * g[0] + L(1, 1) * g[1] + L(1, 2) * g[2]);
-        d2 += lj * (L(2, 0) * g[0] + L(2, 1) * g[1] + L(2, 2) * g[2]);
-      }
-    } else {
-      for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-        const std::uint32_t j = P.j(k);
-        const double lj = lambda[j];
-        if (lj == 0.0) continue;
-        const Vec3 g = P.g(k) * s.box.minimum_image(f.x[i] - f.x[j]);
-        d0 += lj * g[0];
-        d1 += lj * g[1];
-        d2 += lj * g[2];
-      }
-    }
-    Vec3 d(d0, d1, d2);
-    if (corrected_) {
-      if (lambda[i] != 0.0) d += lambda[i] * (L_[i] * G_[i]);
-    } else {
-      d += lambda[i] * G_[i];
-    }
+    const Vec3 d = corrected_ ? Vec3(transposed_row<true>(P, i, lambda.data(), L_.data()) + lambda[i] * (L_[i] * G_[i]))
+                              : Vec3(transposed_row<false>(P, i, lambda.data(), nullptr) + lambda[i] * G_[i]);
     y[i] = c * d;
   }
 }
 
 // Ap = (J J^T + eps) p on the active rows, y = J^T p:
 //   (J y)_i = c [sum_j g_ij . (y_i - y_j) + sum_w g_iw . y_i] = c [G_i . y_i - sum_j g_ij . y_j],
-// g = grad_i W, or L_i grad_i W when corrected: then G_i becomes L_i G_i and the pair sum
-// (L_i^T applied to) sum_j y_j^T g_ij.
+// g = grad_i W, or L_i grad_i W when corrected: then G_i becomes L_i G_i.
 void Homogeniser::apply_A(const State& s, const SupportPairs& P, const std::vector<double>& p,
                           std::vector<double>& Ap) {
   apply_JT(s, P, p, y_);
@@ -175,30 +202,8 @@ void Homogeniser::apply_A(const State& s, const SupportPairs& P, const std::vect
       Ap[i] = 0;
       continue;
     }
-    double sum = 0;
-    if (corrected_) {
-      // Q = sum_j y_j g_ij^T in nine scalars (an Eigen 3x3 temporary per pair went through the
-      // stack and stalled on store forwarding); the row is (L_i g_ij) . y_j = tr(L_i^T y_j g_ij^T).
-      double Q[3][3] = {};
-      for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-        const std::uint32_t j = P.j(k);
-        const Vec3 g = P.g(k) * s.box.minimum_image(f.x[i] - f.x[j]);
-        const Vec3& yj = y_[j];
-        for (int r = 0; r < 3; ++r)
-          for (int q = 0; q < 3; ++q) Q[r][q] += yj[r] * g[q];
-      }
-      const Eigen::Matrix3d& L = L_[i];
-      double trace = 0;
-      for (int r = 0; r < 3; ++r)
-        for (int q = 0; q < 3; ++q) trace += L(r, q) * Q[r][q];
-      sum = (L * G_[i]).dot(y_[i]) - trace;
-    } else {
-      for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-        const std::uint32_t j = P.j(k);
-        sum -= P.g(k) * s.box.minimum_image(f.x[i] - f.x[j]).dot(y_[j]);
-      }
-      sum += G_[i].dot(y_[i]);
-    }
+    const double sum = corrected_ ? (L_[i] * G_[i]).dot(y_[i]) - row_product<true>(P, i, y_.data(), L_.data())
+                                  : G_[i].dot(y_[i]) - row_product<false>(P, i, y_.data(), nullptr);
     Ap[i] = c * sum + eps * p[i];
   }
 }
@@ -231,12 +236,12 @@ HomogeniseResult Homogeniser::run(State& s, Neighbours& nb) {
       double sum2 = 0;
       if (active_[i]) {
         for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-          const Vec3 g = (c * P.g(k)) * s.box.minimum_image(f.x[i] - f.x[P.j(k)]);
+          const Vec3 g = (c * P.g(k)) * P.x(k);
           grad_i += g;
           sum2 += g.squaredNorm();
         }
         for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k)
-          grad_i += (c * P.wall_g(k)) * s.box.minimum_image(f.x[i] - s.walls.x[P.w(k)]);
+          grad_i += (c * P.wall_g(k)) * P.wall_x(k);
       }
       diag_[i] = grad_i.squaredNorm() + sum2 + eps;
       lambda_[i] = 0;
@@ -284,13 +289,13 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
     KernelMoment M;
     Vec3 G = Vec3::Zero();
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[P.j(k)]);
+      const Vec3 xij = P.x(k);
       const Vec3 g = P.g(k) * xij;
       M.add(c * g, xij);
       G += g;
     }
     for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
-      const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[P.w(k)]);
+      const Vec3 xiw = P.wall_x(k);
       const Vec3 g = P.wall_g(k) * xiw;
       M.add(c * g, xiw);
       G += g;
@@ -302,14 +307,14 @@ int Homogeniser::project_velocity(State& s, const Neighbours& nb, double dt) {
     Vec3 grad_i = Vec3::Zero();
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
       const std::uint32_t j = P.j(k);
-      const Vec3 g = (c * P.g(k)) * (L * s.box.minimum_image(f.x[i] - f.x[j]));
+      const Vec3 g = (c * P.g(k)) * (L * P.x(k));
       D += g.dot(f.v[i] - f.v[j]);
       grad_i += g;
       sum2 += g.squaredNorm();
     }
     for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
       const std::uint32_t w = P.w(k);
-      const Vec3 g = (c * P.wall_g(k)) * (L * s.box.minimum_image(f.x[i] - s.walls.x[w]));
+      const Vec3 g = (c * P.wall_g(k)) * (L * P.wall_x(k));
       D += g.dot(f.v[i] - s.walls.v[w]);
       grad_i += g;
     }

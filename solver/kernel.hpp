@@ -21,11 +21,12 @@ struct CubicSpline {
   // rounding of sqrt and r/h): pair loops skip such pairs, the skin of the Verlet lists, without
   // a square root or a division, and their sums keep the same bits.
   double outside2;
+  double inv_h;
 
   CubicSpline() : CubicSpline(1.0) {}
   explicit CubicSpline(double h_)
       : h(h_), sigma(1.0 / (std::numbers::pi * h_ * h_ * h_)), support(2.0 * h_),
-        outside2(4.0 * h_ * h_ * (1.0 + 1e-9)) {}
+        outside2(4.0 * h_ * h_ * (1.0 + 1e-9)), inv_h(1.0 / h_) {}
 
   bool outside(double r2) const { return r2 > outside2; }
 
@@ -48,6 +49,21 @@ struct CubicSpline {
       return -sigma / h * 0.75 * t * t;
     }
     return 0.0;
+  }
+
+  // W(r) and (dW/dr)/r in one evaluation (grad_i W_ij = (dW/dr)/r x_ij; 0 at r = 0 by symmetry).
+  void values(double r, double& w, double& g) const {
+    const double q = r * inv_h;
+    if (q < 1.0) {
+      w = sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+      g = r > 0.0 ? sigma * inv_h * (-3.0 * q + 2.25 * q * q) / r : 0.0;
+    } else if (q < 2.0) {
+      const double t = 2.0 - q;
+      w = sigma * 0.25 * t * t * t;
+      g = -sigma * inv_h * 0.75 * t * t / r;
+    } else {
+      w = g = 0.0;
+    }
   }
 
   // grad_i W(x_i - x_j); zero at r = 0 by symmetry.

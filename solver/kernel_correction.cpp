@@ -28,11 +28,11 @@ void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::
     }
     KernelMoment M;
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-      const Vec3 xij = s.box.minimum_image(f.x[i] - f.x[P.j(k)]);
+      const Vec3 xij = P.x(k);
       M.add((V * P.g(k)) * xij, xij);
     }
     for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
-      const Vec3 xiw = s.box.minimum_image(f.x[i] - s.walls.x[P.w(k)]);
+      const Vec3 xiw = P.wall_x(k);
       M.add((V * P.wall_g(k)) * xiw, xiw);
     }
     L[i] = M.correction();

@@ -13,19 +13,37 @@ void prefix_sum(std::vector<std::uint32_t>& offset) {
 }
 }  // namespace
 
+namespace {
+// x_i - x_j, the minimum image only where an axis is periodic.
+template <bool Periodic>
+Vec3 separation(const Box& box, const Vec3& xi, const Vec3& xj) {
+  if constexpr (Periodic) return box.minimum_image(xi - xj);
+  else return xi - xj;
+}
+}  // namespace
+
 void SupportPairs::build(const State& s, const NeighbourList& F, const NeighbourList& Wl) {
-  const auto& f = s.fluid;
-  const std::size_t n = f.size();
+  if (s.box.any_periodic()) build_from<true>(s, F, Wl);
+  else build_from<false>(s, F, Wl);
+}
+
+// Two passes over the lists: the count of each row (its offset), then the pairs.
+template <bool Periodic>
+void SupportPairs::build_from(const State& s, const NeighbourList& F, const NeighbourList& Wl) {
+  const Vec3* x = s.fluid.x.data();
+  const Vec3* xw = s.walls.x.data();
+  const std::size_t n = s.fluid.size();
   const double support2 = s.kernel.support * s.kernel.support;
-  offset_.assign(n + 1, 0);
-  wall_offset_.assign(n + 1, 0);
+  offset_.resize(n + 1);
+  wall_offset_.resize(n + 1);
+  offset_[0] = wall_offset_[0] = 0;
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t count = 0, walls = 0;
     for (std::uint32_t k = F.begin(i); k < F.end(i); ++k)
-      count += s.box.minimum_image(f.x[i] - f.x[F.index[k]]).squaredNorm() < support2;
+      count += separation<Periodic>(s.box, x[i], x[F.index[k]]).squaredNorm() < support2;
     for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k)
-      walls += s.box.minimum_image(f.x[i] - s.walls.x[Wl.index[k]]).squaredNorm() < support2;
+      walls += separation<Periodic>(s.box, x[i], xw[Wl.index[k]]).squaredNorm() < support2;
     offset_[i + 1] = count;
     wall_offset_[i + 1] = walls;
   }
@@ -37,31 +55,34 @@ void SupportPairs::build(const State& s, const NeighbourList& F, const Neighbour
   w_.resize(wall_offset_[n]);
   wall_W_.resize(wall_offset_[n]);
   wall_g_.resize(wall_offset_[n]);
+  for (auto& a : x_) a.resize(offset_[n]);
+  for (auto& a : wall_x_) a.resize(wall_offset_[n]);
   const CubicSpline& kernel = s.kernel;
-  auto values = [&](double r2, float& W, float& g) {
-    const double r = std::sqrt(r2);
-    W = static_cast<float>(kernel.W(r));
-    g = r > 0.0 ? static_cast<float>(kernel.dWdr(r) / r) : 0.0f;  // grad W = 0 at r = 0 by symmetry
+  // One pair: its index, x_ij, W and g, stored in single precision.
+  auto store = [&](const Vec3& xij, double r2, std::uint32_t j, std::uint32_t q, std::uint32_t* idx, float* W, float* g,
+                   std::array<std::vector<float>, 3>& X) {
+    double w, gr;
+    kernel.values(std::sqrt(r2), w, gr);
+    idx[q] = j;
+    W[q] = static_cast<float>(w);
+    g[q] = static_cast<float>(gr);
+    for (int a = 0; a < 3; ++a) X[a][q] = static_cast<float>(xij[a]);
   };
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t q = offset_[i];
     for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
       const std::uint32_t j = F.index[k];
-      const double r2 = s.box.minimum_image(f.x[i] - f.x[j]).squaredNorm();
-      if (!(r2 < support2)) continue;
-      j_[q] = j;
-      values(r2, W_[q], g_[q]);
-      ++q;
+      const Vec3 xij = separation<Periodic>(s.box, x[i], x[j]);
+      const double r2 = xij.squaredNorm();
+      if (r2 < support2) store(xij, r2, j, q++, j_.data(), W_.data(), g_.data(), x_);
     }
     q = wall_offset_[i];
     for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
       const std::uint32_t w = Wl.index[k];
-      const double r2 = s.box.minimum_image(f.x[i] - s.walls.x[w]).squaredNorm();
-      if (!(r2 < support2)) continue;
-      w_[q] = w;
-      values(r2, wall_W_[q], wall_g_[q]);
-      ++q;
+      const Vec3 xiw = separation<Periodic>(s.box, x[i], xw[w]);
+      const double r2 = xiw.squaredNorm();
+      if (r2 < support2) store(xiw, r2, w, q++, w_.data(), wall_W_.data(), wall_g_.data(), wall_x_);
     }
   }
 }
@@ -87,12 +108,14 @@ void SupportPairs::compact(const std::vector<std::uint8_t>& keep) {
         j_[q] = j;
         W_[q] = W_[k];
         g_[q] = g_[k];
+        for (auto& a : x_) a[q] = a[k];
         ++q;
       }
     for (std::uint32_t k = wb; k < we; ++k, ++qw) {
       w_[qw] = w_[k];
       wall_W_[qw] = wall_W_[k];
       wall_g_[qw] = wall_g_[k];
+      for (auto& a : wall_x_) a[qw] = a[k];
     }
   }
   offset_[row] = q;

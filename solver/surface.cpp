@@ -17,11 +17,11 @@ std::size_t detect_surface(State& s, const Neighbours& nb) {
     Vec3 sumWx = Vec3::Zero();  // sum_j W_ij (x_j - x_i)
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
       sumW += P.W(k);
-      sumWx += P.W(k) * s.box.minimum_image(f.x[P.j(k)] - f.x[i]);
+      sumWx -= P.W(k) * P.x(k);
     }
     for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
       sumW += P.wall_W(k);
-      sumWx += P.wall_W(k) * s.box.minimum_image(s.walls.x[P.w(k)] - f.x[i]);
+      sumWx -= P.wall_W(k) * P.wall_x(k);
     }
     f.n[i] = Vec3::Zero();
     f.surface[i] = 0;

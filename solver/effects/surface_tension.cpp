@@ -40,8 +40,7 @@ std::pair<Vec3, Vec3> arbitrary_tangents(const Vec3& n) {
 // eps = 0.035, where the surface rows restructure on the lattice and the P_L pattern inverts
 // (two pairs: -4.6 %); the mode-2 drop at 7 d0 decays 15 1/s (two pairs 6, Lamb 5); a coarse jet
 // forced at 25 Hz still gives an irregular H(t) (7.4 Hz dominant, C = 4.05). So it is an option.
-std::pair<Vec3, Vec3> SurfaceTension::principal_tangents(const State& s, const SupportPairs& P, std::size_t i) const {
-  const auto& f = s.fluid;
+std::pair<Vec3, Vec3> SurfaceTension::principal_tangents(const SupportPairs& P, std::size_t i) const {
   const Vec3& ni = n_smooth_[i];
   Vec3 t1 = tangent_of(ni);
   const Vec3 t2 = ni.cross(t1);
@@ -50,7 +49,7 @@ std::pair<Vec3, Vec3> SurfaceTension::principal_tangents(const State& s, const S
     const std::uint32_t j = P.j(k);
     const Vec3& nj = n_smooth_[j];
     if (nj.squaredNorm() == 0.0) continue;
-    const Vec3 xji = s.box.minimum_image(f.x[j] - f.x[i]);
+    const Vec3 xji = -P.x(k);
     const double w = P.W(k);
     const Eigen::Vector2d u(xji.dot(t1), xji.dot(t2)), dn(nj.dot(t1), nj.dot(t2));
     M += w * u * u.transpose();
@@ -102,7 +101,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     // orthogonal planes; by Euler's theorem every orthogonal pair has the same kappa_1 + kappa_2,
     // so more pairs average the same quantity over more neighbours (measured: less lattice bias).
     // One pair: the paper's two orthogonal planes, laid along the principal directions.
-    const auto [e1, e2] = plane_pairs_ == 1 ? principal_tangents(s, P, i) : arbitrary_tangents(ni);
+    const auto [e1, e2] = plane_pairs_ == 1 ? principal_tangents(P, i) : arbitrary_tangents(ni);
     // Normal curvature of the particle-centre surface in each plane, kappa(phi_p).
     // kappa(phi) = A + B cos 2phi + C sin 2phi (Euler), fitted by least squares: the angles are
     // equally spaced over [0, pi), so A, B and C decouple.
@@ -117,7 +116,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
         const std::uint32_t j = P.j(k);
         const Vec3& nj = n_smooth_[j];
         if (nj.squaredNorm() == 0.0) continue;
-        const Vec3 xji = s.box.minimum_image(f.x[j] - f.x[i]);
+        const Vec3 xji = -P.x(k);
         const double r = std::abs(xji.dot(plane_normal));
         if (r > h) continue;
         const double H = std::cos(std::numbers::pi * r / (2 * h));  // eq. 2
@@ -245,7 +244,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
     Vec3 g = Vec3::Zero();
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
       const std::uint32_t j = P.j(k);
-      if (psi_[j] != psi_[i]) g += ((psi_[j] - psi_[i]) * P.g(k)) * s.box.minimum_image(f.x[i] - f.x[j]);
+      if (psi_[j] != psi_[i]) g += ((psi_[j] - psi_[i]) * P.g(k)) * P.x(k);
     }
     grad[i] = g;
     needs_correction_[i] = g != Vec3::Zero();

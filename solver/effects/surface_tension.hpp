@@ -71,7 +71,7 @@ class SurfaceTension final : public Effect {
 
 
  private:
-  std::pair<Vec3, Vec3> principal_tangents(const State& s, const SupportPairs& P, std::size_t i) const;
+  std::pair<Vec3, Vec3> principal_tangents(const SupportPairs& P, std::size_t i) const;
   double gamma_, capillary_factor_;
   int plane_pairs_;
   VelocityFilter velocity_filter_;

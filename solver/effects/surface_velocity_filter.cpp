@@ -16,48 +16,75 @@ bool solve_fit(const Eigen::Matrix<double, 10, 10>& M, const Eigen::Matrix<doubl
 }
 }  // namespace
 
+namespace {
+float dot(const float* a, const float* b, int m) {
+  float sum = 0;
+#pragma omp simd reduction(+ : sum)
+  for (int k = 0; k < m; ++k) sum += a[k] * b[k];
+  return sum;
+}
+}  // namespace
+
 void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilter& eps, std::vector<Vec3>& scratch) {
   auto& f = s.fluid;
   const SupportPairs& P = nb.support();
   scratch = f.v;  // every fit reads the unfiltered velocities: independent of the order
-  const double w0 = s.kernel.W(0.0);
-#pragma omp parallel for schedule(static, kPairChunk)
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    if ((!f.surface[i] && !f.near_surface[i]) || f.driven[i]) continue;
-    // Normal equations in the monomials p = (1, d, d_x^2, d_y^2, d_z^2, d_x d_y, d_x d_z, d_y d_z),
-    // d = (x_j - x_i)/d0, weights W_ij: the linear fit is the leading 4 x 4 block of the quadratic one.
-    Eigen::Matrix<double, 10, 10> M = Eigen::Matrix<double, 10, 10>::Zero();
-    Eigen::Matrix<double, 10, 3> B = Eigen::Matrix<double, 10, 3>::Zero();
-    M(0, 0) = w0;
-    B.row(0) = w0 * scratch[i].transpose();
-    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-      const std::uint32_t j = P.j(k);
-      const Vec3 xji = s.box.minimum_image(f.x[j] - f.x[i]);
-      const double w = P.W(k);
-      const Vec3 d = xji / s.d0;
-      Eigen::Matrix<double, 10, 1> p;
-      p << 1.0, d.x(), d.y(), d.z(), d.x() * d.x(), d.y() * d.y(), d.z() * d.z(), d.x() * d.y(), d.x() * d.z(), d.y() * d.z();
-      // M += w p p^T (lower half) and B += w p v_j^T, written out: Eigen's rankUpdate is a call per
-      // pair, and these loops give the same roundings (checked against it on 2e5 random inputs).
-      const Vec3& vj = scratch[j];
-      for (int c = 0; c < 10; ++c) {
-        const double wp = w * p[c];
-        for (int r = c; r < 10; ++r) M(r, c) += wp * p[r];
-        for (int q = 0; q < 3; ++q) B(c, q) += vj[q] * wp;
+  const float w0 = static_cast<float>(s.kernel.W(0.0)), inv_d0 = static_cast<float>(1.0 / s.d0);
+  const float *x0 = P.x(0), *x1 = P.x(1), *x2 = P.x(2);
+#pragma omp parallel
+  {
+    // The row's samples (i itself, then its support pairs) by column: the 10 monomials, the weight
+    // times each, and the velocity components. The normal equations are then dot products over the
+    // samples, in single precision (vector loops).
+    std::vector<float> buffer;
+#pragma omp for schedule(static, kPairChunk)
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if ((!f.surface[i] && !f.near_surface[i]) || f.driven[i]) continue;
+      const int m = 1 + static_cast<int>(P.end(i) - P.begin(i));
+      buffer.resize(static_cast<std::size_t>(24 * m));
+      float* p[10];
+      float* wp[10];
+      float* v[3];
+      for (int c = 0; c < 10; ++c) p[c] = buffer.data() + c * m, wp[c] = buffer.data() + (10 + c) * m;
+      for (int q = 0; q < 3; ++q) v[q] = buffer.data() + (20 + q) * m;
+      float* w = buffer.data() + 23 * m;
+      // Monomials p = (1, d, d_x^2, d_y^2, d_z^2, d_x d_y, d_x d_z, d_y d_z), d = (x_j - x_i)/d0,
+      // weights W_ij (W(0) for i itself): M = sum w p p^T, B = sum w p v^T; the linear fit is the
+      // leading 4 x 4 block of the quadratic one.
+      for (int c = 0; c < 10; ++c) p[c][0] = c == 0 ? 1.0f : 0.0f;
+      w[0] = w0;
+      for (int q = 0; q < 3; ++q) v[q][0] = static_cast<float>(scratch[i][q]);
+      int row = 1;
+      for (std::uint32_t k = P.begin(i); k < P.end(i); ++k, ++row) {
+        const float dx = -inv_d0 * x0[k], dy = -inv_d0 * x1[k], dz = -inv_d0 * x2[k];
+        p[0][row] = 1.0f, p[1][row] = dx, p[2][row] = dy, p[3][row] = dz;
+        p[4][row] = dx * dx, p[5][row] = dy * dy, p[6][row] = dz * dz;
+        p[7][row] = dx * dy, p[8][row] = dx * dz, p[9][row] = dy * dz;
+        w[row] = static_cast<float>(P.W(k));
+        const Vec3& vj = scratch[P.j(k)];
+        for (int q = 0; q < 3; ++q) v[q][row] = static_cast<float>(vj[q]);
       }
+      for (int c = 0; c < 10; ++c)
+#pragma omp simd
+        for (int k = 0; k < m; ++k) wp[c][k] = w[k] * p[c][k];
+      Eigen::Matrix<double, 10, 10> M;
+      Eigen::Matrix<double, 10, 3> B;
+      for (int r = 0; r < 10; ++r) {
+        for (int c = 0; c <= r; ++c) M(r, c) = M(c, r) = dot(wp[r], p[c], m);
+        for (int q = 0; q < 3; ++q) B(r, q) = dot(wp[r], v[q], m);
+      }
+      // The linear fit is solved only where it is used: for its own part, or in place of a quadratic
+      // fit that the neighbourhood cannot fix.
+      Vec3 v1, v2;
+      const bool quadratic = eps.quadratic > 0 && solve_fit<10>(M, B, v2);
+      const bool in_place = eps.quadratic > 0 && !quadratic;  // too few neighbours for a quadratic
+      Vec3 dv = quadratic ? Vec3(eps.quadratic * (v2 - scratch[i])) : Vec3::Zero();
+      if ((eps.linear > 0 || in_place) && solve_fit<4>(M, B, v1)) {
+        dv += eps.linear * (v1 - scratch[i]);
+        if (in_place) dv += eps.quadratic * (v1 - scratch[i]);
+      }
+      f.v[i] = scratch[i] + dv;
     }
-    M.triangularView<Eigen::StrictlyUpper>() = M.transpose();
-    // The linear fit is solved only where it is used: for its own part, or in place of a quadratic
-    // fit that the neighbourhood cannot fix.
-    Vec3 v1, v2;
-    const bool quadratic = eps.quadratic > 0 && solve_fit<10>(M, B, v2);
-    const bool in_place = eps.quadratic > 0 && !quadratic;  // too few neighbours for a quadratic
-    Vec3 dv = quadratic ? Vec3(eps.quadratic * (v2 - scratch[i])) : Vec3::Zero();
-    if ((eps.linear > 0 || in_place) && solve_fit<4>(M, B, v1)) {
-      dv += eps.linear * (v1 - scratch[i]);
-      if (in_place) dv += eps.quadratic * (v1 - scratch[i]);
-    }
-    f.v[i] = scratch[i] + dv;
   }
 }
 

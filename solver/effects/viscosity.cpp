@@ -30,13 +30,13 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
     Vec3 sum = Vec3::Zero();
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
       const std::uint32_t j = P.j(k);
-      const double r2 = s.box.minimum_image(x[i] - x[j]).squaredNorm();
+      const double r2 = P.x(k).squaredNorm();
       const double xgradW = P.g(k) * r2;  // x_ij . grad_i W_ij
       sum += (xgradW / (rho[j] * (r2 + eta2_))) * (v[i] - v[j]);
     }
     for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
       const std::uint32_t w = P.w(k);
-      const double r2 = s.box.minimum_image(x[i] - s.walls.x[w]).squaredNorm();
+      const double r2 = P.wall_x(k).squaredNorm();
       sum += (P.wall_g(k) * r2 / (s.rho0 * (r2 + eta2_))) * (v[i] - vw_[w]);
     }
     a[i] += (two_mu_m / rho[i]) * sum;
