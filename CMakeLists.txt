@@ -11,6 +11,12 @@ endif()
 # -ffp-contract=off keeps results identical across compilers that would fuse differently;
 # no -ffast-math: bit-identical runs and NaN detection depend on strict IEEE semantics.
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -ffp-contract=off")
+# JETSPH_ARCH: the instruction set to compile for, as -march takes it ("native": this machine's;
+# empty, the default: the compiler's portable baseline, which runs on any machine of the kind).
+set(JETSPH_ARCH "" CACHE STRING "-march value for the solver (empty: portable)")
+if(JETSPH_ARCH)
+  add_compile_options(-march=${JETSPH_ARCH})
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)

@@ -121,6 +121,7 @@ Vec3 transposed_row(const SupportPairs& P, std::size_t i, const double* lambda, 
   const float *gk = P.g_data(), *x0 = P.x(0), *x1 = P.x(1), *x2 = P.x(2);
   const std::uint32_t* js = P.j_data();
   double d0 = 0, d1 = 0, d2 = 0;
+#pragma omp simd reduction(+ : d0, d1, d2)
   for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
     const std::uint32_t j = js[k];
     const double w = lambda[j] * gk[k];
@@ -146,6 +147,7 @@ double row_product(const SupportPairs& P, std::size_t i, const Vec3* y, const Ei
   const std::uint32_t* js = P.j_data();
   if constexpr (Corrected) {
     double q00 = 0, q01 = 0, q02 = 0, q10 = 0, q11 = 0, q12 = 0, q20 = 0, q21 = 0, q22 = 0;
+#pragma omp simd reduction(+ : q00, q01, q02, q10, q11, q12, q20, q21, q22)
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
       const double* yj = y[js[k]].data();
       const double g0 = gk[k] * x0[k], g1 = gk[k] * x1[k], g2 = gk[k] * x2[k];
@@ -158,6 +160,7 @@ double row_product(const SupportPairs& P, std::size_t i, const Vec3* y, const Ei
            Li[5] * q21 + Li[8] * q22;
   } else {
     double sum = 0;
+#pragma omp simd reduction(+ : sum)
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
       const double* yj = y[js[k]].data();
       sum += gk[k] * (x0[k] * yj[0] + x1[k] * yj[1] + x2[k] * yj[2]);

@@ -22,6 +22,7 @@
 #include "fault.hpp"
 #include "frames.hpp"
 #include "homogenise.hpp"
+#include "instruction_set.hpp"
 #include "kinds/registry.hpp"
 #include "output.hpp"
 #include "resume.hpp"
@@ -208,6 +209,7 @@ nlohmann::json run_metrics(const Scene& scene, const Solver& solver, Kind& kind,
   for (const auto& e : solver.effects()) eff.push_back(e->name());
   m["effects"] = eff;
   m["threads"] = threads;
+  m["instruction_set"] = instruction_set();
   m["finished"] = exit_code == kFinished;
   m["stop_reason"] = stop_reason;
   m["steps"] = s.step;
@@ -316,8 +318,8 @@ int run_scene(const RunOptions& o) {
   Kind& kind = *u.kind;
   const Scene& scene = u.scene;
 
-  log.line(fmt::format("jetsph {} | scene {} (kind {}, hash {}) | {} threads", JETSPH_VERSION, o.scene,
-                       scene.kind(), scene.hash(), threads));
+  log.line(fmt::format("jetsph {} | scene {} (kind {}, hash {}) | {} threads | {}", JETSPH_VERSION, o.scene,
+                       scene.kind(), scene.hash(), threads, instruction_set()));
   log.quiet("resolved scene:\n" + scene.resolved_text());
 
   Progress p;
@@ -354,6 +356,11 @@ int run_scene(const RunOptions& o) {
       if (was != JETSPH_VERSION)
         log.line(fmt::format("warning: the checkpoint was written by jetsph {}, this is {}: the continuation may "
                              "differ in the last bits", was, JETSPH_VERSION));
+      const std::string isa = from->archive.has("meta/instruction_set") ? from->archive.text("meta/instruction_set") : "";
+      if (!isa.empty() && isa != instruction_set())
+        log.line(fmt::format("warning: the checkpoint was written by a binary for {}, this one is for {}: vector sums "
+                             "may be ordered differently (bit-identity needs the same instruction set)",
+                             isa, instruction_set()));
       if (from->archive.integer("meta/threads") != threads)
         log.line(fmt::format("warning: the checkpoint was written with {} threads, this run has {}: sums may be "
                              "ordered differently (bit-identity needs the same thread count)",
@@ -419,6 +426,7 @@ int run_scene(const RunOptions& o) {
     ar.put_text("meta/code_version", JETSPH_VERSION);
     ar.put_text("meta/scene_file", o.scene);
     ar.put_int("meta/threads", threads);
+    ar.put_text("meta/instruction_set", instruction_set());
     put_scene_identity(ar, scene);
     solver.save(ar);
     kind.save(ar, "kind/");

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "checkpoint.hpp"
+#include "instruction_set.hpp"
 #include "cli_helper.hpp"
 
 namespace {
@@ -173,6 +174,24 @@ TEST(Checkpoint, WrongSceneIsRefusedAndEndTimeNeedsExtend) {
   // Output keys are not physics: a different checkpoint or frame schedule may resume.
   ASSERT_EQ(run("run " + tank + " --out " + out.string() + " --max-steps 5 --overwrite"), 4);
   EXPECT_EQ(run("run " + tank + " --out " + out.string() + " --resume --set output.checkpoint_keep=5"), 0);
+}
+
+TEST(Checkpoint, ResumeOnAnotherInstructionSetIsWarnedAbout) {
+  // A checkpoint records the instruction set of the binary that wrote it (instruction_set.hpp);
+  // here it is rewritten to another one: the resume goes on, with a warning in log.txt.
+  const std::string tank = kTank + " --quiet --set scene.end_time=0.02";
+  const fs::path out = fresh("ckpt-isa");
+  ASSERT_EQ(run("run " + tank + " --out " + out.string() + " --max-steps 5"), 4);
+  const std::string file = jetsph::list_checkpoints(out.string()).front();
+  jetsph::Archive ar = jetsph::read_checkpoint(file);
+  EXPECT_EQ(ar.text("meta/instruction_set"), jetsph::instruction_set());
+  ar.put_text("meta/instruction_set", "another instruction set");
+  fs::remove(file);
+  jetsph::write_checkpoint(out.string(), ar.integer("solver/step"), ar, 2);
+  ASSERT_EQ(run("run " + tank + " --out " + out.string() + " --resume"), 0);
+  const std::string log = slurp(out / "log.txt");
+  EXPECT_NE(log.find("warning: the checkpoint was written by a binary for another instruction set"), std::string::npos)
+      << log;
 }
 
 TEST(Checkpoint, MissingFolderAndUnfinishedRunsAreClearErrors) {
