@@ -17,8 +17,8 @@ bool solve_fit(const Eigen::Matrix<double, 10, 10>& M, const Eigen::Matrix<doubl
 }  // namespace
 
 namespace {
-float dot(const float* a, const float* b, int m) {
-  float sum = 0;
+double dot(const double* a, const double* b, int m) {
+  double sum = 0;
 #pragma omp simd reduction(+ : sum)
   for (int k = 0; k < m; ++k) sum += a[k] * b[k];
   return sum;
@@ -29,40 +29,41 @@ void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilte
   auto& f = s.fluid;
   const SupportPairs& P = nb.support();
   scratch = f.v;  // every fit reads the unfiltered velocities: independent of the order
-  const float w0 = static_cast<float>(s.kernel.W(0.0)), inv_d0 = static_cast<float>(1.0 / s.d0);
-  const float *x0 = P.x(0), *x1 = P.x(1), *x2 = P.x(2);
+  const double w0 = s.kernel.W(0.0), inv_d0 = 1.0 / s.d0;
 #pragma omp parallel
   {
     // The row's samples (i itself, then its support pairs) by column: the 10 monomials, the weight
     // times each, and the velocity components. The normal equations are then dot products over the
-    // samples, in single precision (vector loops).
-    std::vector<float> buffer;
+    // samples (vector loops). Double precision throughout, the offsets from the positions: the
+    // filter leaves fields of degree two unchanged to round-off.
+    std::vector<double> buffer;
 #pragma omp for schedule(static, kPairChunk)
     for (std::size_t i = 0; i < f.size(); ++i) {
       if ((!f.surface[i] && !f.near_surface[i]) || f.driven[i]) continue;
       const int m = 1 + static_cast<int>(P.end(i) - P.begin(i));
       buffer.resize(static_cast<std::size_t>(24 * m));
-      float* p[10];
-      float* wp[10];
-      float* v[3];
+      double* p[10];
+      double* wp[10];
+      double* v[3];
       for (int c = 0; c < 10; ++c) p[c] = buffer.data() + c * m, wp[c] = buffer.data() + (10 + c) * m;
       for (int q = 0; q < 3; ++q) v[q] = buffer.data() + (20 + q) * m;
-      float* w = buffer.data() + 23 * m;
+      double* w = buffer.data() + 23 * m;
       // Monomials p = (1, d, d_x^2, d_y^2, d_z^2, d_x d_y, d_x d_z, d_y d_z), d = (x_j - x_i)/d0,
       // weights W_ij (W(0) for i itself): M = sum w p p^T, B = sum w p v^T; the linear fit is the
       // leading 4 x 4 block of the quadratic one.
-      for (int c = 0; c < 10; ++c) p[c][0] = c == 0 ? 1.0f : 0.0f;
+      for (int c = 0; c < 10; ++c) p[c][0] = c == 0 ? 1.0 : 0.0;
       w[0] = w0;
-      for (int q = 0; q < 3; ++q) v[q][0] = static_cast<float>(scratch[i][q]);
+      for (int q = 0; q < 3; ++q) v[q][0] = scratch[i][q];
       int row = 1;
       for (std::uint32_t k = P.begin(i); k < P.end(i); ++k, ++row) {
-        const float dx = -inv_d0 * x0[k], dy = -inv_d0 * x1[k], dz = -inv_d0 * x2[k];
-        p[0][row] = 1.0f, p[1][row] = dx, p[2][row] = dy, p[3][row] = dz;
+        const std::uint32_t j = P.j(k);
+        const Vec3 d = inv_d0 * s.box.minimum_image(f.x[j] - f.x[i]);
+        const double dx = d.x(), dy = d.y(), dz = d.z();
+        p[0][row] = 1.0, p[1][row] = dx, p[2][row] = dy, p[3][row] = dz;
         p[4][row] = dx * dx, p[5][row] = dy * dy, p[6][row] = dz * dz;
         p[7][row] = dx * dy, p[8][row] = dx * dz, p[9][row] = dy * dz;
-        w[row] = static_cast<float>(P.W(k));
-        const Vec3& vj = scratch[P.j(k)];
-        for (int q = 0; q < 3; ++q) v[q][row] = static_cast<float>(vj[q]);
+        w[row] = P.W(k);
+        for (int q = 0; q < 3; ++q) v[q][row] = scratch[j][q];
       }
       for (int c = 0; c < 10; ++c)
 #pragma omp simd
