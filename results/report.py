@@ -15,9 +15,10 @@ the database names) and writes into DIR/STUDY/:
   * drops and columns (accuracy studies): accuracy.csv and accuracy.png, the error against the
     reference (drop: oscillation_period against Rayleigh's period; column: growth_rate against
     the inviscid dispersion relation; jet: pinch_off_length_mean against the run with the
-    smallest particles of the same tolerance) over wall seconds, log-log, one curve per scene,
-    points labelled by d0 and tolerance, the Pareto front (no other run both cheaper and more
-    accurate) drawn as a line;
+    smallest particles of the same numerics) over wall seconds, log-log, a panel per scene, a
+    curve per numerical setting (tolerance, time.cfl, capillary_factor) over the particle sizes,
+    the Pareto front (no other run both cheaper and more accurate) as a black line, and the fronts
+    of accuracy-VERSION.csv files beside it (the study as an earlier version ran it) dashed;
   * side.png when a case wrote frames (output.frame_interval > 0): particles at six times seen
     from the side, like Fig. 3 of the paper (the jet case with frames and the most particles).
 Plots need python3-matplotlib (and python3-h5py for the side view), both Debian packages.
@@ -174,8 +175,26 @@ def pulsating(out, jets):
     save(fig, os.path.join(out, "pulsating.png"))
 
 
+NUMERICS = ("incompressibility.tolerance", "time.cfl", "effects.surface_tension.capillary_factor")
+
+
+def numerics(c):
+    """The numerical settings a case was run with (tolerance, CFL number, capillary factor)."""
+    return tuple(num(c["p"].get(k)) for k in NUMERICS)
+
+
+def pareto(points):
+    """(wall, error) points: the cheaper-first front, each point more accurate than every cheaper one."""
+    front, best = [], math.inf
+    for w, e in sorted(points):
+        if e < best:
+            front.append((w, e))
+            best = e
+    return front
+
+
 def accuracy(out, cs):
-    """Error of each case against its reference, with its wall seconds."""
+    """Error of each case against its reference, with its wall seconds; a panel per scene."""
     rows = []
     jets = [c for c in cs if kind(c) == "jet"]
     for c in cs:
@@ -186,41 +205,54 @@ def accuracy(out, cs):
         elif k == "column" and num(m.get("growth_rate")) and num(m.get("growth_rate_reference")):
             err = abs(num(m["growth_rate"]) / num(m["growth_rate_reference"]) - 1)
         elif k == "jet":
-            tol = p.get("incompressibility.tolerance")
-            same = [j for j in jets if j["p"].get("incompressibility.tolerance") == tol and
-                    num(j["m"].get("pinch_off_count"))]
+            same = [j for j in jets if numerics(j) == numerics(c) and num(j["m"].get("pinch_off_count"))]
             finest = min(same, key=lambda j: num(j["p"].get("particles.diameter")), default=None)
             L = num(m.get("pinch_off_length_mean")) if num(m.get("pinch_off_count")) else None
             if finest and finest is not c and L:
                 err = abs(L / num(finest["m"]["pinch_off_length_mean"]) - 1)
-        rows.append([k, num(p.get("particles.diameter")), num(p.get("incompressibility.tolerance")),
-                     num(m.get("wall_seconds")), err, num(m.get("fluid_particles_initial")), c["id"]])
+        rows.append([k, num(p.get("particles.diameter"))] + list(numerics(c)) +
+                    [num(m.get("wall_seconds")), err, num(m.get("fluid_particles_initial")),
+                     num(m.get("satellite_count")), c["id"]])
     write_csv(os.path.join(out, "accuracy.csv"),
-              ["scene", "particles_diameter", "tolerance", "wall_seconds", "relative_error", "fluid_particles", "case"],
-              rows)
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    for k, marker in (("drop", "o"), ("column", "s"), ("jet", "^")):
-        pts = sorted([r for r in rows if r[0] == k and r[3] and r[4] and r[4] > 0], key=lambda r: r[3])
-        if not pts:
-            continue
-        line = ax.loglog([r[3] for r in pts], [r[4] for r in pts], marker, ls="none",
-                         label={"drop": "drop: period vs Rayleigh", "column": "column: growth vs dispersion relation",
-                                "jet": "jet: L vs the finest run"}[k])[0]
-        front, best = [], math.inf  # the Pareto front: cheaper runs first, keep each new best error
-        for r in pts:
-            if r[4] < best:
-                front.append(r)
-                best = r[4]
-        ax.loglog([r[3] for r in front], [r[4] for r in front], "-", color=line.get_color(), alpha=0.6)
-        for r in pts:
-            ax.annotate(f"{r[1] * 1e3:.3g}mm,{100 * r[2]:g}%", (r[3], r[4]), fontsize=6, alpha=0.8,
-                        xytext=(3, 2), textcoords="offset points")
-    ax.set_xlabel("wall seconds (2-core machine, one case per core)")
-    ax.set_ylabel("relative error")
-    ax.set_title("what accuracy costs: points labelled d0, homogenisation tolerance; lines: Pareto fronts",
-                 fontsize=9)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3, which="both")
+              ["scene", "particles_diameter", "tolerance", "cfl", "capillary_factor", "wall_seconds",
+               "relative_error", "fluid_particles", "satellite_count", "case"], rows)
+    # Reference fronts: accuracy-VERSION.csv beside it (the same study run by an earlier version).
+    references = {}
+    for name in sorted(os.listdir(out)):
+        if name.startswith("accuracy-") and name.endswith(".csv"):
+            with open(os.path.join(out, name)) as f:
+                references[name[len("accuracy-"):-4]] = list(csv.DictReader(f))
+    titles = {"drop": "drop: period vs Rayleigh", "column": "column: growth vs dispersion relation",
+              "jet": "jet: L vs the finest run of its numerics"}
+    present = [k for k in titles if any(r[0] == k and r[5] and r[6] for r in rows)]
+    fig, axes = plt.subplots(1, max(1, len(present)), figsize=(5 * max(1, len(present)), 4.6), squeeze=False)
+    settings = sorted({tuple(r[2:5]) for r in rows}, key=lambda t: tuple(x if x is not None else -1 for x in t))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, k in zip(axes[0], present):
+        pts = [r for r in rows if r[0] == k and r[5] and r[6] and r[6] > 0]
+        for n, setting in enumerate(settings):
+            mine = sorted([r for r in pts if tuple(r[2:5]) == setting], key=lambda r: r[1] or 0, reverse=True)
+            if not mine:
+                continue
+            tol, cfl, cap = setting
+            ax.loglog([r[5] for r in mine], [r[6] for r in mine], "o-", ms=4, lw=0.6, alpha=0.7,
+                      color=colours[n % len(colours)],
+                      label=f"tol {100 * tol:g} %, cfl {cfl:g}, cap {cap:g}" if None not in setting else None)
+        front = pareto([(r[5], r[6]) for r in pts])
+        ax.loglog([w for w, _ in front], [e for _, e in front], "-", color="black", lw=2, alpha=0.5,
+                  label="Pareto front")
+        for version, ref in references.items():
+            ref_pts = [(num(r["wall_seconds"]), num(r["relative_error"])) for r in ref if r["scene"] == k]
+            ref_front = pareto([(w, e) for w, e in ref_pts if w and e and e > 0])
+            if ref_front:
+                ax.loglog([w for w, _ in ref_front], [e for _, e in ref_front], "--", color="grey", lw=2,
+                          label=f"Pareto front, jetsph {version}")
+        ax.set_title(titles[k], fontsize=9)
+        ax.set_xlabel("wall seconds (2-core machine, one case per core)")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=6)
+    axes[0][0].set_ylabel("relative error")
+    fig.suptitle("what accuracy costs: each curve one numerical setting over the particle sizes", fontsize=10)
     save(fig, os.path.join(out, "accuracy.png"))
 
 

@@ -5,10 +5,12 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <map>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "case_store.hpp"
 #include "cluster.hpp"
+#include "cost_model.hpp"
 #include "errors.hpp"
 #include "process.hpp"
 
@@ -40,8 +42,9 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
     for (auto& r : store.cases(false)) known[r.id] = r;
   }
   out << fmt::format("study {} ({}): {} cases, base scene {}\n", st.name, st.file, st.cases.size(), st.scene.empty() ? "one per case (the axis scene)" : st.scene);
-  out << fmt::format("{:<16}  {:<11}  {:>11}  {:<}\n", "id", "state", "cost", "case / why");
+  out << fmt::format("{:<16}  {:<11}  {:>11}  {:<}\n", "id", "state", "expected", "case / why");
   std::size_t to_run = 0;
+  double expected = 0, longest = 0;
   for (const auto& c : st.cases) {
     std::string state = "new", why = "new: never run";
     if (const auto it = known.find(c.id); it != known.end()) {
@@ -75,12 +78,22 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
                           r.state, t, c.end_time, r.error.empty() ? "lease" : r.error);
       }
     }
-    if (state != "done" && state != "running" && state != "queued" && !(state == "failed" && why.find("no attempts") != std::string::npos))
-      ++to_run;
-    out << fmt::format("{:<16}  {:<11}  {:>11.3g}  {}\n{:<16}  {:<11}  {:>11}  {}\n", c.id, state, c.cost, c.label, "", "",
-                       "", why);
+    const bool counts = state != "done" && state != "running" && state != "queued" &&
+                        !(state == "failed" && why.find("no attempts") != std::string::npos);
+    if (counts) ++to_run;
+    out << fmt::format("{:<16}  {:<11}  {:>11}  {}\n{:<16}  {:<11}  {:>11}  {}\n", c.id, state, jetsph::duration_text(c.cost),
+                       c.label, "", "", "", why);
+    if (counts) expected += c.cost, longest = std::max(longest, c.cost);
   }
-  out << fmt::format("{} of {} cases would run (cost: expected particle-steps)\n", to_run, st.cases.size());
+  // As `run` schedules them by default: cores / threads_per_case at a time, the longest first.
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = std::max(1, cores / st.threads_per_case);
+  out << fmt::format("{} of {} cases would run: about {} of case time ({} thread(s) each), so about {} on this "
+                     "machine with {} at a time (the longest case {}). Expected times: the cost model of `jetsph "
+                     "check` (its constants measured on the reference machine); the progress line of `run` rescales "
+                     "them by the rate the running cases show.\n",
+                     to_run, st.cases.size(), jetsph::duration_text(expected), st.threads_per_case,
+                     jetsph::duration_text(std::max(expected / jobs, longest)), jobs, jetsph::duration_text(longest));
   return 0;
 }
 

@@ -17,6 +17,7 @@
 
 #include "case_store.hpp"
 #include "cluster.hpp"
+#include "cost_model.hpp"
 #include "errors.hpp"
 #include "fnv1a.hpp"
 #include "process.hpp"
@@ -45,11 +46,6 @@ struct Running {
   double end_time;
 };
 
-std::string duration_text(double s) {
-  if (!(s >= 0) || s > 1e7) return "?";
-  const long t = static_cast<long>(s + 0.5);
-  return t >= 3600 ? fmt::format("{}h{:02d}m", t / 3600, (t % 3600) / 60) : fmt::format("{}m{:02d}s", t / 60, t % 60);
-}
 
 }  // namespace
 
@@ -157,7 +153,7 @@ int run_study(const Study& st, const RunSettings& settings) {
       ++done_now;
       if (!settings.keep_checkpoints) fs::remove_all(folder + "/checkpoints");
       std::cout << fmt::format("{}done {} ({}) in {}\n", tty ? "\r\033[K" : "", r.id, r.label,
-                               duration_text(std::chrono::duration<double>(Clock::now() - r.started).count()));
+                               jetsph::duration_text(std::chrono::duration<double>(Clock::now() - r.started).count()));
       return;
     }
     if (stopped || (code == 0 && !why.empty())) {
@@ -181,7 +177,7 @@ int run_study(const Study& st, const RunSettings& settings) {
   };
 
   auto progress = [&] {
-    double eta_work = 0, rate = 0, rates = 0;  // rate: wall seconds per unit of expected cost
+    double eta_work = 0, rate = 0, rates = 0;  // rate: wall seconds per expected wall second
     std::string parts;
     for (const auto& r : running) {
       const double t = simulated_time_of(store.folder(r.id));
@@ -190,15 +186,19 @@ int run_study(const Study& st, const RunSettings& settings) {
       if (frac > 0.02) {
         eta_work += el * (1 - frac) / frac;
         if (by_id[r.id].cost > 0) rate += el / frac / by_id[r.id].cost, rates += 1;
+      } else {
+        eta_work += by_id[r.id].cost * (1 - frac);
       }
       parts += fmt::format(" | {} t={:.3g}/{:.3g}s", r.label, t, r.end_time);
     }
-    if (rates > 0)  // queued cases: their expected cost at the running ones' mean rate
-      for (const auto& id : queue) eta_work += by_id[id].cost * rate / rates;
+    // Queued cases: their expected wall time (cost_model.hpp), rescaled by the rate the running
+    // ones show against their own expectation (1 until one has progressed).
+    const double scale = rates > 0 ? rate / rates : 1.0;
+    for (const auto& id : queue) eta_work += by_id[id].cost * scale;
     const std::string line = fmt::format("[{} done, {} running, {} queued, {} failed, {} elapsed, ETA {}]{}", done_now,
                                          running.size(), queue.size(), failed_now,
-                                         duration_text(std::chrono::duration<double>(Clock::now() - t0).count()),
-                                         duration_text(eta_work / jobs), parts);
+                                         jetsph::duration_text(std::chrono::duration<double>(Clock::now() - t0).count()),
+                                         jetsph::duration_text(eta_work / jobs), parts);
     if (tty) std::cout << "\r\033[K" << line.substr(0, 200) << std::flush;
     else std::cout << line << "\n" << std::flush;
   };
@@ -255,7 +255,7 @@ int run_study(const Study& st, const RunSettings& settings) {
   std::cout << fmt::format("study {}: {} done, {} failed, {} interrupted, {} new{}, in {}\n", st.name, counts["done"],
                            counts["failed"], counts["interrupted"], counts["new"],
                            on_slurm ? fmt::format(", {} on SLURM (jetsweep status)", on_slurm) : "",
-                           duration_text(makespan));
+                           jetsph::duration_text(makespan));
   const bool jets = std::any_of(st.cases.begin(), st.cases.end(), [](const Case& c) {
     return c.resolved.find("scene.kind = \"jet\"") != std::string::npos;
   });

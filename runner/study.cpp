@@ -206,7 +206,7 @@ Study load_study(const std::string& path) {
     try {
       const auto e = jetsph::estimate_case(o);
       c.id = e.scene_hash;
-      c.cost = e.particle_steps();
+      c.cost = e.cost.wall_seconds(st.threads_per_case);
       c.end_time = e.end_time;
       c.resolved = jetsph::Scene::load(o.scene, o.overrides).resolved_text();
     } catch (const InputError& e) {

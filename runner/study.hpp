@@ -24,7 +24,7 @@ struct Case {
   std::vector<std::string> overrides;  // KEY=VALUE, [set] first, then axes and zip in key order
   std::string label;                   // the varying part: "jet.mean_velocity=0.3"
   std::string resolved;                // the resolved scene text
-  double cost = 0;                     // expected particle-steps (for longest-first)
+  double cost = 0;                     // expected wall seconds (cost_model.hpp; longest first)
   double end_time = 0;
 };
 

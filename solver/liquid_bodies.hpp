@@ -39,11 +39,12 @@ class LiquidBodies {
   // Labels the connected bodies of the current positions.
   void find(const State& s, const Neighbours& nb);
   void remove_mean(const State& s, std::vector<Vec3>& q) const;
-  std::size_t count() const;
+  std::size_t count() const { return bodies_; }
 
  private:
-  std::vector<std::uint32_t> root_;  // per particle: the smallest particle index of its body
-  mutable std::vector<Vec3> sum_, axis_;
+  std::vector<std::uint32_t> body_;  // per particle: its body, numbered by their smallest particle index
+  std::size_t bodies_ = 0;
+  mutable std::vector<Vec3> sum_, axis_;  // per body
   mutable std::vector<std::uint32_t> free_;
 };
 

@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
   auto* check = app.add_subcommand("check", "validate a scene, print it resolved, its particle counts and dt limits");
   check->add_option("scene", o.scene, "scene file (TOML)")->required()->check(CLI::ExistingFile);
   check->add_option("--set", o.overrides, "override a scene key")->take_all()->allow_extra_args(false);
+  check->add_option("--threads", o.threads, "threads of the expected wall time (default: all cores)")
+      ->check(CLI::PositiveNumber);
+  check->add_flag("--json", o.json, "print the counts, limits and expected cost as one JSON object instead");
 
   try {
     app.parse(argc, argv);

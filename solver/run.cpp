@@ -53,7 +53,16 @@ Setup set_up(const RunOptions& o) {
   return u;
 }
 
+// User and system processor seconds of this process so far.
+double process_cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
 std::string seconds_text(double t) { return std::isfinite(t) ? fmt::format("{:.4g} s", t) : "none"; }
+
 
 // One pass over the particles after a step: the first with a non-finite position or velocity
 // (-1 if none), and the largest speed.
@@ -102,6 +111,7 @@ struct Progress {
   std::int64_t next_observation = 1;  // index k of the next observation time k * observe_interval
   std::int64_t resumes = 0;
   double wall_seconds = 0;            // of the earlier segments of a resumed run
+  double cpu_seconds = 0;             // the same, processor time (user + system)
   std::uintmax_t series_bytes = 0;    // series.csv up to the checkpoint
   double max_speed = 0;               // over every step
   double ke_max = 0;                  // kinetic energy, over every step
@@ -113,6 +123,7 @@ struct Progress {
                                  static_cast<std::int64_t>(series_bytes)});
     ar.put_reals("run/reals", {density_error_max, wall_seconds, max_speed, ke_max});
     ar.put_int("run/projection_products", projection_products);
+    ar.put_real("run/cpu_seconds", cpu_seconds);
     std::string names;
     std::vector<std::int64_t> counts;
     for (const auto& [name, count] : binding) {
@@ -134,6 +145,7 @@ struct Progress {
     max_speed = r.size() > 2 ? r[2] : 0.0;
     ke_max = r.size() > 3 ? r[3] : 0.0;
     projection_products = ar.has("run/projection_products") ? ar.integer("run/projection_products") : 0;
+    cpu_seconds = ar.has("run/cpu_seconds") ? ar.real("run/cpu_seconds") : 0.0;
     binding.clear();
     if (!ar.has("run/dt_binding")) return;
     std::vector<std::string> names = kUnnamedBindings;
@@ -151,6 +163,31 @@ struct Progress {
 
 }  // namespace
 
+namespace {
+// cost_model.hpp: the solver's limits on the kind's expected developed state, and the landing on
+// output times (the fewest equal steps per interval).
+CostEstimate expected_cost(const Scene& scene, const Kind& kind, const Solver& solver) {
+  const State& s = solver.state();
+  const Kind::Expectation ex = kind.expectation(scene, s);
+  const TimeStepLimits l = solver.limits();
+  CostEstimate c;
+  c.particles_mean = ex.particles_mean;
+  c.dt = l.max_dt;
+  c.binding = "max_dt";
+  auto take = [&](double limit, const std::string& name) {
+    if (limit < c.dt) c.dt = limit, c.binding = name;
+  };
+  if (ex.velocity_gradient > 0) take(scene.real("time.cfl") / ex.velocity_gradient, "cfl");
+  if (ex.speed > 0) take(scene.real("time.max_travel") * s.d0 / ex.speed, "travel");
+  take(l.effects, l.effects_label);
+  const double end = scene.real("scene.end_time"), interval = scene.real("output.observe_interval");
+  const double intervals = std::ceil(end / interval * (1 - 1e-9));
+  c.steps = intervals * std::ceil(std::min(interval, end) / c.dt * (1 - 1e-9));
+  c.particle_steps = c.particles_mean * c.steps;
+  return c;
+}
+}  // namespace
+
 CaseEstimate estimate_case(const RunOptions& o) {
   Setup u = set_up(o);
   const State& s = u.solver->state();
@@ -159,10 +196,7 @@ CaseEstimate estimate_case(const RunOptions& o) {
   e.fluid_particles = s.fluid.size();
   e.wall_particles = s.walls.size();
   e.end_time = u.scene.real("scene.end_time");
-  const auto l = u.solver->limits();
-  const double vscale = u.kind->velocity_scale(u.scene);
-  e.dt = std::min({vscale > 0 ? u.scene.real("time.max_travel") * s.d0 / vscale : l.travel, l.cfl, l.force,
-                   l.effects, l.max_dt, e.end_time});
+  e.cost = expected_cost(u.scene, *u.kind, *u.solver);
   return e;
 }
 
@@ -170,6 +204,28 @@ int check_scene(const RunOptions& o) {
   try {
     Setup u = set_up(o);
     const State& s = u.solver->state();
+    const auto l = u.solver->limits();
+    const double vscale = u.kind->velocity_scale(u.scene);
+    const double travel = (vscale > 0 ? u.scene.real("time.max_travel") * s.d0 / vscale : l.travel);
+    const CostEstimate c = expected_cost(u.scene, *u.kind, *u.solver);
+    const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
+    if (o.json) {
+      nlohmann::json j;
+      j["scene_hash"] = u.scene.hash();
+      j["fluid_particles"] = s.fluid.size();
+      j["wall_particles"] = s.walls.size();
+      j["particle_mass"] = s.m;
+      j["effects"] = nlohmann::json::array();
+      for (const auto& e : u.solver->effects()) j["effects"].push_back(e->name());
+      auto finite = [](double t) { return std::isfinite(t) ? nlohmann::json(t) : nlohmann::json(nullptr); };
+      j["limits"] = {{"travel_at_expected_speed", finite(travel)}, {"effects", finite(l.effects)},
+                     {"effects_label", l.effects_label}, {"max_dt", l.max_dt}, {"expected_speed", vscale}};
+      j["expected"] = {{"particles_mean", c.particles_mean}, {"dt", c.dt}, {"binding", c.binding},
+                       {"steps", c.steps}, {"particle_steps", c.particle_steps},
+                       {"wall_seconds", c.wall_seconds(threads)}, {"threads", threads}};
+      std::cout << j.dump(2) << "\n";
+      return kFinished;
+    }
     std::cout << "# resolved scene (" << o.scene << "), hash " << u.scene.hash() << "\n"
               << u.scene.resolved_text();
     std::cout << fmt::format("fluid particles: {}\nwall particles: {}\n", s.fluid.size(), s.walls.size());
@@ -178,15 +234,15 @@ int check_scene(const RunOptions& o) {
     std::cout << "effects:";
     for (const auto& e : u.solver->effects()) std::cout << " " << e->name();
     std::cout << "\n";
-    const auto l = u.solver->limits();
-    const double vscale = u.kind->velocity_scale(u.scene);
-    const double travel = u.scene.real("time.max_travel");
     std::cout << fmt::format("time-step limits: cfl {} (relative speeds at t = 0), force {}, travel {} (at the "
                              "expected speed {:.4g} m/s), {} {}, max_dt {}\n",
-                             seconds_text(l.cfl), seconds_text(l.force),
-                             seconds_text(vscale > 0 ? travel * s.d0 / vscale : l.travel), vscale,
+                             seconds_text(l.cfl), seconds_text(l.force), seconds_text(travel), vscale,
                              l.effects_label.empty() ? "effects" : l.effects_label, seconds_text(l.effects),
                              seconds_text(l.max_dt));
+    std::cout << fmt::format("expected: {:.0f} particles on average, dt {:.3g} s ({}), {:.0f} steps, {:.3g} "
+                             "particle-steps, about {} of wall time on {} threads\n",
+                             c.particles_mean, c.dt, c.binding, c.steps, c.particle_steps,
+                             duration_text(c.wall_seconds(threads)), threads);
     return kFinished;
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -198,7 +254,7 @@ namespace {
 
 // metrics.json: the run's own figures, then the kind's.
 nlohmann::json run_metrics(const Scene& scene, const Solver& solver, Kind& kind, const Progress& p, int threads,
-                           int exit_code, const std::string& stop_reason, double wall,
+                           int exit_code, const std::string& stop_reason, double wall, double cpu,
                            std::vector<std::string>& kind_log) {
   const State& s = solver.state();
   nlohmann::json m;
@@ -215,6 +271,8 @@ nlohmann::json run_metrics(const Scene& scene, const Solver& solver, Kind& kind,
   m["steps"] = s.step;
   m["simulated_time"] = s.t;
   m["wall_seconds"] = wall;
+  m["cpu_seconds"] = cpu;
+  m["cpu_seconds_per_simulated_second"] = s.t > 0 ? cpu / s.t : 0.0;
   m["resumes"] = p.resumes;
   m["fluid_particles_initial"] = p.fluid_initial;
   m["fluid_particles_final"] = s.fluid.size();
@@ -417,6 +475,8 @@ int run_scene(const RunOptions& o) {
 
   const auto wall0 = std::chrono::steady_clock::now();
   auto wall_now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
+  const double cpu0 = process_cpu_seconds();
+  auto cpu_now = [&] { return process_cpu_seconds() - cpu0; };
   double last_checkpoint_wall = 0;
   std::string last_checkpoint = from ? from->path : "";
   bool checkpoint_failed = false;
@@ -432,6 +492,7 @@ int run_scene(const RunOptions& o) {
     kind.save(ar, "kind/");
     Progress now = p;
     now.wall_seconds = p.wall_seconds + wall_now();
+    now.cpu_seconds = p.cpu_seconds + cpu_now();
     now.series_bytes = series->bytes();
     now.save(ar);
     ar.put_reals("run/frames/t", frames ? frames->times() : std::vector<double>{});
@@ -581,10 +642,11 @@ int run_scene(const RunOptions& o) {
   if (exit_code == kCheckpointed || (exit_code == kFinished && scene.boolean("output.checkpoint_at_end")))
     checkpoint(stop_reason);
   const double wall = p.wall_seconds + wall_now();
+  const double cpu = p.cpu_seconds + cpu_now();
   if (exit_code == kNumericalFailure) stop_reason = "numerical_failure";
 
   std::vector<std::string> kind_log;
-  nlohmann::json m = run_metrics(scene, solver, kind, p, threads, exit_code, stop_reason, wall, kind_log);
+  nlohmann::json m = run_metrics(scene, solver, kind, p, threads, exit_code, stop_reason, wall, cpu, kind_log);
   for (const auto& line : kind_log) log.line(line);
   if (!failure.is_null()) m["failure"] = failure;
   if (!last_checkpoint.empty()) m["checkpoint"] = last_checkpoint;
@@ -600,9 +662,10 @@ int run_scene(const RunOptions& o) {
                         last_checkpoint.empty() ? std::string("t = 0") : last_checkpoint)
       : exit_code == kCheckpointed   ? fmt::format("stopped ({}), checkpointed: resume with --resume", stop_reason)
                                      : "finished";
-  log.line(fmt::format("{} after {} steps, t = {:.6g} s, {:.2f} s wall, {:.3g} particle-steps/s, mean iterations {:.2f}",
-                       outcome, s.step, s.t, wall, m["particle_steps_per_second"].get<double>(),
-                       m["homogenise_iterations_mean"].get<double>()));
+  log.line(fmt::format("{} after {} steps, t = {:.6g} s, {:.2f} s wall, {:.3g} CPU s per simulated s, {:.3g} "
+                       "particle-steps/s, mean iterations {:.2f}",
+                       outcome, s.step, s.t, wall, m["cpu_seconds_per_simulated_second"].get<double>(),
+                       m["particle_steps_per_second"].get<double>(), m["homogenise_iterations_mean"].get<double>()));
   log.line("time per stage:" + report);
   if (!failure.is_null()) {
     log.line("failure: " + failure.dump());

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "cost_model.hpp"
+
 namespace jetsph {
 
 struct RunOptions {
@@ -18,6 +20,7 @@ struct RunOptions {
   bool resume = false;                 // continue from the newest valid checkpoint in `out`
   bool extend = false;                 // ...even if scene.end_time differs (nothing else may)
   bool overwrite = false;              // start afresh even over an unfinished run's checkpoints
+  bool json = false;                   // check: one JSON object instead of the text
 };
 
 // 4: stopped by a signal or --max-steps after writing a checkpoint; `--resume` continues.
@@ -27,13 +30,13 @@ int run_scene(const RunOptions& options);
 int check_scene(const RunOptions& options);  // validate and describe, run nothing
 
 // A scene built as `run` would build it (everything that can be rejected is checked: throws
-// InputError), and a rough cost: the expected number of particle-steps. The runner uses it to
-// refuse bad cases before anything runs and to start the longest first.
+// InputError), and its expected cost (cost_model.hpp). The runner uses it to refuse bad cases
+// before anything runs, to start the longest first and to show the expected wall time.
 struct CaseEstimate {
   std::string scene_hash;
-  std::size_t fluid_particles = 0, wall_particles = 0;
-  double end_time = 0, dt = 0;  // dt: the smallest limit at the kind's expected speed
-  double particle_steps() const { return dt > 0 ? static_cast<double>(fluid_particles) * end_time / dt : 0.0; }
+  std::size_t fluid_particles = 0, wall_particles = 0;  // at t = 0
+  double end_time = 0;
+  CostEstimate cost;
 };
 CaseEstimate estimate_case(const RunOptions& options);
 

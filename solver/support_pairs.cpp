@@ -7,6 +7,13 @@ namespace jetsph {
 namespace {
 constexpr std::uint32_t kGone = UINT32_MAX;
 
+// Sizes v to n, with room for 1/8 more when it has to grow (not the doubling of std::vector).
+template <class T>
+void fit(std::vector<T>& v, std::size_t n) {
+  if (n > v.capacity()) v.reserve(n + n / 8);
+  v.resize(n);
+}
+
 // Row offsets from per-row counts written at offset[i + 1].
 void prefix_sum(std::vector<std::uint32_t>& offset) {
   for (std::size_t i = 1; i < offset.size(); ++i) offset[i] += offset[i - 1];
@@ -49,14 +56,15 @@ void SupportPairs::build_from(const State& s, const NeighbourList& F, const Neig
   }
   prefix_sum(offset_);
   prefix_sum(wall_offset_);
-  j_.resize(offset_[n]);
-  W_.resize(offset_[n]);
-  g_.resize(offset_[n]);
-  w_.resize(wall_offset_[n]);
-  wall_W_.resize(wall_offset_[n]);
-  wall_g_.resize(wall_offset_[n]);
-  for (auto& a : x_) a.resize(offset_[n]);
-  for (auto& a : wall_x_) a.resize(wall_offset_[n]);
+  const std::size_t pairs = offset_[n], walls = wall_offset_[n];
+  fit(j_, pairs);
+  fit(W_, pairs);
+  fit(g_, pairs);
+  for (auto& a : x_) fit(a, pairs);
+  fit(w_, walls);
+  fit(wall_W_, walls);
+  fit(wall_g_, walls);
+  for (auto& a : wall_x_) fit(a, walls);
   const CubicSpline& kernel = s.kernel;
   // One pair: its index, x_ij, W and g, stored in single precision.
   auto store = [&](const Vec3& xij, double r2, std::uint32_t j, std::uint32_t q, std::uint32_t* idx, float* W, float* g,

@@ -17,6 +17,29 @@ bool solve_fit(const Eigen::Matrix<double, 10, 10>& M, const Eigen::Matrix<doubl
 }  // namespace
 
 namespace {
+// The exponents of the monomials p = (1, d, d_x^2, d_y^2, d_z^2, d_x d_y, d_x d_z, d_y d_z).
+constexpr int kPower[10][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {2, 0, 0},
+                               {0, 2, 0}, {0, 0, 2}, {1, 1, 0}, {1, 0, 1}, {0, 1, 1}};
+
+// M(r, c) = sum w p_r p_c is the moment of the product monomial: of the 55 entries of the lower
+// triangle only 35 differ. first[r][c]: the earlier entry (r', c') with the same product, or (r, c).
+struct SameMoment {
+  int r[10][10], c[10][10];
+  constexpr SameMoment() : r{}, c{} {
+    for (int a = 0; a < 10; ++a)
+      for (int b = 0; b <= a; ++b) {
+        r[a][b] = a, c[a][b] = b;
+        for (int a2 = 0; a2 <= a; ++a2)
+          for (int b2 = 0; b2 <= a2 && (a2 < a || b2 < b); ++b2) {
+            bool same = true;
+            for (int k = 0; k < 3; ++k) same = same && kPower[a][k] + kPower[b][k] == kPower[a2][k] + kPower[b2][k];
+            if (same && r[a][b] == a && c[a][b] == b) r[a][b] = a2, c[a][b] = b2;
+          }
+      }
+  }
+};
+constexpr SameMoment kSame;
+
 double dot(const double* a, const double* b, int m) {
   double sum = 0;
 #pragma omp simd reduction(+ : sum)
@@ -71,7 +94,10 @@ void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilte
       Eigen::Matrix<double, 10, 10> M;
       Eigen::Matrix<double, 10, 3> B;
       for (int r = 0; r < 10; ++r) {
-        for (int c = 0; c <= r; ++c) M(r, c) = M(c, r) = dot(wp[r], p[c], m);
+        for (int c = 0; c <= r; ++c) {
+          const int r0 = kSame.r[r][c], c0 = kSame.c[r][c];
+          M(r, c) = M(c, r) = r0 == r && c0 == c ? dot(wp[r], p[c], m) : M(r0, c0);
+        }
         for (int q = 0; q < 3; ++q) B(r, q) = dot(wp[r], v[q], m);
       }
       // The linear fit is solved only where it is used: for its own part, or in place of a quadratic

@@ -80,6 +80,33 @@ double Jet::velocity_scale(const Scene& scene) const {
   return std::sqrt(u * u + 2 * g * scene.real("jet.domain_length"));
 }
 
+// The developed jet: the nozzle's liquid and the liquid in free flight down to the expected breakup
+// length plus the drop-removal distance (capped at the domain), L = C d (sqrt We + 3 We/Re) with
+// C = 5, what the coarse jets give (Weber 1931's form; experiments 12-18): the volume flux times the
+// time a free fall from the exit at ubar takes to that depth, which is also the time it takes to
+// fill (measured mean particle counts: 3,312 against 2,727 expected at d0 = 0.4 mm, ubar = 0.38
+// m/s, 0.25 s; 5,619 against 5,400 for the pulsating jet at 0.3 mm, 0.1 s). The fastest particle: a
+// drop falling from the exit to that depth, or the Poiseuille peak; the largest gradient: the
+// Poiseuille wall shear 4 u / R.
+Kind::Expectation Jet::expectation(const Scene& scene, const State& initial) const {
+  constexpr double kBreakupConstant = 5.0;
+  const double d = 2 * R_, U = pulsation_.mean, u_peak = pulsation_.mean + pulsation_.amplitude;
+  const double g = scene.has_effect("gravity") ? scene.vec3("effects.gravity.acceleration").norm() : 0.0;
+  const double We = gamma_ > 0 ? rho_ * U * U * d / gamma_ : 0.0, Re = U * d / nu_;
+  const double breakup = We > 0 ? kBreakupConstant * d * (std::sqrt(We) + 3 * We / Re) : domain_;
+  const double depth = std::min(domain_, breakup + drop_removal_);
+  const double fill = g > 0 ? (std::sqrt(U * U + 2 * g * depth) - U) / g : depth / U;  // time to fall there
+  const double end = scene.real("scene.end_time");
+  const double column = U * std::numbers::pi * R_ * R_ * fill / (initial.d0 * initial.d0 * initial.d0);
+  // Mean over the run of a column that grows linearly over the filling time, then stays.
+  const double filled = end > fill ? 1 - 0.5 * fill / end : 0.5 * end / fill;
+  Expectation e;
+  e.particles_mean = static_cast<double>(initial.fluid.size()) + column * filled;
+  e.speed = std::max(2 * u_peak, std::sqrt(U * U + 2 * g * depth));
+  e.velocity_gradient = 4 * u_peak / R_;
+  return e;
+}
+
 std::vector<double> Jet::observe(const State& s, const EffectList& effects, const Neighbours& nb) {
   const double H = observer_.observe(s, find_clusters(s, nb, kClusterLink * s.d0));
   t_.push_back(s.t);

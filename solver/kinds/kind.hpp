@@ -26,6 +26,15 @@ class Kind {
   virtual std::vector<std::unique_ptr<Effect>> own_effects(const Scene&, const State&) { return {}; }
   // Expected speed scale, for the time-step limits `jetsph check` prints.
   virtual double velocity_scale(const Scene&) const { return 0.0; }
+  // The developed state a run is expected to reach, for its cost estimate (cost_model.hpp): the mean
+  // particle count over the run (default: the initial one), the largest speed (default:
+  // velocity_scale) and the largest velocity gradient between neighbours (default 0: not known).
+  struct Expectation {
+    double particles_mean = 0, speed = 0, velocity_gradient = 0;
+  };
+  virtual Expectation expectation(const Scene& scene, const State& initial) const {
+    return {static_cast<double>(initial.fluid.size()), velocity_scale(scene), 0.0};
+  }
   // The largest speed the physics of this scene allows (the stability suite asserts it; the
   // run stops with exit 3 beyond time.max_speed, by default 3 times this); 0: no bound known.
   virtual double speed_bound(const Scene&) const { return 0.0; }

@@ -19,7 +19,8 @@ namespace {
 
 const std::string kScenes = JETSPH_SCENES;
 const std::set<std::string> kProcessMetrics = {"wall_seconds", "particle_steps_per_second", "stage_seconds",
-                                               "memory_peak_bytes", "bytes_per_particle", "resumes", "checkpoint"};
+                                               "memory_peak_bytes", "bytes_per_particle", "resumes", "checkpoint",
+                                               "cpu_seconds", "cpu_seconds_per_simulated_second"};
 
 void expect_same_run(const fs::path& a, const fs::path& b, const std::string& what) {
   const auto ma = metrics(a), mb = metrics(b);

@@ -129,6 +129,8 @@ TEST(Study, ThePapersStudiesExpandAsDocumented) {
   EXPECT_EQ(pulsating.cases.size(), 3u) << "the paper's three amplitudes";
   const auto quick = jetsweep::load_study(JETSPH_STUDIES "/quick.toml");
   EXPECT_GE(quick.cases.size(), 2u);
+  const auto accuracy = jetsweep::load_study(JETSPH_STUDIES "/accuracy.toml");
+  EXPECT_EQ(accuracy.cases.size(), 12u * 7u) << "three scenes at four sizes, seven numerical settings";
 }
 
 TEST(Study, AnAxisNamedSceneGivesEachCaseItsBaseScene) {

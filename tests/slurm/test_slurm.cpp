@@ -16,7 +16,8 @@
 namespace {
 
 const std::set<std::string> kProcessMetrics = {"wall_seconds", "particle_steps_per_second", "stage_seconds",
-                                               "memory_peak_bytes", "bytes_per_particle", "resumes", "checkpoint"};
+                                               "memory_peak_bytes", "bytes_per_particle", "resumes", "checkpoint",
+                                               "cpu_seconds", "cpu_seconds_per_simulated_second"};
 
 // Output of a shell command; `code` gets its exit status.
 std::string shell(const std::string& cmd, int* code = nullptr) {

@@ -163,6 +163,26 @@ TEST(NozzleInflow, RemovesDetachedPiecesWholeAndCutsTheAttachedColumnAtTheDomain
   EXPECT_EQ(beside, 0);
 }
 
+TEST(NozzleInflow, RemovesADetachedPieceOnceItIsTheRemovalDistanceBelowTheColumnsEnd) {
+  // drop_removal_distance 10 d0, domain 100 d0. The attached column ends at -9.5 d0; a detached
+  // line with its top 5 d0 below that end stays, one with its top 15 d0 below goes as a whole (6),
+  // and nothing of the column goes. Reference: the counts, exact.
+  State s = test::empty_state();
+  const double d0 = s.d0;
+  add_line(s, 3.5 * d0, 4, true);     // nozzle
+  add_line(s, -0.5 * d0, 10, false);  // attached: -0.5 .. -9.5 d0
+  for (int k = 0; k < 6; ++k) s.fluid.add(Vec3(0, 0, -(14.5 + k) * d0), Vec3::Zero(), s.next_id++);  // top -14.5
+  for (int k = 0; k < 6; ++k) s.fluid.add(Vec3(0, 0, -(24.5 + k) * d0), Vec3::Zero(), s.next_id++);  // top -24.5
+  NozzleInflow inflow(1.5e-3, d0, Pulsation{0.38, 0.0, 0.05}, 3.5 * d0, 100 * d0, 10 * d0, {});
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  std::vector<std::uint8_t> keep(s.fluid.size(), 1);
+  inflow.remove(s, nb, keep);
+  EXPECT_EQ(inflow.removed(), 6);
+  for (std::size_t i = 0; i < s.fluid.size(); ++i)
+    EXPECT_EQ(keep[i], s.fluid.x[i].z() < -20 * d0 ? 0 : 1) << "z = " << s.fluid.x[i].z() / d0 << " d0";
+}
+
 TEST(SeriesAnalysis, DominantFrequencyOfASampledSine) {
   // H(t) = 20 mm + 5 mm sin(2 pi 20 t) + a 3 Hz wobble + a linear growth of 40 mm/s, sampled every
   // 1 ms for 0.5 s: 20 Hz within 1 %.
