@@ -27,8 +27,7 @@ struct KernelMoment {
   Eigen::Matrix3d correction() const;
 };
 
-// L of every fluid particle, or, with `needed`, only where needed[i] != 0 (elsewhere I).
-void kernel_correction(const State& s, const Neighbours& nb, std::vector<Eigen::Matrix3d>& L,
-                       const std::vector<std::uint8_t>* needed = nullptr);
+// L_i of fluid particle i, from its support pairs (fluid and wall).
+Eigen::Matrix3d kernel_correction(const State& s, const SupportPairs& P, std::size_t i);
 
 }  // namespace jetsph

@@ -235,10 +235,8 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   // difference form reads only about half of the tangential gradient of P_L, the very gradient that
   // drives capillary waves (measured, mode-2 drop R = 8 d0: period +21 % without, +10 % with it).
   // The correction matrix is built only where the gradient is not zero (the surface band and its
-  // edge; 0.6.0 built it for every particle): the same forces, bit for bit.
-  auto& grad = a_capillary_;  // holds grad psi until the loop below turns it into the acceleration
-  grad.resize(n);
-  needs_correction_.resize(n);
+  // edge).
+  a_capillary_.resize(n);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 g = Vec3::Zero();
@@ -246,17 +244,14 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
       const std::uint32_t j = P.j(k);
       if (psi_[j] != psi_[i]) g += ((psi_[j] - psi_[i]) * P.g(k)) * P.x(k);
     }
-    grad[i] = g;
-    needs_correction_[i] = g != Vec3::Zero();
-  }
-  kernel_correction(s, nb, L_, &needs_correction_);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 g = grad[i];
+    if (g == Vec3::Zero()) {  // away from the surface band: no force, no correction to build
+      a_capillary_[i] = Vec3::Zero();
+      continue;
+    }
     // On surface particles only the tangential part is corrected: the normal part of grad psi
     // there is the band's own step, and doubling it doubles the normal kicks of the P_L noise
     // (measured, static drop: +1.3 % volume in 20 ms with the full correction).
-    Vec3 correction = L_[i] * g - g;
+    Vec3 correction = kernel_correction(s, P, i) * g - g;
     const Vec3& ni = n_smooth_[i];
     if (ni.squaredNorm() > 0) correction -= ni * ni.dot(correction);
     a_capillary_[i] = -J_band_[i] * (V / s.rho0) * (g + correction);
@@ -274,12 +269,13 @@ void SurfaceTension::finish_velocity(State& s, const Neighbours& nb) {
   // The filter is internal too: it must not change a free body's momentum, nor a held body's
   // across the inflow (liquid_bodies.hpp). The bodies are those of accelerate(), this step's.
   auto& v = s.fluid.v;
-  dv_.resize(v.size());
+  auto& dv = a_capillary_;  // free after accelerate(): its storage holds the filter's change
+  dv.resize(v.size());
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < v.size(); ++i) dv_[i] = v[i] - v_unfiltered_[i];
-  bodies_.remove_mean(s, dv_);
+  for (std::size_t i = 0; i < v.size(); ++i) dv[i] = v[i] - v_unfiltered_[i];
+  bodies_.remove_mean(s, dv);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] = v_unfiltered_[i] + dv_[i];
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = v_unfiltered_[i] + dv[i];
 }
 
 double SurfaceTension::time_step_limit(const State& s) const {

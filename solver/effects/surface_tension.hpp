@@ -76,11 +76,9 @@ class SurfaceTension final : public Effect {
   int plane_pairs_;
   VelocityFilter velocity_filter_;
   std::vector<Vec3> v_unfiltered_;
-  std::vector<Eigen::Matrix3d> L_;  // kernel-gradient correction for grad psi
   std::vector<Vec3> n_smooth_;
   std::vector<double> kappa_, area_ratio_, PL_, J_surface_, psi_, J_band_;
-  std::vector<Vec3> a_capillary_, dv_;
-  std::vector<std::uint8_t> needs_correction_;  // grad psi != 0: L_ is built there only
+  std::vector<Vec3> a_capillary_;  // this step's capillary acceleration; then the filter's velocity change
   LiquidBodies bodies_;
 
 };
