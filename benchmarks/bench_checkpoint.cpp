@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <memory>
 
-#include "checkpoint.hpp"
-#include "built_scene.hpp"
+#include "solver/io/checkpoint.hpp"
+#include "benchmarks/built_scene.hpp"
 
 namespace {
 

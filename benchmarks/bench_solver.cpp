@@ -21,8 +21,8 @@
 #include <random>
 #include <string>
 
-#include "built_scene.hpp"
-#include "homogenise.hpp"
+#include "benchmarks/built_scene.hpp"
+#include "solver/incompressibility/homogenise.hpp"
 
 namespace {
 

@@ -4,9 +4,9 @@
 #include <memory>
 #include <string>
 
-#include "effects/registry.hpp"
-#include "kinds/registry.hpp"
-#include "solver.hpp"
+#include "solver/effects/registry.hpp"
+#include "solver/kinds/registry.hpp"
+#include "solver/solver.hpp"
 
 namespace bench {
 

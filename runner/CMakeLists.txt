@@ -1,6 +1,9 @@
-add_library(jetsweep_core STATIC study.cpp database.cpp process.cpp case_store.cpp scheduler.cpp report.cpp
-  slurm.cpp cluster.cpp exec.cpp)
-target_include_directories(jetsweep_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The runner library: store/ (studies, the database, case folders), local/ (processes, the
+# scheduler on this machine's cores), slurm/ (job arrays, reconciliation, array tasks); and jetsweep.
+add_library(jetsweep_core STATIC store/study.cpp store/database.cpp store/case_store.cpp
+  local/process.cpp local/case_exit.cpp local/scheduler.cpp slurm/slurm.cpp slurm/task_ref.cpp slurm/exec_record.cpp
+  slurm/cluster.cpp slurm/exec.cpp report.cpp)
+target_include_directories(jetsweep_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(jetsweep_core PRIVATE -Wall -Wextra)
 target_link_libraries(jetsweep_core PUBLIC jetsph_core SQLite::SQLite3)
 

@@ -6,7 +6,7 @@
 //   jetsweep submit STUDY [--partition P] [--time T] [--throttle N] [--cases-per-task K] [--wait]
 //   jetsweep cancel STUDY           cancel the study's SLURM jobs: its cases become interrupted
 //   jetsweep exec TASKS.json        (in a SLURM batch script) run one array task's cases
-//   jetsweep report STUDY...        plots and tables from the database (results/report.py)
+//   jetsweep report STUDY...        plots and tables from the database (tools/report.py)
 // Every command takes --results DIR (default ./results): results/<study>/study.sqlite and
 // results/<study>/cases/<id>/. Exit codes: 0 fine, 1 some cases failed, 2 bad input or another
 // runner on the study, 4 interrupted (resume with the same command).
@@ -17,14 +17,14 @@
 #include <fmt/format.h>
 #include <iostream>
 
-#include "case_store.hpp"
-#include "cluster.hpp"
-#include "errors.hpp"
-#include "process.hpp"
-#include "report.hpp"
-#include "scheduler.hpp"
-#include "slurm.hpp"
-#include "study.hpp"
+#include "runner/store/case_store.hpp"
+#include "runner/slurm/cluster.hpp"
+#include "solver/errors.hpp"
+#include "runner/local/process.hpp"
+#include "runner/report.hpp"
+#include "runner/local/scheduler.hpp"
+#include "runner/slurm/slurm.hpp"
+#include "runner/store/study.hpp"
 
 namespace fs = std::filesystem;
 
@@ -34,6 +34,80 @@ namespace {
 std::string default_jetsph() {
   if (const char* env = std::getenv("JETSPH_BIN")) return env;
   return JETSPH_DEFAULT_BIN;
+}
+
+// A study named by its name or by its file.
+std::string study_name_of(const std::string& name_or_file) {
+  return name_or_file.size() > 5 && name_or_file.ends_with(".toml") ? jetsweep::load_study(name_or_file).name
+                                                                     : name_or_file;
+}
+
+// `jetsweep report`: tools/report.py with Debian's python3 (python3-matplotlib).
+int run_report(const std::string& results, const std::vector<std::string>& studies) {
+  const char* env_script = std::getenv("JETSWEEP_REPORT");
+  const std::string script = env_script ? env_script : JETSPH_SOURCE_DIR "/tools/report.py";
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::vector<std::string> argv = {python, script, "--results", results};
+  for (const auto& name : studies) argv.push_back(study_name_of(name));
+  const auto r = jetsweep::run_command(argv);
+  std::cout << r.out;
+  std::cerr << r.err;
+  if (r.code == 127) std::cerr << "error: " << python << " not found (install python3 and python3-matplotlib)\n";
+  return r.code == 0 ? 0 : 2;
+}
+
+// `jetsweep query pinch-off`: one study, or every study under --results (one CSV header).
+int query_pinch_off(const std::string& results, const std::string& study_name, const std::string& format) {
+  const std::vector<std::string> studies =
+      study_name.empty() ? jetsweep::studies_under(results) : std::vector<std::string>{study_name};
+  bool first = true;
+  for (const auto& name : studies) {
+    const std::string path = jetsweep::database_of(results, name);
+    if (path.empty()) {
+      std::cerr << fmt::format("error: --study {}: no database at {}/{}/study.sqlite\n", name, results, name);
+      return 2;
+    }
+    jetsweep::settle_study(results, name, std::cerr);
+    jetsweep::Database db(path);
+    std::ostringstream text;
+    jetsweep::print_pinch_off(db, name, format, text);
+    std::string s = text.str();
+    if (format == "csv" && !first) s = s.substr(s.find('\n') + 1);
+    std::cout << s;
+    first = false;
+  }
+  return 0;
+}
+
+// `jetsweep submit` and its options (cluster.hpp).
+CLI::App* add_submit(CLI::App& app, std::string& study_file, jetsweep::SubmitSettings& submit_settings) {
+  auto* submit = app.add_subcommand("submit", "submit the cases that need work as SLURM job arrays");
+  submit->add_option("study", study_file, "study file (TOML)")->required();
+  submit->add_option("--partition", submit_settings.partition, "sbatch --partition");
+  submit->add_option("--time", submit_settings.time, "sbatch --time (per task), e.g. 2:00:00");
+  submit->add_option("--throttle", submit_settings.throttle, "at most N tasks of each array at once (the array's %N)")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--cases-per-task", submit_settings.cases_per_task, "cases run one after the other by each task")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--threads-per-case", submit_settings.threads_per_case, "OpenMP threads (--cpus-per-task)")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--max-array-size", submit_settings.max_array_size,
+                     "tasks per array (default and upper bound: the cluster's MaxArraySize)")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--max-timeouts", submit_settings.max_timeouts, "requeues after a time limit, per task (10)")
+      ->check(CLI::NonNegativeNumber);
+  submit->add_option("--signal-margin", submit_settings.signal_margin,
+                     "seconds before the time limit at which a task checkpoints (120)")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--jetsph", submit_settings.jetsph, "the solver executable (as the compute nodes see it)");
+  submit->add_option("--jetsweep", submit_settings.jetsweep, "this executable as the compute nodes see it (default: this one)");
+  submit->add_option("--sbatch-arg", submit_settings.sbatch_args,
+                     "one more sbatch option for the script, e.g. --sbatch-arg=--account=A (repeatable)");
+  submit->add_flag("--rerun-outdated", submit_settings.rerun_outdated, "re-run cases done or failed by another code version");
+  submit->add_flag("--keep-checkpoints", submit_settings.keep_checkpoints, "keep the checkpoints of finished cases");
+  submit->add_flag("--wait", submit_settings.wait, "stay until SLURM holds no case of the study, ingesting results");
+
+  return submit;
 }
 
 }  // namespace
@@ -75,31 +149,7 @@ int main(int argc, char** argv) {
 
   jetsweep::SubmitSettings submit_settings;
   submit_settings.jetsph = settings.jetsph;
-  auto* submit = app.add_subcommand("submit", "submit the cases that need work as SLURM job arrays");
-  submit->add_option("study", study_file, "study file (TOML)")->required();
-  submit->add_option("--partition", submit_settings.partition, "sbatch --partition");
-  submit->add_option("--time", submit_settings.time, "sbatch --time (per task), e.g. 2:00:00");
-  submit->add_option("--throttle", submit_settings.throttle, "at most N tasks of each array at once (the array's %N)")
-      ->check(CLI::PositiveNumber);
-  submit->add_option("--cases-per-task", submit_settings.cases_per_task, "cases run one after the other by each task")
-      ->check(CLI::PositiveNumber);
-  submit->add_option("--threads-per-case", submit_settings.threads_per_case, "OpenMP threads (--cpus-per-task)")
-      ->check(CLI::PositiveNumber);
-  submit->add_option("--max-array-size", submit_settings.max_array_size,
-                     "tasks per array (default and upper bound: the cluster's MaxArraySize)")
-      ->check(CLI::PositiveNumber);
-  submit->add_option("--max-timeouts", submit_settings.max_timeouts, "requeues after a time limit, per task (10)")
-      ->check(CLI::NonNegativeNumber);
-  submit->add_option("--signal-margin", submit_settings.signal_margin,
-                     "seconds before the time limit at which a task checkpoints (120)")
-      ->check(CLI::PositiveNumber);
-  submit->add_option("--jetsph", submit_settings.jetsph, "the solver executable (as the compute nodes see it)");
-  submit->add_option("--jetsweep", submit_settings.jetsweep, "this executable as the compute nodes see it (default: this one)");
-  submit->add_option("--sbatch-arg", submit_settings.sbatch_args,
-                     "one more sbatch option for the script, e.g. --sbatch-arg=--account=A (repeatable)");
-  submit->add_flag("--rerun-outdated", submit_settings.rerun_outdated, "re-run cases done or failed by another code version");
-  submit->add_flag("--keep-checkpoints", submit_settings.keep_checkpoints, "keep the checkpoints of finished cases");
-  submit->add_flag("--wait", submit_settings.wait, "stay until SLURM holds no case of the study, ingesting results");
+  auto* submit = add_submit(app, study_file, submit_settings);
 
   auto* cancel = app.add_subcommand("cancel", "cancel the study's SLURM jobs (its cases become interrupted)");
   cancel->add_option("study", study_name, "study name or file")->required();
@@ -143,50 +193,11 @@ int main(int argc, char** argv) {
       }
       return jetsweep::submit_study(jetsweep::load_study(study_file), submit_settings);
     }
-    if (*cancel) {
-      if (study_name.size() > 5 && study_name.ends_with(".toml")) study_name = jetsweep::load_study(study_name).name;
-      return jetsweep::cancel_study(results, study_name);
-    }
+    if (*cancel) return jetsweep::cancel_study(results, study_name_of(study_name));
     if (*exec) return jetsweep::exec_task(tasks_file, task_index);
-    if (*report) {  // results/report.py with Debian's python3 (python3-matplotlib)
-      const char* env_script = std::getenv("JETSWEEP_REPORT");
-      const std::string script = env_script ? env_script : JETSPH_SOURCE_DIR "/results/report.py";
-      const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-      std::vector<std::string> argv = {python, script, "--results", results};
-      for (auto name : report_studies) {
-        if (name.size() > 5 && name.ends_with(".toml")) name = jetsweep::load_study(name).name;
-        argv.push_back(name);
-      }
-      const auto r = jetsweep::run_command(argv);
-      std::cout << r.out;
-      std::cerr << r.err;
-      if (r.code == 127) std::cerr << "error: " << python << " not found (install python3 and python3-matplotlib)\n";
-      return r.code == 0 ? 0 : 2;
-    }
-    if (*status) {
-      if (study_name.size() > 5 && study_name.ends_with(".toml")) study_name = jetsweep::load_study(study_name).name;
-      return jetsweep::print_status(results, study_name, std::cout);
-    }
-    // query pinch-off
-    const std::vector<std::string> studies =
-        study_name.empty() ? jetsweep::studies_under(results) : std::vector<std::string>{study_name};
-    bool first = true;
-    for (const auto& name : studies) {
-      const std::string path = jetsweep::database_of(results, name);
-      if (path.empty()) {
-        std::cerr << fmt::format("error: --study {}: no database at {}/{}/study.sqlite\n", name, results, name);
-        return 2;
-      }
-      jetsweep::settle_study(results, name, std::cerr);
-      jetsweep::Database db(path);
-      std::ostringstream text;
-      jetsweep::print_pinch_off(db, name, format, text);
-      std::string s = text.str();
-      if (format == "csv" && !first) s = s.substr(s.find('\n') + 1);  // one header
-      std::cout << s;
-      first = false;
-    }
-    return 0;
+    if (*report) return run_report(results, report_studies);
+    if (*status) return jetsweep::print_status(results, study_name_of(study_name), std::cout);
+    return query_pinch_off(results, study_name, format);
   } catch (const jetsph::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

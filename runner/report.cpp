@@ -1,4 +1,4 @@
-#include "report.hpp"
+#include "runner/report.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,11 +8,11 @@
 #include <thread>
 #include <nlohmann/json.hpp>
 
-#include "case_store.hpp"
-#include "cluster.hpp"
-#include "cost_model.hpp"
-#include "errors.hpp"
-#include "process.hpp"
+#include "runner/store/case_store.hpp"
+#include "runner/slurm/cluster.hpp"
+#include "solver/app/cost_model.hpp"
+#include "solver/errors.hpp"
+#include "runner/local/process.hpp"
 
 namespace jetsweep {
 
@@ -50,18 +50,18 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
     if (const auto it = known.find(c.id); it != known.end()) {
       const CaseRow& r = it->second;
       const double t = simulated_time_of((fs::path(results) / st.name / "cases" / c.id).string());
-      if (r.state == "done") {
+      if (r.state == CaseState::done) {
         state = "done";
         why = r.code_version == JETSPH_VERSION
                   ? "done: not re-run"
                   : fmt::format("done by jetsph {} (this is {}): kept{}", r.code_version, JETSPH_VERSION,
                                 rerun_outdated ? "; re-run because of --rerun-outdated" : ", --rerun-outdated re-runs it");
         if (rerun_outdated && r.code_version != JETSPH_VERSION) state = "to rerun";
-      } else if (r.state == "failed" && outdated(r, rerun_outdated, JETSPH_VERSION)) {
+      } else if (r.state == CaseState::failed && outdated(r, rerun_outdated, JETSPH_VERSION)) {
         state = "to rerun";
         why = fmt::format("failed with jetsph {} (this is {}): {}; re-run from t = 0 because of --rerun-outdated",
                           r.code_version, JETSPH_VERSION, r.error);
-      } else if (r.state == "failed") {
+      } else if (r.state == CaseState::failed) {
         const bool retry = r.failures < st.max_attempts, this_version = r.code_version == JETSPH_VERSION;
         state = retry ? "to retry" : "failed";
         const std::string next = retry          ? "; retried from its newest checkpoint"
@@ -69,11 +69,11 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
                                                 : "; no attempts left, --rerun-outdated re-runs it";
         why = fmt::format("failed {} of {} allowed times{}: {}{}", r.failures, st.max_attempts,
                           this_version ? "" : " with jetsph " + r.code_version, r.error, next);
-      } else if (r.state == "queued") {
+      } else if (r.state == CaseState::queued) {
         state = "queued";
         why = fmt::format("on SLURM, task {}: not submitted again", r.slurm_job);
-      } else if (r.state == "interrupted" || r.state == "running") {
-        state = r.state == "running" ? "running" : "to resume";
+      } else if (r.state == CaseState::interrupted || r.state == CaseState::running) {
+        state = r.state == CaseState::running ? "running" : "to resume";
         why = fmt::format("{} at t = {:.4g} of {:.4g} s ({}): resumes from its newest checkpoint",
                           r.state, t, c.end_time, r.error.empty() ? "lease" : r.error);
       }
@@ -133,14 +133,14 @@ int print_status(const std::string& results, const std::string& study, std::ostr
     const bool runner_alive = !settle_study(results, name, out);
     std::map<std::string, int> counts;
     const auto rows = store.cases();
-    for (const auto& r : rows) ++counts[r.state];
+    for (const auto& r : rows) ++counts[state_name(r.state)];
     out << fmt::format("study {}: {} cases: {} done, {} running, {} queued, {} interrupted, {} failed, {} new; runner {}; "
                        "disk {:.1f} MB\n",
                        name, rows.size(), counts["done"], counts["running"], counts["queued"], counts["interrupted"],
                        counts["failed"], counts["new"], runner_alive ? "running" : "not running",
                        static_cast<double>(disk_use(dir)) / 1e6);
     for (const auto& r : rows) {
-      if (r.state == "running") {
+      if (r.state == CaseState::running) {
         const double t = simulated_time_of(store.folder(r.id));
         out << fmt::format("  running {} ({}): t = {:.4g} of {:.4g} s ({:.0f} %), {}, since {}, heartbeat {}\n", r.id,
                            r.label, t, r.end_time, r.end_time > 0 ? 100 * t / r.end_time : 0.0,
@@ -148,9 +148,9 @@ int print_status(const std::string& results, const std::string& study, std::ostr
                                                : fmt::format("SLURM task {} on {} (restart {})", r.slurm_job, r.host,
                                                              r.slurm_restarts),
                            r.started, r.heartbeat);
-      } else if (r.state == "queued") {
+      } else if (r.state == CaseState::queued) {
         out << fmt::format("  queued {} ({}): SLURM task {}, submitted {}\n", r.id, r.label, r.slurm_job, r.started);
-      } else if (r.state == "failed" || r.state == "interrupted") {
+      } else if (r.state == CaseState::failed || r.state == CaseState::interrupted) {
         out << fmt::format("  {} {} ({}), {} launches, {} failures{}: {}\n", r.state, r.id, r.label, r.attempts,
                            r.failures, r.slurm_job.empty() ? "" : ", SLURM task " + r.slurm_job, r.error);
       }

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "database.hpp"
-#include "study.hpp"
+#include "runner/store/database.hpp"
+#include "runner/store/study.hpp"
 
 namespace jetsweep {
 

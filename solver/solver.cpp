@@ -1,11 +1,11 @@
-#include "solver.hpp"
+#include "solver/solver.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "fault.hpp"
-#include "surface.hpp"
+#include "solver/app/fault.hpp"
+#include "solver/core/surface.hpp"
 
 namespace jetsph {
 
@@ -219,10 +219,10 @@ TimeStepLimits Solver::limits() const {
   l.travel = m.absolute_speed > 0 ? max_travel_ * s_.d0 / m.absolute_speed : kInf;
   l.effects = kInf;
   for (const auto& e : effects_) {
-    const double limit = e->time_step_limit(s_);
-    if (limit < l.effects) {
-      l.effects = limit;
-      l.effects_label = e->time_step_label();
+    const TimeStepLimit limit = e->time_step_limit(s_);
+    if (limit.dt < l.effects) {
+      l.effects = limit.dt;
+      l.effects_label = limit.label;
     }
   }
   l.max_dt = max_dt_;

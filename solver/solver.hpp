@@ -12,13 +12,13 @@
 #include <string>
 #include <vector>
 
-#include "effects/effect.hpp"
-#include "homogenise.hpp"
-#include "neighbours.hpp"
-#include "scene.hpp"
-#include "stage_timer.hpp"
-#include "state.hpp"
-#include "time_step.hpp"
+#include "solver/effects/effect.hpp"
+#include "solver/incompressibility/homogenise.hpp"
+#include "solver/core/neighbours.hpp"
+#include "solver/io/scene.hpp"
+#include "solver/stage_timer.hpp"
+#include "solver/core/state.hpp"
+#include "solver/time_step.hpp"
 
 namespace jetsph {
 

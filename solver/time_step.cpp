@@ -1,4 +1,4 @@
-#include "time_step.hpp"
+#include "solver/time_step.hpp"
 
 #include <algorithm>
 #include <cmath>

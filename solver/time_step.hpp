@@ -17,8 +17,8 @@
 #pragma once
 #include <string>
 
-#include "neighbours.hpp"
-#include "state.hpp"
+#include "solver/core/neighbours.hpp"
+#include "solver/core/state.hpp"
 
 namespace jetsph {
 

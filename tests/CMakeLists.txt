@@ -1,41 +1,55 @@
 include(GoogleTest)
 
+# Every test's scratch folders under this build tree (scratch_dir.cpp sets TMPDIR, which
+# std::filesystem::temp_directory_path reads), so that two builds, or two clones, never share them.
+set(TEST_TMP ${CMAKE_BINARY_DIR}/test-tmp)
+file(MAKE_DIRECTORY ${TEST_TMP})
+add_library(scratch_dir OBJECT scratch_dir.cpp)
+target_compile_definitions(scratch_dir PRIVATE JETSPH_TEST_TMP="${TEST_TMP}")
+
 # Unit tests: seconds. Physics tests: analytic references, a minute or two. CLI: the executable.
 add_executable(unit_tests
   unit/test_kernel.cpp unit/test_neighbours.cpp unit/test_viscosity.cpp unit/test_homogenise.cpp
   unit/test_scene.cpp unit/test_surface_tension.cpp unit/test_column.cpp unit/test_jet.cpp
-  unit/test_liquid_bodies.cpp unit/test_time_step.cpp)
-target_link_libraries(unit_tests PRIVATE jetsph_core GTest::gtest_main)
+  unit/test_liquid_bodies.cpp unit/test_time_step.cpp unit/test_kernel_correction.cpp
+  unit/test_velocity_projection.cpp)
+target_link_libraries(unit_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
 
 add_executable(physics_tests physics/test_tank.cpp physics/test_channel.cpp physics/test_drop.cpp
   physics/test_column.cpp physics/test_jet.cpp)
-target_link_libraries(physics_tests PRIVATE jetsph_core GTest::gtest_main)
+target_link_libraries(physics_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 target_compile_definitions(physics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(physics_tests PROPERTIES LABELS physics TIMEOUT 900)
 
 add_executable(cli_tests cli/test_cli.cpp cli/test_checkpoint.cpp)
-target_link_libraries(cli_tests PRIVATE jetsph_core GTest::gtest_main)
+target_link_libraries(cli_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 target_compile_definitions(cli_tests PRIVATE JETSPH_BIN="$<TARGET_FILE:jetsph>"
   JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 add_dependencies(cli_tests jetsph)
 gtest_discover_tests(cli_tests PROPERTIES LABELS cli TIMEOUT 600)
+# docs/scenes.md is what `jetsph schema --markdown` prints, to the byte.
+add_test(NAME Docs.ScenesMarkdownIsGeneratedFromTheSchema
+  COMMAND sh -c "\"$1\" schema --markdown | diff -u \"$2\" - || { echo \"$2 differs from the schema: regenerate it with jetsph schema --markdown > docs/scenes.md\"; exit 1; }"
+          sh $<TARGET_FILE:jetsph> ${PROJECT_SOURCE_DIR}/docs/scenes.md)
+set_tests_properties(Docs.ScenesMarkdownIsGeneratedFromTheSchema PROPERTIES LABELS cli)
 
 # Finer resolutions (label "convergence"): excluded from the default run, `ctest -L convergence`.
 add_executable(convergence_tests physics/test_convergence.cpp)
-target_link_libraries(convergence_tests PRIVATE jetsph_core GTest::gtest_main)
+target_link_libraries(convergence_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 target_compile_definitions(convergence_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(convergence_tests PROPERTIES LABELS convergence TIMEOUT 1800)
 
 # Coarse jets of issue 4 (label "jet"): minutes each, excluded from the default run, `ctest -L jet`.
 add_executable(jet_tests physics/test_jet_long.cpp)
-target_link_libraries(jet_tests PRIVATE jetsph_core GTest::gtest_main)
+target_link_libraries(jet_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 target_compile_definitions(jet_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(jet_tests PROPERTIES LABELS jet TIMEOUT 3600)
 
 # The runner (label "runner", in the default run): study expansion, and jetsweep end to end.
-add_executable(runner_tests runner/test_study.cpp runner/test_jetsweep.cpp runner/test_report.cpp)
-target_link_libraries(runner_tests PRIVATE jetsweep_core GTest::gtest_main SQLite::SQLite3)
+add_executable(runner_tests runner/test_study.cpp runner/test_jetsweep.cpp runner/test_report.cpp
+  runner/test_case_rules.cpp)
+target_link_libraries(runner_tests PRIVATE scratch_dir jetsweep_core GTest::gtest_main SQLite::SQLite3)
 target_compile_definitions(runner_tests PRIVATE JETSWEEP_BIN="$<TARGET_FILE:jetsweep>"
   JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes" JETSPH_STUDIES="${PROJECT_SOURCE_DIR}/studies")
 add_dependencies(runner_tests jetsweep jetsph)
@@ -43,7 +57,7 @@ gtest_discover_tests(runner_tests PROPERTIES LABELS runner TIMEOUT 600)
 
 # Stability suite (label "stability", in the default run): hard cases at coarse resolutions.
 add_executable(stability_tests stability/test_stability.cpp)
-target_link_libraries(stability_tests PRIVATE jetsph_core GTest::gtest_main)
+target_link_libraries(stability_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 target_compile_definitions(stability_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(stability_tests PROPERTIES LABELS stability TIMEOUT 900)
 
@@ -53,14 +67,17 @@ gtest_discover_tests(stability_tests PROPERTIES LABELS stability TIMEOUT 900)
 set(SLURM_CI_ROOT /tmp/jetsph-slurm-ci)
 add_test(NAME slurm_start COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/start-slurm.sh)
 add_test(NAME slurm_stop COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/stop-slurm.sh)
-set_tests_properties(slurm_start PROPERTIES FIXTURES_SETUP slurm LABELS slurm TIMEOUT 600
+# It skips (77) where it cannot run, not as root; the SLURM tests then skip too, saying why.
+set_tests_properties(slurm_start PROPERTIES FIXTURES_SETUP slurm LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77
   ENVIRONMENT "SLURM_CI_ROOT=${SLURM_CI_ROOT};SLURM_CI_PORT=6917")
 set_tests_properties(slurm_stop PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm
   ENVIRONMENT "SLURM_CI_ROOT=${SLURM_CI_ROOT}")
 add_executable(slurm_tests slurm/test_slurm.cpp)
-target_link_libraries(slurm_tests PRIVATE GTest::gtest_main SQLite::SQLite3 nlohmann_json::nlohmann_json)
+target_link_libraries(slurm_tests PRIVATE scratch_dir GTest::gtest_main SQLite::SQLite3 nlohmann_json::nlohmann_json)
+target_include_directories(slurm_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(slurm_tests PRIVATE JETSWEEP_BIN="$<TARGET_FILE:jetsweep>"
   JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 add_dependencies(slurm_tests jetsweep jetsph)
 gtest_discover_tests(slurm_tests PROPERTIES LABELS slurm TIMEOUT 600 FIXTURES_REQUIRED slurm RUN_SERIAL TRUE
-  ENVIRONMENT "SLURM_CONF=${SLURM_CI_ROOT}/etc/slurm.conf")
+  ENVIRONMENT "SLURM_CONF=${SLURM_CI_ROOT}/etc/slurm.conf"
+  SKIP_REGULAR_EXPRESSION "no SLURM test cluster")

@@ -5,13 +5,28 @@
 // One virtual call per stage; the pair loops inside an effect are plain code.
 #pragma once
 #include <limits>
+#include <memory>
 #include <string>
+#include <vector>
 
-#include "../archive.hpp"
-#include "../neighbours.hpp"
-#include "../state.hpp"
+#include "solver/io/archive.hpp"
+#include "solver/core/neighbours.hpp"
+#include "solver/core/state.hpp"
 
 namespace jetsph {
+
+// The largest dt an effect allows now, and the name it has in the metrics "dt_binding" when it
+// sets the step; infinity when it sets none.
+struct TimeStepLimit {
+  double dt = std::numeric_limits<double>::infinity();
+  std::string label;
+};
+
+// A per-particle field an effect writes to every frame: one value per fluid particle, this step's.
+struct FrameField {
+  std::string name;
+  const std::vector<double>* values;
+};
 
 enum Stage : unsigned {
   kEmit = 1u << 0,        // add particles, set inlet velocities (after predict: at the positions of t + dt)
@@ -42,10 +57,19 @@ class Effect {
   virtual void save(Archive&, const std::string& /*prefix*/) const {}
   virtual void load(const Archive&, const std::string& /*prefix*/) {}
 
-  // Largest dt this effect allows now; infinity when it sets no limit. Its label names it in the
-  // metrics "dt_binding" when it sets the step.
-  virtual double time_step_limit(const State&) const { return std::numeric_limits<double>::infinity(); }
-  virtual std::string time_step_label() const { return name(); }
+  virtual TimeStepLimit time_step_limit(const State&) const { return {}; }
+
+  // The fields this effect writes into frames (frames.hpp), by name.
+  virtual std::vector<FrameField> frame_fields() const { return {}; }
 };
+
+// The field `name` of the first effect that has one, or nullptr.
+inline const std::vector<double>* effect_field(const std::vector<std::unique_ptr<Effect>>& effects,
+                                               const std::string& name) {
+  for (const auto& e : effects)
+    for (const auto& f : e->frame_fields())
+      if (f.name == name) return f.values;
+  return nullptr;
+}
 
 }  // namespace jetsph

@@ -1,12 +1,13 @@
-// The one place that turns a scene's [effects.*] tables into effect objects, in a fixed order
-// (gravity, viscosity, ...) so results never depend on the order of tables in a file.
+// The effects by name: one table (registry.cpp) with each effect's name, keys and factory. Builds
+// a scene's [effects.*] in the table's fixed order, so results never depend on the order of the
+// tables in a file. Adding an effect: its own files, and one line in the table.
 #pragma once
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "../scene.hpp"
-#include "effect.hpp"
+#include "solver/io/scene.hpp"
+#include "solver/effects/effect.hpp"
 
 namespace jetsph {
 

@@ -1,7 +1,7 @@
-#include "surface_tension.hpp"
+#include "solver/effects/surface_tension.hpp"
 
-#include "../kernel_correction.hpp"
-#include "surface_velocity_filter.hpp"
+#include "solver/core/kernel_correction.hpp"
+#include "solver/effects/surface_velocity_filter.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -278,8 +278,34 @@ void SurfaceTension::finish_velocity(State& s, const Neighbours& nb) {
   for (std::size_t i = 0; i < v.size(); ++i) v[i] = v_unfiltered_[i] + dv[i];
 }
 
-double SurfaceTension::time_step_limit(const State& s) const {
-  return capillary_factor_ * std::sqrt(s.rho0 * s.d0 * s.d0 * s.d0 / (2 * std::numbers::pi * gamma_));
+std::vector<KeySpec> SurfaceTension::schema() {
+  return {{"effects.surface_tension.capillary_factor", Type::Real, Value{0.5}, in_range(0.0, 1.0, true),
+           "C in dt <= C sqrt(rho0 d0^3 / (2 pi gamma))"},
+          {"effects.surface_tension.plane_pairs", Type::Integer, Value{std::int64_t{2}}, in_range(1, kMaxPlanePairs),
+           "pairs of orthogonal curvature planes per surface particle (1: the paper's two planes, along the principal "
+           "directions)"},
+          {"effects.surface_tension.velocity_filter", Type::Real, Value{0.3}, in_range(0.0, 1.0),
+           "eps2 of the surface band's velocity filter towards its quadratic fit (0: off)"},
+          {"effects.surface_tension.velocity_filter_linear", Type::Real, Value{0.06}, in_range(0.0, 1.0),
+           "eps1 of the surface band's velocity filter towards its linear fit (0: off); eps1 + eps2 <= 1"}};
+}
+
+std::unique_ptr<Effect> SurfaceTension::make(const Scene& scene, const State&) {
+  const double eps2 = scene.real("effects.surface_tension.velocity_filter");
+  const double eps1 = scene.real("effects.surface_tension.velocity_filter_linear");
+  if (eps1 + eps2 > 1)
+    scene.fail("effects.surface_tension.velocity_filter_linear",
+               "velocity_filter + velocity_filter_linear must be at most 1 (each is a fraction of the way to a fit)");
+  if (!(scene.real("fluid.surface_tension") > 0))
+    scene.fail("fluid.surface_tension", "must be > 0 when [effects.surface_tension] is on (gamma [N/m], water: 0.0728)");
+  return std::make_unique<SurfaceTension>(scene.real("fluid.surface_tension"),
+                                          scene.real("effects.surface_tension.capillary_factor"),
+                                          static_cast<int>(scene.integer("effects.surface_tension.plane_pairs")),
+                                          VelocityFilter{eps2, eps1});
+}
+
+TimeStepLimit SurfaceTension::time_step_limit(const State& s) const {
+  return {capillary_factor_ * std::sqrt(s.rho0 * s.d0 * s.d0 * s.d0 / (2 * std::numbers::pi * gamma_)), "capillary"};
 }
 
 }  // namespace jetsph

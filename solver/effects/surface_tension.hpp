@@ -43,9 +43,10 @@
 // Capillary time-step limit: dt <= C sqrt(rho0 d0^3 / (2 pi gamma)) (Brackbill et al. 1992),
 // C = effects.surface_tension.capillary_factor.
 #pragma once
-#include "../liquid_bodies.hpp"
-#include "effect.hpp"
-#include "surface_velocity_filter.hpp"
+#include "solver/core/liquid_bodies.hpp"
+#include "solver/effects/effect.hpp"
+#include "solver/io/scene.hpp"
+#include "solver/effects/surface_velocity_filter.hpp"
 
 namespace jetsph {
 
@@ -56,13 +57,16 @@ class SurfaceTension final : public Effect {
   // no longer a surface with a parallel surface d0/2 outside.
   static constexpr double kMaxAreaRatio = 2.0;
   SurfaceTension(double gamma, double capillary_factor, int plane_pairs, VelocityFilter velocity_filter);
+  // [effects.surface_tension]: its keys, and the effect built from a scene (checks them together).
+  static std::vector<KeySpec> schema();
+  static std::unique_ptr<Effect> make(const Scene& scene, const State& s);
   std::string name() const override { return "surface_tension"; }
   unsigned stages() const override { return kPrepare | kAccelerate | (velocity_filter_.on() ? kFinishVelocity : 0u); }
   void prepare(State& s, const Neighbours& nb) override;
   void accelerate(State& s, const Neighbours& nb) override;
   void finish_velocity(State& s, const Neighbours& nb) override;
-  double time_step_limit(const State& s) const override;
-  std::string time_step_label() const override { return "capillary"; }
+  TimeStepLimit time_step_limit(const State& s) const override;  // "capillary"
+  std::vector<FrameField> frame_fields() const override { return {{"laplace_pressure", &PL_}}; }
 
   // Per-particle fields this effect owns (zero away from the surface).
   const std::vector<double>& laplace_pressure() const { return PL_; }

@@ -1,4 +1,4 @@
-#include "surface_velocity_filter.hpp"
+#include "solver/effects/surface_velocity_filter.hpp"
 
 #include <Eigen/Cholesky>
 

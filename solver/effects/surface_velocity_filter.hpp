@@ -22,8 +22,8 @@
 #pragma once
 #include <vector>
 
-#include "../neighbours.hpp"
-#include "../state.hpp"
+#include "solver/core/neighbours.hpp"
+#include "solver/core/state.hpp"
 
 namespace jetsph {
 

@@ -2,7 +2,8 @@
 // [effects.gravity] acceleration = [0, 0, -9.8] (paper §3: 9.8 m/s^2), and the channel's
 // body_force, which drives Poiseuille flow, are both this effect under their own names.
 #pragma once
-#include "effect.hpp"
+#include "solver/effects/effect.hpp"
+#include "solver/io/scene.hpp"
 
 namespace jetsph {
 
@@ -17,6 +18,15 @@ class UniformAcceleration final : public Effect {
     for (std::size_t i = 0; i < a.size(); ++i) a[i] += g_;
   }
   const Vec3& g() const { return g_; }
+
+  // [effects.gravity]
+  static std::vector<KeySpec> gravity_schema() {
+    return {{"effects.gravity.acceleration", Type::Vector3, Value{std::vector<double>{0, 0, -9.8}}, finite_vector(),
+             "g [m/s^2]"}};
+  }
+  static std::unique_ptr<Effect> make_gravity(const Scene& scene, const State&) {
+    return std::make_unique<UniformAcceleration>("gravity", scene.vec3("effects.gravity.acceleration"));
+  }
 
  private:
   std::string name_;

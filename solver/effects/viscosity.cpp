@@ -1,4 +1,4 @@
-#include "viscosity.hpp"
+#include "solver/effects/viscosity.hpp"
 
 #include <limits>
 
@@ -43,9 +43,9 @@ void Viscosity::accelerate(State& s, const Neighbours& nb) {
   }
 }
 
-double Viscosity::time_step_limit(const State& s) const {
+TimeStepLimit Viscosity::time_step_limit(const State& s) const {
   const double nu = s.mu / s.rho0;
-  return nu > 0 ? 0.125 * s.d0 * s.d0 / nu : std::numeric_limits<double>::infinity();
+  return {nu > 0 ? 0.125 * s.d0 * s.d0 / nu : std::numeric_limits<double>::infinity(), "viscous"};
 }
 
 }  // namespace jetsph

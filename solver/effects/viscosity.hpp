@@ -8,18 +8,21 @@
 // a channel's effective gap is about one spacing too wide (u_max +22 % at 10 particles across).
 // Explicit stability: dt <= 0.125 d0^2 / nu (Morris et al. 1997, eq. 23).
 #pragma once
-#include "effect.hpp"
+#include "solver/effects/effect.hpp"
+#include "solver/io/scene.hpp"
 
 namespace jetsph {
 
 class Viscosity final : public Effect {
  public:
   explicit Viscosity(const State& s) : eta2_(0.01 * s.kernel.h * s.kernel.h) {}
+  // [effects.viscosity]: no keys of its own (it uses fluid.kinematic_viscosity).
+  static std::vector<KeySpec> schema() { return {}; }
+  static std::unique_ptr<Effect> make(const Scene&, const State& s) { return std::make_unique<Viscosity>(s); }
   std::string name() const override { return "viscosity"; }
   unsigned stages() const override { return kAccelerate; }
   void accelerate(State& s, const Neighbours& nb) override;
-  double time_step_limit(const State& s) const override;
-  std::string time_step_label() const override { return "viscous"; }
+  TimeStepLimit time_step_limit(const State& s) const override;  // "viscous"
   bool needs_wall_fluid_lists() const override { return true; }
 
  private:

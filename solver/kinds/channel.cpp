@@ -1,9 +1,9 @@
-#include "channel.hpp"
+#include "solver/kinds/channel.hpp"
 
 #include <cmath>
 
-#include "../effects/uniform_acceleration.hpp"
-#include "../neighbours.hpp"
+#include "solver/effects/uniform_acceleration.hpp"
+#include "solver/core/neighbours.hpp"
 
 namespace jetsph {
 

@@ -5,7 +5,7 @@
 // (gap is rounded to a whole number of particle diameters; the log says so).
 // Metric velocity_profile_error = || u_x - u(z) ||_2 / || u(z) ||_2 over all fluid particles.
 #pragma once
-#include "kind.hpp"
+#include "solver/kinds/kind.hpp"
 
 namespace jetsph {
 

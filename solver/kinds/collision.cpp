@@ -1,10 +1,10 @@
-#include "collision.hpp"
+#include "solver/kinds/collision.hpp"
 
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
 
-#include "../clusters.hpp"
+#include "solver/core/clusters.hpp"
 
 namespace jetsph {
 

@@ -11,7 +11,7 @@
 // each (We = rho (2U)^2 2R / gamma = 27 for 1 mm water drops) head-on collisions separate again
 // (reflexive separation, Ashgriz & Poo 1990, above We ~ 19): touched, not merged.
 #pragma once
-#include "kind.hpp"
+#include "solver/kinds/kind.hpp"
 
 namespace jetsph {
 

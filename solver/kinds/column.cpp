@@ -1,4 +1,4 @@
-#include "column.hpp"
+#include "solver/kinds/column.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <fmt/format.h>
 #include <numbers>
 
-#include "../clusters.hpp"
-#include "../series_analysis.hpp"
+#include "solver/core/clusters.hpp"
+#include "solver/kinds/series_analysis.hpp"
 
 namespace jetsph {
 

@@ -21,7 +21,7 @@
 // reads omega tanh(omega t), low early on); breakup_time, the first observation
 // with more than one connected set; drop_count at the end; growth_rate_reference.
 #pragma once
-#include "kind.hpp"
+#include "solver/kinds/kind.hpp"
 
 namespace jetsph {
 

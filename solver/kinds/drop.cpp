@@ -1,11 +1,11 @@
-#include "drop.hpp"
+#include "solver/kinds/drop.hpp"
 
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
 
-#include "../effects/surface_tension.hpp"
-#include "../series_analysis.hpp"
+#include "solver/effects/effect.hpp"
+#include "solver/kinds/series_analysis.hpp"
 
 namespace jetsph {
 
@@ -105,14 +105,13 @@ std::vector<double> Drop::observe(const State& s, const EffectList& effects, con
   reach /= R_;
   double sum = 0, sum2 = 0;
   long count = 0;
-  for (const auto& e : effects)
-    if (const auto* st = dynamic_cast<const SurfaceTension*>(e.get()))
-      for (std::size_t i = 0; i < s.fluid.size(); ++i)
-        if (st->laplace_pressure()[i] != 0.0) {
-          sum += st->laplace_pressure()[i];
-          sum2 += st->laplace_pressure()[i] * st->laplace_pressure()[i];
-          ++count;
-        }
+  if (const auto* pl = effect_field(effects, "laplace_pressure"))
+    for (std::size_t i = 0; i < s.fluid.size() && i < pl->size(); ++i)
+      if ((*pl)[i] != 0.0) {
+        sum += (*pl)[i];
+        sum2 += (*pl)[i] * (*pl)[i];
+        ++count;
+      }
   const double mean = count ? sum / count : 0.0;
   if (first_) {
     volume0_ = volume_;

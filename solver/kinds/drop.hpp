@@ -11,7 +11,7 @@
 // shape: an upper bound on the kinetic energy). drop.shape = "cube": a cube of the same volume instead
 // (sharp corners relaxing towards a sphere, a hard case).
 #pragma once
-#include "kind.hpp"
+#include "solver/kinds/kind.hpp"
 
 namespace jetsph {
 

@@ -1,4 +1,4 @@
-#include "kind.hpp"
+#include "solver/kinds/kind.hpp"
 
 #include <cmath>
 #include <fmt/format.h>

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "../archive.hpp"
-#include "../effects/effect.hpp"
-#include "../neighbours.hpp"
-#include "../scene.hpp"
-#include "../state.hpp"
+#include "solver/io/archive.hpp"
+#include "solver/effects/effect.hpp"
+#include "solver/core/neighbours.hpp"
+#include "solver/io/scene.hpp"
+#include "solver/core/state.hpp"
 
 namespace jetsph {
 

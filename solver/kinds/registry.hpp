@@ -1,11 +1,12 @@
-// Scene kinds by name.
+// Scene kinds by name: one table (registry.cpp) with each kind's name, keys and factory.
+// Adding a kind: its own files, and one line in the table.
 #pragma once
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "../scene.hpp"
-#include "kind.hpp"
+#include "solver/io/scene.hpp"
+#include "solver/kinds/kind.hpp"
 
 namespace jetsph {
 

@@ -1,4 +1,4 @@
-#include "tank.hpp"
+#include "solver/kinds/tank.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -5,7 +5,7 @@
 // diameters, the surface being the top particle of each column of 2 x 2 lattice cells; surface_settling, how far
 // (in diameters) the surface sank from the initial top layer.
 #pragma once
-#include "kind.hpp"
+#include "solver/kinds/kind.hpp"
 
 namespace jetsph {
 

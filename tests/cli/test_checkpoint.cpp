@@ -11,9 +11,9 @@
 #include <regex>
 #include <set>
 
-#include "checkpoint.hpp"
-#include "instruction_set.hpp"
-#include "cli_helper.hpp"
+#include "solver/io/checkpoint.hpp"
+#include "solver/instruction_set.hpp"
+#include "tests/cli/cli_helper.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "cli_helper.hpp"
+#include "tests/cli/cli_helper.hpp"
 
 TEST(Cli, BadInputExitsTwoNamingTheKeyAndWritesOnlyTheLog) {
   struct Case {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "run.hpp"
+#include "solver/app/run.hpp"
 
 namespace jetsph::test {
 

@@ -3,7 +3,7 @@
 // 10 across, 1.1 % at 20: first-order convergence of the wall condition).
 #include <gtest/gtest.h>
 
-#include "run_helper.hpp"
+#include "tests/physics/run_helper.hpp"
 
 TEST(Channel, SteadyProfileMatchesPoiseuille) {
   const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/channel.toml", "channel", {});

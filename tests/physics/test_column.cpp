@@ -24,7 +24,7 @@
 
 #include <cmath>
 
-#include "run_helper.hpp"
+#include "tests/physics/run_helper.hpp"
 
 TEST(Column, GrowthRateAtXEqualsPoint45) {
   int code = -1;

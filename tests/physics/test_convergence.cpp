@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "run_helper.hpp"
+#include "tests/physics/run_helper.hpp"
 
 // Mode-2 water drop, R = 1 mm = 12 d0 (d0 = 0.0833 mm, 7,200 particles), 16 ms. Rayleigh's period
 // 8.23 ms; tolerance 5 % (the issue's; measured 0.6.0: -3.0 %; 0.4.0: -1.7 %, against +3.4 % at

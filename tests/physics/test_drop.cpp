@@ -11,7 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "run_helper.hpp"
+#include "tests/physics/run_helper.hpp"
 
 TEST(Drop, StaticDropKeepsItsVolumeAndStaysAtRestForFiveCapillaryTimes) {
   const double gamma = 0.0728, rho = 999.4, R = 1e-3;

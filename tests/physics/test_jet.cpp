@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "run_helper.hpp"
+#include "tests/physics/run_helper.hpp"
 
 TEST(Jet, ShortCoarseJetInjectsItsVolume) {
   for (const char* amplitude : {"jet.pulsation_amplitude=0", "jet.pulsation_amplitude=0.1"}) {

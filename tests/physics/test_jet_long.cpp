@@ -14,7 +14,7 @@
 
 #include <cmath>
 
-#include "run_helper.hpp"
+#include "tests/physics/run_helper.hpp"
 
 TEST(JetLong, CoarseSteadyJetBreaks) {
   int code = -1;

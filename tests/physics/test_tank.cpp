@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "run_helper.hpp"
+#include "tests/physics/run_helper.hpp"
 
 TEST(Tank, StaysAtRest) {
   const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/tank.toml", "tank", {"scene.end_time=0.3"});

@@ -15,7 +15,7 @@
 
 namespace fs = std::filesystem;
 
-#include "sweep_helper.hpp"
+#include "tests/runner/sweep_helper.hpp"
 
 TEST(Jetsweep, FourCasesRunAndTheQueryAgreesWithEachCasesMetrics) {
   const fs::path dir = fresh("e2e"), out = dir / "out.txt";

@@ -1,11 +1,11 @@
-// `jetsweep report` (results/report.py) on tiny studies: every expected file is produced and is
+// `jetsweep report` (tools/report.py) on tiny studies: every expected file is produced and is
 // not empty, and the tables agree with the database they were made from.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "sweep_helper.hpp"
+#include "tests/runner/sweep_helper.hpp"
 
 namespace {
 

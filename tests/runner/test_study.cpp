@@ -6,8 +6,8 @@
 #include <fstream>
 #include <set>
 
-#include "errors.hpp"
-#include "study.hpp"
+#include "solver/errors.hpp"
+#include "runner/store/study.hpp"
 
 namespace fs = std::filesystem;
 

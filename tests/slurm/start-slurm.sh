@@ -2,8 +2,8 @@
 # start-slurm.sh - bring up a throw-away single-node SLURM cluster on this
 # machine (Debian 12, root, no systemd), for jetsweep's SLURM tests (label slurm; the
 # CTest fixture starts it before them and stop-slurm.sh tears it down after).
-# From ../shared/tools/slurm-local (shown to work on these machines); changes: a cluster left
-# over from an interrupted test run under the same root is stopped first, not refused.  Everything lives under $SLURM_CI_ROOT
+# A cluster left over from an interrupted test run under the same root is stopped first, not
+# refused. Where it cannot run (not root) it exits 77: CTest counts it skipped. Everything lives under $SLURM_CI_ROOT
 # (default /tmp/slurm-ci); nothing in /etc is modified.
 #
 # After it returns 0:   export SLURM_CONF=$SLURM_CI_ROOT/etc/slurm.conf
@@ -21,11 +21,13 @@ PORT=${SLURM_CI_PORT:-6817}
 DPORT=$((PORT + 1))
 TIMEOUT=${SLURM_CI_TIMEOUT:-60}
 T0=$(date +%s.%N)
+rm -f "$ROOT/ready"  # written last, once the node is idle: the tests run only then
 
 log() { printf '[start-slurm %6.2fs] %s\n' "$(awk -v a="$(date +%s.%N)" -v b="$T0" 'BEGIN{print a-b}')" "$*"; }
 die() { log "ERROR: $*"; exit 1; }
+skip() { log "SKIPPED: $*; the SLURM tests skip too"; exit 77; }
 
-[ "$(id -u)" = 0 ] || die "must run as root (SlurmUser=root, munged via runuser)"
+[ "$(id -u)" = 0 ] || skip "not root (the test cluster runs SlurmUser=root, munged via runuser)"
 
 # ---------------------------------------------------------------- packages
 need_pkgs=()
@@ -34,7 +36,7 @@ for b in /usr/sbin/slurmctld:slurmctld /usr/sbin/slurmd:slurmd /usr/bin/sbatch:s
   [ -x "${b%%:*}" ] || need_pkgs+=("${b##*:}")
 done
 if [ ${#need_pkgs[@]} -gt 0 ]; then
-  [ "${SLURM_CI_INSTALL:-1}" = 1 ] || { echo "missing packages: ${need_pkgs[*]}" >&2; exit 1; }
+  [ "${SLURM_CI_INSTALL:-1}" = 1 ] || skip "missing packages: ${need_pkgs[*]} (SLURM_CI_INSTALL=0)"
   echo "[start-slurm] installing: ${need_pkgs[*]}"
   export DEBIAN_FRONTEND=noninteractive
   # policy-rc.d on these machines denies service start during install; fine,
@@ -164,4 +166,5 @@ case "$state" in
      die "node not idle after ${TIMEOUT}s (state='$state')" ;;
 esac
 log "cluster ready: $(sinfo -h -o '%P %a %D %T %N')"
+touch "$ROOT/ready"
 echo "export SLURM_CONF=$SLURM_CONF"

@@ -11,9 +11,22 @@
 #include <set>
 #include <thread>
 
-#include "../runner/sweep_helper.hpp"
+#include "tests/runner/sweep_helper.hpp"
 
 namespace {
+
+// The fixture (start-slurm.sh) skips where it cannot run a cluster (not root): so do these tests.
+class SlurmCluster : public ::testing::Environment {
+ public:
+  void SetUp() override {
+    const char* conf = std::getenv("SLURM_CONF");  // ROOT/etc/slurm.conf; ROOT/ready once it is up
+    const fs::path ready = conf ? fs::path(conf).parent_path().parent_path() / "ready" : fs::path();
+    if (!conf || !fs::exists(ready))
+      GTEST_SKIP() << "no SLURM test cluster (" << (conf ? ready.string() : "$SLURM_CONF unset")
+                   << " missing): tests/slurm/start-slurm.sh skipped or failed; see its output";
+  }
+};
+const auto* const kCluster = ::testing::AddGlobalTestEnvironment(new SlurmCluster);
 
 const std::set<std::string> kProcessMetrics = {"wall_seconds", "particle_steps_per_second", "stage_seconds",
                                                "memory_peak_bytes", "bytes_per_particle", "resumes", "checkpoint",

@@ -21,8 +21,8 @@
 #include <map>
 #include <sstream>
 
-#include "../physics/run_helper.hpp"
-#include "checkpoint.hpp"
+#include "tests/physics/run_helper.hpp"
+#include "solver/io/checkpoint.hpp"
 
 namespace {
 

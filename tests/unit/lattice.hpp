@@ -2,8 +2,8 @@
 #pragma once
 #include <random>
 
-#include "homogenise.hpp"
-#include "state.hpp"
+#include "solver/incompressibility/homogenise.hpp"
+#include "solver/core/state.hpp"
 
 namespace jetsph::test {
 

@@ -7,11 +7,11 @@
 #include <cmath>
 #include <numbers>
 
-#include "clusters.hpp"
-#include "kinds/column.hpp"
-#include "lattice.hpp"
-#include "scene.hpp"
-#include "series_analysis.hpp"
+#include "solver/core/clusters.hpp"
+#include "solver/kinds/column.hpp"
+#include "tests/unit/lattice.hpp"
+#include "solver/io/scene.hpp"
+#include "solver/kinds/series_analysis.hpp"
 
 using namespace jetsph;
 

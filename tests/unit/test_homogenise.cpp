@@ -2,9 +2,9 @@
 // block of liquid keeps its volume within 1 %; an unperturbed lattice is left untouched.
 #include <gtest/gtest.h>
 
-#include "homogenise.hpp"
-#include "lattice.hpp"
-#include "surface.hpp"
+#include "solver/incompressibility/homogenise.hpp"
+#include "tests/unit/lattice.hpp"
+#include "solver/core/surface.hpp"
 
 using namespace jetsph;
 

@@ -12,12 +12,12 @@
 #include <cmath>
 #include <numbers>
 
-#include "clusters.hpp"
-#include "kinds/nozzle_inflow.hpp"
-#include "kinds/pinch_off.hpp"
-#include "lattice.hpp"
-#include "neighbours.hpp"
-#include "series_analysis.hpp"
+#include "solver/core/clusters.hpp"
+#include "solver/kinds/jet/nozzle_inflow.hpp"
+#include "solver/kinds/jet/pinch_off.hpp"
+#include "tests/unit/lattice.hpp"
+#include "solver/core/neighbours.hpp"
+#include "solver/kinds/series_analysis.hpp"
 
 using namespace jetsph;
 

@@ -2,7 +2,7 @@
 // differences. Reference: integral W dV = 1 and integral grad W dV = 0 (Monaghan 1992).
 #include <gtest/gtest.h>
 
-#include "kernel.hpp"
+#include "solver/core/kernel.hpp"
 
 using jetsph::CubicSpline;
 using jetsph::Vec3;

@@ -7,9 +7,9 @@
 
 #include <random>
 
-#include "lattice.hpp"
-#include "liquid_bodies.hpp"
-#include "neighbours.hpp"
+#include "tests/unit/lattice.hpp"
+#include "solver/core/liquid_bodies.hpp"
+#include "solver/core/neighbours.hpp"
 
 using namespace jetsph;
 

@@ -6,10 +6,10 @@
 #include <algorithm>
 #include <random>
 
-#include "errors.hpp"
+#include "solver/errors.hpp"
 
-#include "lattice.hpp"
-#include "neighbours.hpp"
+#include "tests/unit/lattice.hpp"
+#include "solver/core/neighbours.hpp"
 
 using namespace jetsph;
 

@@ -2,8 +2,8 @@
 // is allowed.
 #include <gtest/gtest.h>
 
-#include "errors.hpp"
-#include "scene.hpp"
+#include "solver/errors.hpp"
+#include "solver/io/scene.hpp"
 
 using namespace jetsph;
 

@@ -7,12 +7,12 @@
 #include <cstdio>
 #include <numbers>
 
-#include "effects/surface_tension.hpp"
-#include "effects/surface_velocity_filter.hpp"
-#include "homogenise.hpp"
-#include "kinds/column.hpp"
-#include "lattice.hpp"
-#include "surface.hpp"
+#include "solver/effects/surface_tension.hpp"
+#include "solver/effects/surface_velocity_filter.hpp"
+#include "solver/incompressibility/homogenise.hpp"
+#include "solver/kinds/column.hpp"
+#include "tests/unit/lattice.hpp"
+#include "solver/core/surface.hpp"
 
 using namespace jetsph;
 

@@ -6,9 +6,9 @@
 
 #include <Eigen/Geometry>
 
-#include "lattice.hpp"
-#include "neighbours.hpp"
-#include "time_step.hpp"
+#include "tests/unit/lattice.hpp"
+#include "solver/core/neighbours.hpp"
+#include "solver/time_step.hpp"
 
 using namespace jetsph;
 

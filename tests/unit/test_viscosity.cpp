@@ -4,10 +4,10 @@
 
 #include <random>
 
-#include "effects/viscosity.hpp"
-#include "homogenise.hpp"
-#include "lattice.hpp"
-#include "surface.hpp"
+#include "solver/effects/viscosity.hpp"
+#include "solver/incompressibility/homogenise.hpp"
+#include "tests/unit/lattice.hpp"
+#include "solver/core/surface.hpp"
 
 using namespace jetsph;
 

@@ -1,0 +1,312 @@
+#include "runner/store/case_store.hpp"
+
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+#include "solver/io/output.hpp"
+#include "runner/local/process.hpp"
+
+namespace jetsweep {
+
+const char* state_name(CaseState s) {
+  switch (s) {
+    case CaseState::fresh: return "new";
+    case CaseState::queued: return "queued";
+    case CaseState::running: return "running";
+    case CaseState::done: return "done";
+    case CaseState::failed: return "failed";
+    case CaseState::interrupted: return "interrupted";
+  }
+  return "?";
+}
+
+CaseState parse_state(const std::string& name) {
+  for (CaseState s : {CaseState::fresh, CaseState::queued, CaseState::running, CaseState::done, CaseState::failed,
+                      CaseState::interrupted})
+    if (name == state_name(s)) return s;
+  throw std::runtime_error("the database holds a case in an unknown state '" + name + "'");
+}
+
+
+namespace fs = std::filesystem;
+
+CaseStore::CaseStore(Database& db, std::string study_dir) : db_(db), study_dir_(std::move(study_dir)) {}
+
+void CaseStore::sync(const Study& st) {
+  db_.transaction([&] {
+    db_.prepare("INSERT INTO studies(name, file, scene, description, updated) VALUES (?, ?, ?, ?, ?) "
+                "ON CONFLICT(name) DO UPDATE SET file = excluded.file, scene = excluded.scene, "
+                "description = excluded.description, updated = excluded.updated")
+        .bind(1, st.name).bind(2, st.file).bind(3, st.scene).bind(4, st.description).bind(5, now_text())
+        .run();
+    db_.exec("UPDATE cases SET in_study = 0");
+    auto insert = db_.prepare(
+        "INSERT INTO cases(id, study, label, overrides, resolved, cost, end_time, folder) VALUES (?, ?, ?, ?, ?, ?, ?, ?) "
+        "ON CONFLICT(id) DO UPDATE SET in_study = 1, label = excluded.label, cost = excluded.cost");
+    auto param = db_.prepare("INSERT OR IGNORE INTO params(case_id, key, value, real) VALUES (?, ?, ?, ?)");
+    for (const auto& c : st.cases) {
+      insert.bind(1, c.id).bind(2, st.name).bind(3, c.label).bind(4, nlohmann::json(c.overrides).dump())
+          .bind(5, c.resolved).bind(6, c.cost).bind(7, c.end_time).bind(8, folder(c.id));
+      insert.run();
+      std::istringstream lines(c.resolved);
+      for (std::string line; std::getline(lines, line);) {
+        const auto eq = line.find(" = ");
+        if (eq == std::string::npos) continue;
+        const std::string key = line.substr(0, eq), value = line.substr(eq + 3);
+        param.bind(1, c.id).bind(2, key).bind(3, value);
+        char* end = nullptr;
+        const double x = std::strtod(value.c_str(), &end);
+        if (end && *end == '\0' && !value.empty()) param.bind(4, x);
+        else param.bind_null(4);
+        param.run();
+      }
+    }
+  });
+}
+
+namespace {
+constexpr const char* kColumns =
+    "id, label, state, COALESCE(error, ''), COALESCE(host, ''), COALESCE(pid_start, ''), COALESCE(started, ''), "
+    "COALESCE(finished, ''), COALESCE(heartbeat, ''), COALESCE(code_version, ''), COALESCE(slurm_job, ''), "
+    "overrides, attempts, timeouts, COALESCE(exit_code, -1), COALESCE(pid, 0), COALESCE(cost, 0), "
+    "COALESCE(end_time, 0), COALESCE(simulated_time, 0), COALESCE(wall_seconds, 0), failures, slurm_restarts";
+
+CaseRow row_of(const Statement& s) {
+  CaseRow r;
+  r.id = s.text(0), r.label = s.text(1), r.state = parse_state(s.text(2)), r.error = s.text(3), r.host = s.text(4);
+  r.pid_start = s.text(5), r.started = s.text(6), r.finished = s.text(7), r.heartbeat = s.text(8);
+  r.code_version = s.text(9), r.slurm_job = s.text(10);
+  r.overrides = nlohmann::json::parse(s.text(11)).get<std::vector<std::string>>();
+  r.attempts = static_cast<int>(s.integer(12)), r.timeouts = static_cast<int>(s.integer(13));
+  r.exit_code = static_cast<int>(s.integer(14)), r.pid = s.integer(15);
+  r.cost = s.real(16), r.end_time = s.real(17), r.simulated_time = s.real(18), r.wall_seconds = s.real(19);
+  r.failures = static_cast<int>(s.integer(20)), r.slurm_restarts = static_cast<int>(s.integer(21));
+  return r;
+}
+}  // namespace
+
+std::vector<CaseRow> CaseStore::cases(bool in_study_only) {
+  auto s = db_.prepare(fmt::format("SELECT {} FROM cases {} ORDER BY rowid", kColumns,
+                                   in_study_only ? "WHERE in_study = 1" : ""));
+  std::vector<CaseRow> out;
+  while (s.step()) out.push_back(row_of(s));
+  return out;
+}
+
+std::optional<CaseRow> CaseStore::get(const std::string& id) {
+  auto s = db_.prepare(fmt::format("SELECT {} FROM cases WHERE id = ?", kColumns));
+  s.bind(1, id);
+  if (!s.step()) return std::nullopt;
+  CaseRow r = row_of(s);
+  while (s.step()) {
+  }
+  return r;
+}
+
+void CaseStore::mark_running(const std::string& id, std::int64_t pid, const std::string& pid_start,
+                             const std::string& code_version, const std::string& binary_hash) {
+  db_.transaction([&] {
+    db_.prepare("UPDATE cases SET state = 'running', attempts = attempts + 1, pid = ?, pid_start = ?, host = ?, "
+                "started = ?, heartbeat = ?, finished = NULL, code_version = ?, binary_hash = ?, slurm_job = NULL "
+                "WHERE id = ?")
+        .bind(1, pid).bind(2, pid_start).bind(3, host_name()).bind(4, now_text()).bind(5, now_text())
+        .bind(6, code_version).bind(7, binary_hash).bind(8, id)
+        .run();
+  });
+}
+
+void CaseStore::mark_ended(const std::string& id, CaseState state, int exit_code, const std::string& error) {
+  const double t = simulated_time_of(folder(id));
+  db_.transaction([&] {
+    db_.prepare("UPDATE cases SET state = ?, exit_code = ?, error = ?, finished = ?, simulated_time = ?, "
+                "failures = failures + ? WHERE id = ?")
+        .bind(1, std::string(state_name(state))).bind(2, exit_code).bind(3, error).bind(4, now_text()).bind(5, t)
+        .bind(6, state == CaseState::failed ? 1 : 0).bind(7, id)
+        .run();
+  });
+}
+
+void CaseStore::restart_outdated(const std::string& id) {
+  // The older version's outputs go first: a later run must neither resume from its checkpoints
+  // nor read its metrics.
+  for (const char* f : {"checkpoints", "metrics.json", "series.csv", "log.txt", "exec.json"})
+    fs::remove_all(fs::path(folder(id)) / f);
+  db_.transaction([&] {
+    db_.prepare("UPDATE cases SET state = 'new', attempts = 0, failures = 0, exit_code = NULL, error = NULL WHERE id = ?")
+        .bind(1, id)
+        .run();
+  });
+}
+
+void CaseStore::heartbeat(const std::vector<std::string>& ids) {
+  if (ids.empty()) return;
+  db_.transaction([&] {
+    auto s = db_.prepare("UPDATE cases SET heartbeat = ?, simulated_time = ? WHERE id = ?");
+    for (const auto& id : ids) s.bind(1, now_text()).bind(2, simulated_time_of(folder(id))).bind(3, id).run();
+  });
+}
+
+void CaseStore::mark_queued(const std::vector<std::string>& ids, const std::vector<std::string>& jobs,
+                            bool new_attempt) {
+  db_.transaction([&] {
+    auto s = db_.prepare("UPDATE cases SET state = 'queued', slurm_job = ?, attempts = attempts + ?, error = NULL, "
+                         "host = NULL, pid = NULL, pid_start = NULL, started = ?, finished = NULL, code_version = ? "
+                         "WHERE id = ?");
+    for (std::size_t k = 0; k < ids.size(); ++k)
+      s.bind(1, jobs[k]).bind(2, new_attempt ? 1 : 0).bind(3, now_text()).bind(4, JETSPH_VERSION).bind(5, ids[k]).run();
+  });
+}
+
+void CaseStore::set_slurm_state(const std::string& id, CaseState state, const std::string& job,
+                                const std::string& host, int restarts, int timeouts) {
+  db_.transaction([&] {
+    db_.prepare("UPDATE cases SET state = ?, slurm_job = ?, host = ?, heartbeat = ?, simulated_time = ?, "
+                "slurm_restarts = ?, timeouts = ? WHERE id = ?")
+        .bind(1, std::string(state_name(state))).bind(2, job).bind(3, host).bind(4, now_text()).bind(5, simulated_time_of(folder(id)))
+        .bind(6, restarts).bind(7, timeouts).bind(8, id)
+        .run();
+  });
+}
+
+bool CaseStore::ingest(const std::string& id, int exit_code, std::string& why) {
+  nlohmann::json m;
+  if (!finished_result(folder(id), id, &why, &m)) return false;
+  db_.transaction([&] {
+    db_.prepare("DELETE FROM metrics WHERE case_id = ?").bind(1, id).run();
+    db_.prepare("DELETE FROM pinch_off_events WHERE case_id = ?").bind(1, id).run();
+    auto put = db_.prepare("INSERT INTO metrics(case_id, name, value, text) VALUES (?, ?, ?, ?)");
+    for (const auto& [name, value] : m.items()) {
+      put.bind(1, id).bind(2, name);
+      if (value.is_number()) put.bind(3, value.get<double>()).bind_null(4);
+      else if (value.is_boolean()) put.bind(3, value.get<bool>() ? 1.0 : 0.0).bind_null(4);
+      else put.bind_null(3).bind(4, value.is_string() ? value.get<std::string>() : value.dump());
+      put.run();
+    }
+    if (m.contains("pinch_off_events")) {
+      auto ev = db_.prepare("INSERT INTO pinch_off_events(case_id, idx, t, length, volume) VALUES (?, ?, ?, ?, ?)");
+      int k = 0;
+      for (const auto& e : m["pinch_off_events"])
+        ev.bind(1, id).bind(2, k++).bind(3, e[0].get<double>()).bind(4, e[1].get<double>()).bind(5, e[2].get<double>()).run();
+    }
+    db_.prepare("UPDATE cases SET state = 'done', exit_code = ?, error = NULL, finished = ?, simulated_time = ?, "
+                "wall_seconds = ? WHERE id = ?")
+        .bind(1, exit_code).bind(2, now_text()).bind(3, m.value("simulated_time", 0.0))
+        .bind(4, m.value("wall_seconds", 0.0)).bind(5, id)
+        .run();
+  });
+  return true;
+}
+
+std::vector<std::pair<std::string, std::int64_t>> CaseStore::reconcile(std::vector<std::string>& log) {
+  std::vector<std::pair<std::string, std::int64_t>> alive;
+  for (const auto& c : cases(false)) {
+    if (c.state != CaseState::running) continue;
+    if (!c.slurm_job.empty()) continue;  // a SLURM task's: settled by reconcile_slurm (cluster.hpp)
+    if (c.host == host_name() && process_alive(static_cast<pid_t>(c.pid), c.pid_start)) {
+      alive.emplace_back(c.id, c.pid);
+      continue;
+    }
+    std::string why;
+    if (ingest(c.id, 0, why)) {
+      log.push_back(fmt::format("reconcile: {} ({}) had finished: recorded as done", c.id, c.label));
+    } else {
+      mark_ended(c.id, CaseState::interrupted, -1, fmt::format("its process ({} pid {}) is gone", c.host, c.pid));
+      log.push_back(fmt::format("reconcile: {} ({}) was running as pid {} on {}, which is gone: interrupted", c.id,
+                                c.label, c.pid, c.host));
+    }
+  }
+  return alive;
+}
+
+void write_case_file(const std::string& folder, const Study& st, const Case& c) {
+  fs::create_directories(folder);
+  const nlohmann::json about = {{"study", st.name}, {"study_file", st.file}, {"id", c.id}, {"label", c.label},
+                                {"scene", c.scene}, {"overrides", c.overrides}, {"resolved", c.resolved}};
+  jetsph::write_json_atomically(folder + "/case.json", about);
+}
+
+std::vector<std::string> jetsph_argv(const std::string& jetsph, const std::string& folder, int threads,
+                                     const std::string& mode) {
+  std::ifstream in(fs::path(folder) / "case.json");
+  if (!in) throw std::runtime_error(fmt::format("{}/case.json: missing (the case folder is incomplete)", folder));
+  const auto about = nlohmann::json::parse(in);
+  std::vector<std::string> argv = {jetsph, "run", about.at("scene").get<std::string>(), "--out", folder,
+                                   "--threads", std::to_string(threads), "--quiet", mode};
+  for (const auto& o : about.at("overrides")) {
+    argv.push_back("--set");
+    argv.push_back(o.get<std::string>());
+  }
+  return argv;
+}
+
+std::string failure_reason(const std::string& folder, int code) {
+  try {
+    std::ifstream in(fs::path(folder) / "metrics.json");
+    if (in) {
+      const auto m = nlohmann::json::parse(in);
+      if (m.contains("failure")) {
+        const auto& f = m["failure"];
+        return fmt::format("exit {}: {} (step {}, t = {} s)", code, f.value("reason", std::string("?")),
+                           f.value("step", 0), f.value("time", 0.0));
+      }
+    }
+  } catch (const std::exception&) {
+  }
+  std::ifstream log(fs::path(folder) / "log.txt");
+  std::string line, error;
+  while (std::getline(log, line))
+    if (line.rfind("error: ", 0) == 0) error = line;
+  return fmt::format("exit {}{}", code, error.empty() ? "" : ": " + error);
+}
+
+bool finished_result(const std::string& folder, const std::string& id, std::string* why, nlohmann::json* metrics) {
+  auto fail = [&](std::string r) {
+    if (why) *why = std::move(r);
+    return false;
+  };
+  nlohmann::json m;
+  try {
+    std::ifstream in(fs::path(folder) / "metrics.json");
+    if (!in) return fail("no metrics.json");
+    m = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    return fail(fmt::format("metrics.json unreadable: {}", e.what()));
+  }
+  if (!m.value("finished", false))
+    return fail(fmt::format("metrics.json says not finished (stop_reason {})", m.value("stop_reason", std::string("?"))));
+  if (m.value("version", std::string()) != JETSPH_VERSION)
+    return fail(fmt::format("metrics.json was written by jetsph {}, not {}", m.value("version", std::string("?")),
+                            JETSPH_VERSION));
+  if (m.value("scene_hash", std::string()) != id)
+    return fail(fmt::format("metrics.json is of scene {}, not {}", m.value("scene_hash", std::string("?")), id));
+  if (metrics) *metrics = std::move(m);
+  return true;
+}
+
+double simulated_time_of(const std::string& case_folder) {
+  std::ifstream in(fs::path(case_folder) / "series.csv", std::ios::ate);
+  if (!in) return 0.0;
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
+  in.seekg(from);
+  std::string tail((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  while (!tail.empty() && tail.back() == '\n') tail.pop_back();
+  const auto nl = tail.rfind('\n');
+  const std::string last = nl == std::string::npos ? tail : tail.substr(nl + 1);
+  char* end = nullptr;
+  const double t = std::strtod(last.c_str(), &end);
+  return end != last.c_str() ? t : 0.0;
+}
+
+std::uintmax_t disk_use(const std::string& folder) {
+  std::uintmax_t total = 0;
+  std::error_code ec;
+  if (!fs::exists(folder, ec)) return 0;
+  for (auto it = fs::recursive_directory_iterator(folder, ec); it != fs::recursive_directory_iterator(); it.increment(ec))
+    if (it->is_regular_file(ec)) total += it->file_size(ec);
+  return total;
+}
+
+}  // namespace jetsweep

@@ -1,0 +1,255 @@
+#include "runner/store/study.hpp"
+
+#include <filesystem>
+#include <fmt/format.h>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "solver/errors.hpp"
+#include "solver/app/run.hpp"
+#include "solver/io/scene.hpp"
+
+namespace jetsweep {
+
+using jetsph::InputError;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A TOML value as the text `--set` reads back exactly (numbers in shortest round-trip form).
+std::string value_text(const toml::node& node, const std::string& file, const std::string& key) {
+  if (const auto* v = node.as_floating_point()) return fmt::format("{}", v->get());
+  if (const auto* v = node.as_integer()) return fmt::format("{}", v->get());
+  if (const auto* v = node.as_boolean()) return v->get() ? "true" : "false";
+  if (const auto* v = node.as_string()) {
+    std::ostringstream out;
+    out << toml::value<std::string>(v->get());
+    return out.str();
+  }
+  if (const auto* a = node.as_array()) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      if (i) out += ',';
+      out += value_text(*a->get(i), file, key);
+    }
+    return out + "]";
+  }
+  throw InputError(fmt::format("{}: key '{}': a value must be a number, a boolean, a string or an array", file, key));
+}
+
+// Flattens a table of dotted keys ("jet.mean_velocity" = ..., or [set.jet] mean_velocity = ...).
+void flatten(const toml::table& t, const std::string& prefix, std::vector<std::pair<std::string, const toml::node*>>& out) {
+  for (const auto& [k, node] : t) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* sub = node.as_table()) flatten(*sub, key, out);
+    else out.emplace_back(key, &node);
+  }
+}
+
+std::vector<std::pair<std::string, std::vector<std::string>>> axis_group(const toml::table& t, const std::string& file,
+                                                                         const std::string& table) {
+  std::vector<std::pair<std::string, const toml::node*>> flat;
+  flatten(t, "", flat);
+  std::vector<std::pair<std::string, std::vector<std::string>>> out;
+  for (const auto& [key, node] : flat) {
+    const auto* a = node->as_array();
+    if (!a || a->empty())
+      throw InputError(fmt::format("{}: [{}] '{}' = {}: must be a non-empty array of values", file, table, key,
+                                   a ? "[]" : value_text(*node, file, key)));
+    std::vector<std::string> values;
+    for (const auto& v : *a) {
+      if (key == "scene") {  // the base scene file of the case, not a scene key
+        if (!v.is_string())
+          throw InputError(fmt::format("{}: [{}] scene = ...: each value must be a scene file (a string)", file, table));
+        values.push_back(v.as_string()->get());
+      } else {
+        values.push_back(value_text(v, file, table + "." + key));
+      }
+    }
+    out.emplace_back(key, std::move(values));
+  }
+  return out;
+}
+
+std::string require_string(const toml::table& study, const char* key, const std::string& file) {
+  const auto* v = study.get(key);
+  if (!v || !v->is_string()) throw InputError(fmt::format("{}: [study] '{}' is required (a string)", file, key));
+  return v->as_string()->get();
+}
+
+}  // namespace
+
+namespace {
+
+toml::table parse_study_file(const std::string& path) {
+  try {
+    toml::table root = toml::parse_file(path);
+    for (const auto& [k, node] : root)
+      if (k != "study" && k != "set" && k != "axes" && k != "zip")
+        throw InputError(fmt::format("{}: unknown table '{}'; known: study, set, axes, zip", path, k.str()));
+    return root;
+  } catch (const toml::parse_error& e) {
+    if (!fs::exists(path)) throw InputError(fmt::format("{}: cannot open the study file", path));
+    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", path, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+}
+
+// [study]: name, description, threads_per_case, max_attempts (the scene: resolve_scenes).
+void read_study_table(Study& st, const toml::table& study, const std::string& path) {
+  for (const auto& [k, node] : study)
+    if (k != "name" && k != "scene" && k != "description" && k != "threads_per_case" && k != "max_attempts")
+      throw InputError(fmt::format("{}: unknown key '{}' in [study]; known keys: name, scene, description, "
+                                   "threads_per_case, max_attempts", path, k.str()));
+  st.name = require_string(study, "name", path);
+  if (st.name.empty() || st.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+                             std::string::npos)
+    throw InputError(fmt::format("{}: [study] name = \"{}\": must be letters, digits, '-' or '_' (it names a folder)",
+                                 path, st.name));
+  if (const auto* d = study.get("description"); d && d->is_string()) st.description = d->as_string()->get();
+  auto positive_int = [&](const char* key, int& out) {
+    if (const auto* v = study.get(key)) {
+      if (!v->is_integer() || v->as_integer()->get() < 1)
+        throw InputError(fmt::format("{}: [study] '{}' = {}: must be an integer >= 1", path, key, value_text(*v, path, key)));
+      out = static_cast<int>(v->as_integer()->get());
+    }
+  };
+  positive_int("threads_per_case", st.threads_per_case);
+  positive_int("max_attempts", st.max_attempts);
+}
+
+// [set], [axes] and [zip] (one group, or several as [zip.NAME], of equal lengths each).
+void read_overrides(Study& st, const toml::table& root, const std::string& path) {
+  if (const auto* set = root["set"].as_table()) {
+    std::vector<std::pair<std::string, const toml::node*>> flat;
+    flatten(*set, "", flat);
+    for (const auto& [key, node] : flat) st.set.push_back(key + "=" + value_text(*node, path, "set." + key));
+  }
+  if (const auto* axes = root["axes"].as_table()) st.axes = axis_group(*axes, path, "axes");
+  const auto* zip = root["zip"].as_table();
+  if (!zip) return;
+  bool grouped = !zip->empty();
+  for (const auto& [k, node] : *zip) grouped = grouped && node.is_table();
+  if (grouped) {
+    for (const auto& [k, node] : *zip) st.zips.push_back(axis_group(*node.as_table(), path, "zip." + std::string(k.str())));
+  } else {
+    st.zips.push_back(axis_group(*zip, path, "zip"));
+  }
+  for (const auto& group : st.zips)
+    for (const auto& [key, values] : group)
+      if (values.size() != group.front().second.size())
+        throw InputError(fmt::format("{}: [zip] '{}' has {} values, '{}' has {}: zipped axes need equal lengths", path,
+                                     key, values.size(), group.front().first, group.front().second.size()));
+}
+
+// The base scene: [study] scene, or an axis (or zip) named scene over several scene files; paths
+// relative to the study file.
+void resolve_scenes(Study& st, const toml::table& study, const std::string& path) {
+  auto scene_file = [&](const std::string& rel, const std::string& where) {
+    const std::string f = fs::weakly_canonical(fs::path(path).parent_path() / rel).string();
+    if (!fs::is_regular_file(f))
+      throw InputError(fmt::format("{}: {} scene: {} does not exist (the path is relative to the study file)", path,
+                                   where, f));
+    return f;
+  };
+  bool scene_axis = false;
+  for (const auto& [key, values] : st.axes) scene_axis = scene_axis || key == "scene";
+  for (const auto& group : st.zips)
+    for (const auto& [key, values] : group) scene_axis = scene_axis || key == "scene";
+  if (scene_axis && study.get("scene"))
+    throw InputError(fmt::format("{}: scene is given both in [study] and as an axis: keep one", path));
+  if (!scene_axis) st.scene = scene_file(require_string(study, "scene", path), "[study]");
+  for (auto& [key, values] : st.axes)
+    if (key == "scene")
+      for (auto& v : values) v = scene_file(v, "[axes]");
+  for (auto& group : st.zips)
+    for (auto& [key, values] : group)
+      if (key == "scene")
+        for (auto& v : values) v = scene_file(v, "[zip]");
+}
+
+// One dimension of the product: an axis, or a zip group (its keys vary together).
+struct Dimension {
+  std::vector<std::string> keys;
+  std::size_t size;
+  std::vector<std::vector<std::string>> values;  // per key
+};
+
+// Case n of the product (the last dimension varies fastest): its scene, overrides and label.
+Case case_at(const Study& st, const std::vector<Dimension>& dims, std::size_t n) {
+  Case c;
+  c.scene = st.scene;
+  c.overrides = st.set;
+  std::size_t rest = n;
+  for (auto d = dims.rbegin(); d != dims.rend(); ++d) {
+    const std::size_t at = rest % d->size;
+    rest /= d->size;
+    std::string part;
+    for (std::size_t k = 0; k < d->keys.size(); ++k) {
+      if (d->keys[k] == "scene") {
+        c.scene = d->values[k][at];
+        part += (part.empty() ? "" : " ") + ("scene=" + fs::path(c.scene).stem().string());
+        continue;
+      }
+      const std::string item = d->keys[k] + "=" + d->values[k][at];
+      c.overrides.push_back(item);
+      part += (part.empty() ? "" : " ") + item;
+    }
+    c.label = part + (c.label.empty() ? "" : " " + c.label);
+  }
+  return c;
+}
+
+// Every case, each built and checked as the solver would (estimate_case), with its identity.
+void expand_cases(Study& st, const std::string& path) {
+  std::vector<Dimension> dims;
+  for (const auto& [key, values] : st.axes) dims.push_back({{key}, values.size(), {values}});
+  for (const auto& group : st.zips) {
+    Dimension d{{}, group.front().second.size(), {}};
+    for (const auto& [key, values] : group) {
+      d.keys.push_back(key);
+      d.values.push_back(values);
+    }
+    dims.push_back(d);
+  }
+  std::size_t total = 1;
+  for (const auto& d : dims) total *= d.size;
+  for (std::size_t n = 0; n < total; ++n) {
+    Case c = case_at(st, dims, n);
+    jetsph::RunOptions o;
+    o.scene = c.scene;
+    o.overrides = c.overrides;
+    try {
+      const auto e = jetsph::estimate_case(o);
+      c.id = e.scene_hash;
+      c.cost = e.cost.wall_seconds(st.threads_per_case);
+      c.end_time = e.end_time;
+      c.resolved = jetsph::Scene::load(o.scene, o.overrides).resolved_text();
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: case {}: {}", path, c.label.empty() ? "(the base scene)" : c.label, e.what()));
+    }
+    if (c.label.empty()) c.label = "(base scene)";
+    for (const auto& other : st.cases)
+      if (other.id == c.id)
+        throw InputError(fmt::format("{}: cases '{}' and '{}' resolve to the same scene (hash {})", path, other.label,
+                                     c.label, c.id));
+    st.cases.push_back(std::move(c));
+  }
+}
+
+}  // namespace
+
+Study load_study(const std::string& path) {
+  Study st;
+  st.file = path;
+  const toml::table root = parse_study_file(path);
+  const auto* study = root["study"].as_table();
+  if (!study) throw InputError(fmt::format("{}: the [study] table is required (name, scene)", path));
+  read_study_table(st, *study, path);
+  read_overrides(st, root, path);
+  resolve_scenes(st, *study, path);
+  expand_cases(st, path);
+  return st;
+}
+
+}  // namespace jetsweep

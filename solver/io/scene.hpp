@@ -1,0 +1,90 @@
+// A scene: the TOML file the user wrote, with --set overrides applied, checked against the
+// schema of every known key and resolved (defaults filled in). Keys are dotted names:
+// "fluid.kinematic_viscosity", "effects.gravity.acceleration". An effect is on when its
+// [effects.NAME] table is present, even empty.
+#pragma once
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace jetsph {
+
+using Value = std::variant<double, std::int64_t, bool, std::string, std::vector<double>>;
+enum class Type { Real, Integer, Boolean, String, Vector3 };
+
+// What a key accepts, and that in words ("a finite number > 0"); empty: any value of its type.
+struct Check {
+  std::function<bool(const Value&)> accepts;
+  std::string allowed;
+  std::string operator()(const Value& v) const { return !accepts || accepts(v) ? std::string() : allowed; }
+  explicit operator bool() const { return static_cast<bool>(accepts); }
+};
+
+struct KeySpec {
+  std::string key;                 // dotted, e.g. "fluid.density"
+  Type type = Type::Real;
+  std::optional<Value> fallback;   // default; none means required
+  Check check;                     // check(v): "" if fine, else what is allowed
+  std::string help;
+};
+
+Check positive();
+Check non_negative();
+Check in_range(double lo, double hi, bool lo_open = false, bool hi_open = false);
+Check one_of(std::vector<std::string> allowed);
+Check finite_vector();
+
+std::string type_name(Type t);  // "a number", "an integer", ...
+
+std::string format_value(const Value& v);
+
+class Scene {
+ public:
+  // Throws InputError naming the file, the key, the value and what is allowed.
+  static Scene load(const std::string& path, const std::vector<std::string>& overrides = {});
+  static Scene parse(const std::string& text, const std::string& name,
+                     const std::vector<std::string>& overrides = {});
+
+  const std::string& file() const { return file_; }
+  const std::string& kind() const { return kind_; }
+  const std::vector<std::string>& effects() const { return effects_; }  // in the fixed build order
+  bool has_effect(const std::string& name) const;
+
+  double real(const std::string& key) const;
+  std::int64_t integer(const std::string& key) const;
+  bool boolean(const std::string& key) const;
+  const std::string& string(const std::string& key) const;
+  Eigen::Vector3d vec3(const std::string& key) const;
+  bool has(const std::string& key) const { return values_.count(key) != 0; }
+
+  // A clear error about a key, for checks that need more than one key (geometry vs diameter).
+  [[noreturn]] void fail(const std::string& key, const std::string& allowed) const;
+
+  // Canonical text: one `key = value` line per resolved key in sorted order, numbers in their
+  // shortest round-trip form; equal scenes give equal text (the basis of case identity).
+  std::string resolved_text() const;
+  std::string hash() const;  // FNV-1a 64 of resolved_text(), hex
+  // What a resume must match: the resolved text without the keys that cannot change the
+  // physics (checkpoint and frame output), and optionally without scene.end_time (--extend).
+  static bool restart_neutral(const std::string& key);
+  std::string restart_text(bool ignore_end_time) const;
+  std::string restart_hash(bool ignore_end_time) const;
+
+ private:
+  std::string file_;
+  std::string kind_;
+  std::vector<std::string> effects_;
+  std::map<std::string, Value> values_;
+  const Value& at(const std::string& key) const;
+};
+
+// The schema, table by table: the common tables, one table per kind, one per effect.
+const std::vector<KeySpec>& common_schema();
+
+}  // namespace jetsph

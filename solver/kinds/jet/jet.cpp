@@ -1,0 +1,219 @@
+#include "solver/kinds/jet/jet.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <numbers>
+
+#include "solver/kinds/series_analysis.hpp"
+
+namespace jetsph {
+
+std::vector<KeySpec> Jet::schema() {
+  return {{"jet.nozzle_diameter", Type::Real, Value{3e-3}, positive(), "inner diameter d [m] (paper: 3 mm)"},
+          {"jet.nozzle_length", Type::Real, Value{4e-3}, positive(), "length of the nozzle [m] (paper: 4 mm)"},
+          {"jet.mean_velocity", Type::Real, std::nullopt, positive(), "U in ubar(t) = U + A sin(2 pi t / T) [m/s]"},
+          {"jet.pulsation_amplitude", Type::Real, Value{0.0}, non_negative(), "A [m/s]; 0: a steady jet"},
+          {"jet.pulsation_period", Type::Real, Value{0.05}, positive(), "T [s] (paper: 0.05 s)"},
+          {"jet.domain_length", Type::Real, Value{0.1}, positive(),
+           "liquid farther than this below the exit is removed [m]"},
+          {"jet.drop_removal_distance", Type::Real, Value{6e-3}, positive(),
+           "a detached piece is removed once it is this far below the attached column's end [m] (keep it above "
+           "the distance a drop falls in two observe intervals, so that every piece is counted first)"},
+          {"jet.min_drop_diameter", Type::Real, Value{0.0}, non_negative(),
+           "smallest detached drop that counts as a pinch-off [m]; 0: half the nozzle diameter"}};
+}
+
+void Jet::build(const Scene& scene, State& s) {
+  const double d0 = s.d0;
+  const long across = particles_across(scene, "jet.nozzle_diameter", d0, 4);
+  const long nz = particles_across(scene, "jet.nozzle_length", d0, wall_layers(s));
+  R_ = 0.5 * scene.real("jet.nozzle_diameter");
+  length_ = static_cast<double>(nz) * d0;
+  domain_ = scene.real("jet.domain_length");
+  drop_removal_ = scene.real("jet.drop_removal_distance");
+  nu_ = scene.real("fluid.kinematic_viscosity");
+  gamma_ = scene.real("fluid.surface_tension");
+  rho_ = scene.real("fluid.density");
+  pulsation_ = {scene.real("jet.mean_velocity"), scene.real("jet.pulsation_amplitude"), scene.real("jet.pulsation_period")};
+  if (pulsation_.amplitude >= pulsation_.mean)
+    scene.fail("jet.pulsation_amplitude", fmt::format("must be below jet.mean_velocity = {} m/s: the nozzle only "
+                                                      "injects, it cannot draw the liquid back", pulsation_.mean));
+  if (domain_ < 4 * d0) scene.fail("jet.domain_length", "must be at least 4 particle diameters");
+  (void)across;
+  const double drop = scene.real("jet.min_drop_diameter") > 0 ? scene.real("jet.min_drop_diameter") : R_;
+  observer_ = PinchOffObserver(std::numbers::pi / 6 * drop * drop * drop);
+  // Lattice columns of the cross-section (r < R), then the wall (R <= r < R + layers d0).
+  const long layers = wall_layers(s);
+  const long reach = static_cast<long>(std::ceil(R_ / d0)) + layers + 1;
+  const double wall_outer = R_ + static_cast<double>(layers) * d0;
+  for (long j = -reach; j < reach; ++j)
+    for (long i = -reach; i < reach; ++i) {
+      const Eigen::Vector2d c(cell_centre(i, d0), cell_centre(j, d0));
+      if (c.norm() < R_) columns_.push_back(c);
+    }
+  inlet_z_ = cell_centre(nz - 1, d0);
+  NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_);
+  for (long k = 0; k < nz; ++k)
+    for (long j = -reach; j < reach; ++j)
+      for (long i = -reach; i < reach; ++i) {
+        const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
+        const double r = std::hypot(x.x(), x.y());
+        if (r < R_) {
+          s.fluid.add(x, Vec3(0, 0, -shape.axial_speed(r, 0.0)), s.next_id++);
+          s.fluid.driven.back() = 1;
+        } else if (r < wall_outer) {
+          s.walls.add(x);
+        }
+      }
+}
+
+std::vector<std::unique_ptr<Effect>> Jet::own_effects(const Scene&, const State& s) {
+  std::vector<std::unique_ptr<Effect>> out;
+  out.push_back(std::make_unique<NozzleInflow>(R_, s.d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_));
+  return out;
+}
+
+double Jet::velocity_scale(const Scene& scene) const {
+  // Free fall from the exit to the end of the domain, on top of the Poiseuille peak speed.
+  const double u = 2 * (scene.real("jet.mean_velocity") + scene.real("jet.pulsation_amplitude"));
+  const double g = scene.has_effect("gravity") ? scene.vec3("effects.gravity.acceleration").norm() : 0.0;
+  return std::sqrt(u * u + 2 * g * scene.real("jet.domain_length"));
+}
+
+// The developed jet: the nozzle's liquid and the liquid in free flight down to the expected breakup
+// length plus the drop-removal distance (capped at the domain), L = C d (sqrt We + 3 We/Re) with
+// C = 5, what the coarse jets give (Weber 1931's form; experiments 12-18): the volume flux times the
+// time a free fall from the exit at ubar takes to that depth, which is also the time it takes to
+// fill (measured mean particle counts: 3,312 against 2,727 expected at d0 = 0.4 mm, ubar = 0.38
+// m/s, 0.25 s; 5,619 against 5,400 for the pulsating jet at 0.3 mm, 0.1 s). The fastest particle: a
+// drop falling from the exit to that depth, or the Poiseuille peak; the largest gradient: the
+// Poiseuille wall shear 4 u / R.
+Kind::Expectation Jet::expectation(const Scene& scene, const State& initial) const {
+  constexpr double kBreakupConstant = 5.0;
+  const double d = 2 * R_, U = pulsation_.mean, u_peak = pulsation_.mean + pulsation_.amplitude;
+  const double g = scene.has_effect("gravity") ? scene.vec3("effects.gravity.acceleration").norm() : 0.0;
+  const double We = gamma_ > 0 ? rho_ * U * U * d / gamma_ : 0.0, Re = U * d / nu_;
+  const double breakup = We > 0 ? kBreakupConstant * d * (std::sqrt(We) + 3 * We / Re) : domain_;
+  const double depth = std::min(domain_, breakup + drop_removal_);
+  const double fill = g > 0 ? (std::sqrt(U * U + 2 * g * depth) - U) / g : depth / U;  // time to fall there
+  const double end = scene.real("scene.end_time");
+  const double column = U * std::numbers::pi * R_ * R_ * fill / (initial.d0 * initial.d0 * initial.d0);
+  // Mean over the run of a column that grows linearly over the filling time, then stays.
+  const double filled = end > fill ? 1 - 0.5 * fill / end : 0.5 * end / fill;
+  Expectation e;
+  e.particles_mean = static_cast<double>(initial.fluid.size()) + column * filled;
+  e.speed = std::max(2 * u_peak, std::sqrt(U * U + 2 * g * depth));
+  e.velocity_gradient = 4 * u_peak / R_;
+  return e;
+}
+
+std::vector<double> Jet::observe(const State& s, const EffectList& effects, const Neighbours& nb) {
+  const double H = observer_.observe(s, find_clusters(s, nb, kClusterLink * s.d0));
+  t_.push_back(s.t);
+  H_.push_back(H);
+  double emitted = 0, removed = 0;  // the particle count must change only by these
+  for (const auto& e : effects)
+    if (const auto* inflow = dynamic_cast<const NozzleInflow*>(e.get())) {
+      emitted = static_cast<double>(inflow->emitted());
+      removed = static_cast<double>(inflow->removed());
+    }
+  return {H, static_cast<double>(observer_.attached_particles()), static_cast<double>(observer_.events().size()),
+          pulsation_.at(s.t), emitted, removed};
+}
+
+void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out, std::vector<std::string>& log) const {
+  const double d = 2 * R_, U = pulsation_.mean;
+  const double Re = U * d / nu_;
+  const double We = gamma_ > 0 ? rho_ * U * U * d / gamma_ : 0.0;
+  const double Oh = gamma_ > 0 ? nu_ * rho_ / std::sqrt(rho_ * gamma_ * d) : 0.0;
+  out["reynolds"] = Re;
+  out["weber"] = We;
+  out["ohnesorge"] = Oh;
+  out["grant_middleman_length"] = We > 0 ? d * 19.5 * std::pow(std::sqrt(We) * (1 + 3 * Oh), 0.85) : 0.0;
+  const auto& events = observer_.events();
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& e : events) list.push_back({e.t, e.length, e.volume});
+  out["pinch_off_events"] = list;
+  // Statistics after the first pinch-off (the start-up head).
+  double sum = 0, sum2 = 0;
+  const std::size_t counted = events.size() > 1 ? events.size() - 1 : 0;
+  for (std::size_t k = 1; k < events.size(); ++k) {
+    sum += events[k].length;
+    sum2 += events[k].length * events[k].length;
+  }
+  const double L = counted ? sum / static_cast<double>(counted) : 0.0;
+  out["pinch_off_count"] = counted;
+  out["pinch_off_length_mean"] = L;
+  out["pinch_off_length_std"] = counted > 1 ? std::sqrt(std::max(0.0, (sum2 - counted * L * L) / static_cast<double>(counted - 1))) : 0.0;
+  const double weber_scale = We > 0 ? d * (std::sqrt(We) + 3 * We / Re) : 0.0;
+  out["breakup_constant"] = counted && weber_scale > 0 ? L / weber_scale : 0.0;
+  // Column length after the start-up: from the first pinch-off (the start-up head; the whole run
+  // if there was none), and for a pulsating jet not before two forcing periods. Its column takes
+  // about the time its liquid needs to pass through it to settle (H / ubar = 77 ms at 0.39 m/s and
+  // H = 30 mm, 1.5 periods): measured on a coarse 0.5 s run (A = 0.1 m/s), the periodogram peaks
+  // at 2.3 Hz from the first pinch-off (0.03 s; the growth of the mean column length dominates it)
+  // and at 20.8 / 21.2 Hz from 0.1 / 0.15 s.
+  double t_from = events.empty() ? 0.0 : events.front().t;
+  if (pulsation_.amplitude != 0.0) t_from = std::max(t_from, 2 * pulsation_.period);
+  std::vector<double> t, H;
+  for (std::size_t k = 0; k < t_.size(); ++k)
+    if (t_[k] >= t_from) {
+      t.push_back(t_[k]);
+      H.push_back(H_[k]);
+    }
+  double Hsum = 0, Hmin = H.empty() ? 0.0 : H.front(), Hmax = Hmin;
+  for (double h : H) {
+    Hsum += h;
+    Hmin = std::min(Hmin, h);
+    Hmax = std::max(Hmax, h);
+  }
+  out["column_length_mean"] = H.empty() ? 0.0 : Hsum / static_cast<double>(H.size());
+  out["column_length_peak_to_peak"] = Hmax - Hmin;
+  out["column_length_frequency"] = dominant_frequency(t, H);
+  // A column that reaches the end of the domain is cut there (nozzle_inflow.hpp): its H(t) and any
+  // later pinch-off are then the domain's, not the jet's. Flagged over the analysed window, within
+  // two particle diameters of the plane.
+  const bool reached = Hmax >= domain_ - 2 * s.d0;  // Hmax = 0 for an empty window
+  out["column_reached_domain_end"] = reached;
+  if (reached)
+    log.push_back(fmt::format("warning: the attached column reached the end of the domain (H = {:.4g} m against "
+                              "jet.domain_length = {:.4g} m) and was cut there; H(t) and the pinch-off lengths "
+                              "are not the jet's: increase jet.domain_length",
+                              Hmax, domain_));
+  for (const auto& e : effects)
+    if (const auto* inflow = dynamic_cast<const NozzleInflow*>(e.get())) {
+      out["injected_volume"] = inflow->injected_volume(s);
+      out["injected_volume_expected"] = pulsation_.integral(0.0, s.t) * std::numbers::pi * R_ * R_;
+      out["removed_volume"] = inflow->removed_volume(s);
+      out["inflow_flux_scale"] = inflow->flux_scale();
+    }
+  out["wall_particles"] = s.walls.size();
+  out["satellite_count"] = observer_.satellites();
+  log.push_back(fmt::format("jet: Re = {:.0f}, We = {:.3g}, Oh = {:.3g}; {} pinch-offs ({} after the first, the "
+                            "start-up head): L = {:.4g} +- {:.3g} m, C = L / (d (sqrt We + 3 We/Re)) = {:.3g}; "
+                            "Grant & Middleman L = {:.4g} m; H(t) from t = {:.4g} s: mean {:.4g} m, peak-to-peak "
+                            "{:.3g} m, dominant frequency {:.4g} Hz",
+                            Re, We, Oh, events.size(), counted, L, out["pinch_off_length_std"].get<double>(),
+                            out["breakup_constant"].get<double>(), out["grant_middleman_length"].get<double>(), t_from,
+                            out["column_length_mean"].get<double>(), Hmax - Hmin,
+                            out["column_length_frequency"].get<double>()));
+}
+
+void Jet::save(Archive& ar, const std::string& p) const {
+  ar.put_reals(p + "t", t_);
+  ar.put_reals(p + "column_length", H_);
+  observer_.save(ar, p + "pinch_off/");
+}
+
+void Jet::load(const Archive& ar, const std::string& p) {
+  t_ = ar.reals(p + "t");
+  H_ = ar.reals(p + "column_length");
+  observer_.load(ar, p + "pinch_off/");
+}
+
+double Jet::speed_bound(const Scene& scene) const {
+  // sqrt(u_max^2 + 2 g z) at the end of the domain, plus the recoil of a pinched ligament.
+  return velocity_scale(scene) + capillary_margin(scene);
+}
+
+}  // namespace jetsph

@@ -1,0 +1,61 @@
+// Inflow through the jet's nozzle (paper §3, eq. 4): inside the nozzle (0 < z) the liquid moves
+// with the Poiseuille profile
+//   u(r, t) = 2 ubar(t) (1 - r^2 / R^2) (downwards, -z),  ubar(t) = U + A sin(2 pi t / T),
+// prescribed: these particles are `driven` (state.hpp). The cross-section is the set of lattice
+// columns inside r < R; their speeds are scaled by s = pi R^2 / (d0^2 sum_c 2 (1 - r_c^2/R^2)) so
+// that the discrete flux sum_c u_c d0^2 is exactly ubar pi R^2. Each column spawns a particle one
+// diameter above its top particle whenever that has moved half a diameter below the inlet layer, so
+// the injected volume follows integral ubar pi R^2 dt to within half a particle per column. A
+// particle that crosses the exit plane z = 0 becomes free and keeps its velocity; from there on the
+// forces act on it (gravity acts only outside the nozzle because driven particles ignore forces).
+// Removal: a detached piece (a connected set without driven particles, link 1.5 d0) goes as a whole
+// once it has fallen drop_removal_distance below the attached column's lower end (it was counted as
+// a pinch-off or a satellite when it detached, and nothing below the column feeds back on it: there
+// is no air), or once it reaches domain_length below the exit; the attached column loses only its
+// particles past domain_length. (Cutting drops by the plane left one-particle sheets and half
+// drops whose homogenisation stalled: measured as exit 3 at the domain end.)
+#pragma once
+#include "solver/effects/effect.hpp"
+
+namespace jetsph {
+
+struct Pulsation {
+  double mean = 0, amplitude = 0, period = 1;
+  double at(double t) const;                    // ubar(t)
+  double integral(double t0, double t1) const;  // integral of ubar dt
+};
+
+class NozzleInflow final : public Effect {
+ public:
+  // columns: lattice (x, y) of the cross-section; inlet_z: the centre of the top lattice layer.
+  NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,
+               double drop_removal_distance, std::vector<Eigen::Vector2d> columns);
+  std::string name() const override { return "nozzle_inflow"; }
+  unsigned stages() const override { return kEmit | kRemove; }
+  void emit(State& s) override;
+  void remove(const State& s, const Neighbours& nb, std::vector<std::uint8_t>& keep) override;
+  void save(Archive& ar, const std::string& prefix) const override;
+  void load(const Archive& ar, const std::string& prefix) override;
+
+  double axial_speed(double r, double t) const;  // u(r, t) with the flux scale, > 0 downwards
+  double injected_volume(const State& s) const { return static_cast<double>(emitted_) * s.m / s.rho0; }
+  double expected_volume() const { return expected_volume_; }  // integral ubar pi R^2 dt
+  double removed_volume(const State& s) const { return static_cast<double>(removed_) * s.m / s.rho0; }
+  double flux_scale() const { return scale_; }
+  std::int64_t emitted() const { return emitted_; }  // particles injected so far
+  std::int64_t removed() const { return removed_; }  // particles removed past domain_length
+
+ private:
+  double R_, d0_, inlet_z_, domain_length_, drop_removal_distance_, scale_ = 1;
+  double column_bottom_ = 0;   // z of the attached column's lower end when the sets were last found
+  Pulsation pulsation_;
+  std::vector<Eigen::Vector2d> columns_;
+  std::vector<double> top_z_;  // z of each column's top particle
+  double t_last_ = 0;          // time up to which the columns have been advanced
+  std::int64_t emitted_ = 0, removed_ = 0;
+  double expected_volume_ = 0;
+  std::vector<std::uint8_t> past_, attached_;  // remove()'s scratch, kept to avoid reallocating
+  std::vector<double> top_;
+};
+
+}  // namespace jetsph

@@ -1,0 +1,346 @@
+#!/usr/bin/python3
+"""Figures and tables of jetsph studies, made from the results database (issue 9).
+
+    report.py [--results DIR] STUDY...        (what `jetsweep report STUDY` runs)
+
+For each study it reads DIR/STUDY/study.sqlite (and, for H(t) and the side view, the case folders
+the database names) and writes into DIR/STUDY/:
+  * every study: cases.csv (one row per case: parameters, state, wall seconds, main metrics);
+  * steady jets (pulsation_amplitude = 0): steady.csv and steady.png, L/d against Re with the
+    standard deviation as error bars, the experiment's regime boundaries (Re = 1200, 2600, 3200,
+    Takashima et al. Fig. 4), Weber's linear theory L/d = C (sqrt(We) + 3 We/Re) for C = 12 and 14,
+    and Grant & Middleman's L/d = 19.5 [sqrt(We) (1 + 3 Oh)]^0.85;
+  * pulsating jets: pulsating.csv and pulsating.png, H(t) against t/T per amplitude, with the
+    dominant frequency and the peak-to-peak in the legend;
+  * drops and columns (accuracy studies): accuracy.csv and accuracy.png, the error against the
+    reference (drop: oscillation_period against Rayleigh's period; column: growth_rate against
+    the inviscid dispersion relation; jet: pinch_off_length_mean against the run with the
+    smallest particles of the same numerics) over wall seconds, log-log, a panel per scene, a
+    curve per numerical setting (tolerance, time.cfl, capillary_factor) over the particle sizes,
+    the Pareto front (no other run both cheaper and more accurate) as a black line, and the fronts
+    of accuracy-VERSION.csv files beside it (the study as an earlier version ran it) dashed;
+  * side.png when a case wrote frames (output.frame_interval > 0): particles at six times seen
+    from the side, like Fig. 3 of the paper (the jet case with frames and the most particles).
+Plots need python3-matplotlib (and python3-h5py for the side view), both Debian packages.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sqlite3
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def connect(results, study):
+    path = os.path.join(results, study, "study.sqlite")
+    if not os.path.exists(path):
+        sys.exit(f"report: {path}: no database (run the study first: jetsweep run STUDY.toml)")
+    return sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+
+
+def cases(db):
+    """Every in-study case: its parameters (resolved scene keys) and its metrics, as dicts."""
+    out = []
+    for cid, label, state, folder in db.execute(
+            "SELECT id, label, state, folder FROM cases WHERE in_study = 1 ORDER BY rowid"):
+        params = {k: (r if r is not None else v) for k, v, r in
+                  db.execute("SELECT key, value, real FROM params WHERE case_id = ?", (cid,))}
+        metrics = {}
+        for name, value, text in db.execute("SELECT name, value, text FROM metrics WHERE case_id = ?", (cid,)):
+            metrics[name] = value if value is not None else text
+        out.append({"id": cid, "label": label, "state": state, "folder": folder, "p": params, "m": metrics})
+    return out
+
+
+def kind(c):
+    return str(c["p"].get("scene.kind", "")).strip('"')
+
+
+def write_csv(path, header, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+    print(f"report: {path}")
+
+
+def num(x):
+    try:
+        v = float(x)
+        return v if math.isfinite(v) else None
+    except (TypeError, ValueError):
+        return None
+
+
+def cases_csv(out, cs):
+    header = ["case", "label", "state", "kind", "particles_diameter", "tolerance", "wall_seconds",
+              "fluid_particles_initial", "reynolds", "pinch_off_length_mean", "pinch_off_count",
+              "oscillation_period", "growth_rate"]
+    rows = [[c["id"], c["label"], c["state"], kind(c), c["p"].get("particles.diameter"),
+             c["p"].get("incompressibility.tolerance"), c["m"].get("wall_seconds"),
+             c["m"].get("fluid_particles_initial"), c["m"].get("reynolds"), c["m"].get("pinch_off_length_mean"),
+             c["m"].get("pinch_off_count"), c["m"].get("oscillation_period"), c["m"].get("growth_rate")] for c in cs]
+    write_csv(os.path.join(out, "cases.csv"), header, rows)
+
+
+def steady(out, jets):
+    rows = []
+    for c in jets:
+        m, p = c["m"], c["p"]
+        d = num(p.get("jet.nozzle_diameter"))
+        n = int(num(m.get("pinch_off_count")) or 0)
+        L = num(m.get("pinch_off_length_mean")) if n > 0 else None
+        s = num(m.get("pinch_off_length_std")) if n > 1 else None
+        rows.append([num(m.get("reynolds")), num(m.get("weber")), num(m.get("ohnesorge")), num(p.get("jet.mean_velocity")),
+                     d, L / d if L else None, s / d if s else None, n, num(m.get("breakup_constant")) if n else None,
+                     num(m.get("grant_middleman_length")) / d if d else None, num(p.get("particles.diameter")), c["id"]])
+    rows.sort(key=lambda r: r[0] or 0)
+    write_csv(os.path.join(out, "steady.csv"),
+              ["reynolds", "weber", "ohnesorge", "mean_velocity", "nozzle_diameter", "L_over_d", "L_over_d_std",
+               "pinch_off_count", "breakup_constant", "grant_middleman_L_over_d", "particles_diameter", "case"], rows)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    pts = [r for r in rows if r[5] is not None]
+    ax.errorbar([r[0] for r in pts], [r[5] for r in pts], yerr=[r[6] or 0 for r in pts], fmt="o", capsize=3,
+                label="jetsph (mean ± std of the pinch-off events)")
+    # Theory curves along Re for the fluid and nozzle of these cases: U = Re nu / d.
+    ref = next((c for c in jets if num(c["m"].get("weber"))), None)
+    if ref and rows:
+        d = num(ref["p"].get("jet.nozzle_diameter"))
+        nu = num(ref["p"].get("fluid.kinematic_viscosity"))
+        rho = num(ref["p"].get("fluid.density"))
+        gamma = num(ref["p"].get("fluid.surface_tension"))
+        res = [r[0] for r in rows if r[0]]
+        lo, hi = 0.8 * min(res), 1.25 * max(res)
+        grid = [lo * (hi / lo) ** (k / 100) for k in range(101)]
+        oh = nu * rho / math.sqrt(rho * gamma * d)
+        we = [rho * (re * nu / d) ** 2 * d / gamma for re in grid]
+        for C, style in ((12, "--"), (14, ":")):
+            ax.plot(grid, [C * (math.sqrt(w) + 3 * w / re) for w, re in zip(we, grid)], "k" + style,
+                    label=f"Weber's linear theory, C = {C}")
+        ax.plot(grid, [19.5 * (math.sqrt(w) * (1 + 3 * oh)) ** 0.85 for w in we], "g-.", label="Grant & Middleman")
+    for re in (1200, 2600, 3200):
+        ax.axvline(re, color="0.6", lw=0.8)
+    ax.set_xlabel("Re = ū d / ν")
+    ax.set_ylabel("pinch-off length L / d")
+    d0 = sorted({r[10] for r in rows if r[10]})
+    ax.set_title("steady jets" + (f", d0 = {', '.join(f'{x * 1e3:g}' for x in d0)} mm" if d0 else "") +
+                 " (grey: the experiment's regime boundaries)", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    save(fig, os.path.join(out, "steady.png"))
+
+
+def series(folder):
+    path = os.path.join(folder, "series.csv")
+    if not os.path.exists(path):
+        return [], []
+    t, H = [], []
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            try:
+                t.append(float(row["t"]))
+                H.append(float(row["column_length"]))
+            except (KeyError, ValueError):
+                pass
+    return t, H
+
+
+def pulsating(out, jets):
+    rows = []
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for c in sorted(jets, key=lambda c: num(c["p"].get("jet.pulsation_amplitude")) or 0):
+        A = num(c["p"].get("jet.pulsation_amplitude"))
+        T = num(c["p"].get("jet.pulsation_period"))
+        f = num(c["m"].get("column_length_frequency"))
+        p2p = num(c["m"].get("column_length_peak_to_peak"))
+        rows.append([A, T, f, p2p, num(c["m"].get("column_length_mean")), num(c["m"].get("pinch_off_count")), c["id"]])
+        t, H = series(c["folder"])
+        if t and T:
+            ax.plot([x / T for x in t], [h * 1e3 for h in H],
+                    label=f"A = {A:g} m/s: f = {f or 0:.3g} Hz, peak-to-peak {1e3 * (p2p or 0):.3g} mm")
+    write_csv(os.path.join(out, "pulsating.csv"),
+              ["pulsation_amplitude", "pulsation_period", "column_length_frequency", "column_length_peak_to_peak",
+               "column_length_mean", "pinch_off_count", "case"], rows)
+    ax.set_xlabel("t / T")
+    ax.set_ylabel("column length H [mm]")
+    ax.set_title("pulsating jets: the liquid attached to the nozzle", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    save(fig, os.path.join(out, "pulsating.png"))
+
+
+NUMERICS = ("incompressibility.tolerance", "time.cfl", "effects.surface_tension.capillary_factor")
+
+
+def numerics(c):
+    """The numerical settings a case was run with (tolerance, CFL number, capillary factor)."""
+    return tuple(num(c["p"].get(k)) for k in NUMERICS)
+
+
+def pareto(points):
+    """(wall, error) points: the cheaper-first front, each point more accurate than every cheaper one."""
+    front, best = [], math.inf
+    for w, e in sorted(points):
+        if e < best:
+            front.append((w, e))
+            best = e
+    return front
+
+
+def accuracy(out, cs):
+    """Error of each case against its reference, with its wall seconds; a panel per scene."""
+    rows = []
+    jets = [c for c in cs if kind(c) == "jet"]
+    for c in cs:
+        m, p, k = c["m"], c["p"], kind(c)
+        err = None
+        if k == "drop" and num(m.get("oscillation_period")) and num(m.get("rayleigh_period")):
+            err = abs(num(m["oscillation_period"]) / num(m["rayleigh_period"]) - 1)
+        elif k == "column" and num(m.get("growth_rate")) and num(m.get("growth_rate_reference")):
+            err = abs(num(m["growth_rate"]) / num(m["growth_rate_reference"]) - 1)
+        elif k == "jet":
+            same = [j for j in jets if numerics(j) == numerics(c) and num(j["m"].get("pinch_off_count"))]
+            finest = min(same, key=lambda j: num(j["p"].get("particles.diameter")), default=None)
+            L = num(m.get("pinch_off_length_mean")) if num(m.get("pinch_off_count")) else None
+            if finest and finest is not c and L:
+                err = abs(L / num(finest["m"]["pinch_off_length_mean"]) - 1)
+        rows.append([k, num(p.get("particles.diameter"))] + list(numerics(c)) +
+                    [num(m.get("wall_seconds")), err, num(m.get("fluid_particles_initial")),
+                     num(m.get("satellite_count")), c["id"]])
+    write_csv(os.path.join(out, "accuracy.csv"),
+              ["scene", "particles_diameter", "tolerance", "cfl", "capillary_factor", "wall_seconds",
+               "relative_error", "fluid_particles", "satellite_count", "case"], rows)
+    # Reference fronts: accuracy-VERSION.csv beside it (the same study run by an earlier version).
+    references = {}
+    for name in sorted(os.listdir(out)):
+        if name.startswith("accuracy-") and name.endswith(".csv"):
+            with open(os.path.join(out, name)) as f:
+                references[name[len("accuracy-"):-4]] = list(csv.DictReader(f))
+    titles = {"drop": "drop: period vs Rayleigh", "column": "column: growth vs dispersion relation",
+              "jet": "jet: L vs the finest run of its numerics"}
+    present = [k for k in titles if any(r[0] == k and r[5] and r[6] for r in rows)]
+    fig, axes = plt.subplots(1, max(1, len(present)), figsize=(5 * max(1, len(present)), 4.6), squeeze=False)
+    settings = sorted({tuple(r[2:5]) for r in rows}, key=lambda t: tuple(x if x is not None else -1 for x in t))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, k in zip(axes[0], present):
+        pts = [r for r in rows if r[0] == k and r[5] and r[6] and r[6] > 0]
+        for n, setting in enumerate(settings):
+            mine = sorted([r for r in pts if tuple(r[2:5]) == setting], key=lambda r: r[1] or 0, reverse=True)
+            if not mine:
+                continue
+            tol, cfl, cap = setting
+            ax.loglog([r[5] for r in mine], [r[6] for r in mine], "o-", ms=4, lw=0.6, alpha=0.7,
+                      color=colours[n % len(colours)],
+                      label=f"tol {100 * tol:g} %, cfl {cfl:g}, cap {cap:g}" if None not in setting else None)
+        front = pareto([(r[5], r[6]) for r in pts])
+        ax.loglog([w for w, _ in front], [e for _, e in front], "-", color="black", lw=2, alpha=0.5,
+                  label="Pareto front")
+        for version, ref in references.items():
+            ref_pts = [(num(r["wall_seconds"]), num(r["relative_error"])) for r in ref if r["scene"] == k]
+            ref_front = pareto([(w, e) for w, e in ref_pts if w and e and e > 0])
+            if ref_front:
+                ax.loglog([w for w, _ in ref_front], [e for _, e in ref_front], "--", color="grey", lw=2,
+                          label=f"Pareto front, jetsph {version}")
+        ax.set_title(titles[k], fontsize=9)
+        ax.set_xlabel("wall seconds (2-core machine, one case per core)")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=6)
+    axes[0][0].set_ylabel("relative error")
+    fig.suptitle("what accuracy costs: each curve one numerical setting over the particle sizes", fontsize=10)
+    save(fig, os.path.join(out, "accuracy.png"))
+
+
+def side_view(out, cs):
+    try:
+        import h5py
+    except ImportError:
+        print("report: no python3-h5py: side view skipped")
+        return
+    with_frames = []
+    for c in cs:
+        frames = os.path.join(c["folder"], "frames")
+        if os.path.isdir(frames) and any(f.startswith("frame_") for f in os.listdir(frames)):
+            with_frames.append(c)
+    if not with_frames:
+        return
+    # The case that broke most often (the most to see), then the one with the most particles.
+    c = max(with_frames, key=lambda c: (num(c["m"].get("pinch_off_count")) or 0,
+                                        num(c["m"].get("fluid_particles_initial")) or 0))
+    frames = sorted(f for f in os.listdir(os.path.join(c["folder"], "frames")) if f.startswith("frame_"))
+    pick = [frames[round(k * (len(frames) - 1) / 5)] for k in range(6)] if len(frames) >= 6 else frames
+    # Equal axes (lengths in mm both ways), the particles coloured by their speed on one scale.
+    fig, axes = plt.subplots(1, len(pick), figsize=(2.3 * len(pick) + 1.8, 8.5), sharex=True, sharey=True)
+    if len(pick) == 1:
+        axes = [axes]
+    walls = None
+    wall_file = os.path.join(c["folder"], "frames", "walls.h5")
+    if os.path.exists(wall_file):
+        with h5py.File(wall_file, "r") as f:
+            walls = f["position"][:] if "position" in f else None
+    shown = []
+    for name in pick:
+        with h5py.File(os.path.join(c["folder"], "frames", name), "r") as f:
+            v = f["velocity"][:]
+            shown.append((f["position"][:], (v ** 2).sum(axis=1) ** 0.5 if len(v) else v, float(f.attrs["time"])))
+    vmax = max([float(s.max()) for _, s, _ in shown if len(s)] + [1e-9])
+    reach = max([float(abs(x[:, 0]).max()) * 1e3 for x, _, _ in shown if len(x)] + [3.0])
+    dots = None
+    for ax, (x, speed, t) in zip(axes, shown):
+        if walls is not None:
+            ax.scatter(walls[:, 0] * 1e3, walls[:, 2] * 1e3, s=1.0, c="0.65", linewidths=0)
+        dots = ax.scatter(x[:, 0] * 1e3, x[:, 2] * 1e3, s=1.2, c=speed, cmap="viridis", vmin=0, vmax=vmax,
+                          linewidths=0)
+        ax.set_title(f"t = {t * 1e3:.0f} ms", fontsize=9)
+        ax.set_xlabel("x [mm]", fontsize=9)
+    for ax in axes:
+        ax.set_xlim(-1.1 * reach, 1.1 * reach)
+        ax.set_aspect("equal")
+    axes[0].set_ylabel("z [mm] (nozzle exit at 0)")
+    if dots is not None:
+        fig.colorbar(dots, ax=list(axes), shrink=0.6, pad=0.02).set_label("speed [m/s]")
+    fig.suptitle(f"side view of case {c['label']}", fontsize=10)
+    save(fig, os.path.join(out, "side.png"), tight=False)
+
+
+def save(fig, path, tight=True):
+    if tight:
+        fig.tight_layout()
+    fig.savefig(path, dpi=110, bbox_inches="tight" if not tight else None)
+    plt.close(fig)
+    print(f"report: {path}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--results", default="results")
+    ap.add_argument("studies", nargs="+")
+    a = ap.parse_args()
+    for study in a.studies:
+        db = connect(a.results, study)
+        cs = cases(db)
+        out = os.path.join(a.results, study)
+        done = [c for c in cs if c["state"] == "done"]
+        cases_csv(out, cs)
+        jets = [c for c in done if kind(c) == "jet"]
+        others = [c for c in done if kind(c) in ("drop", "column")]
+        if others:
+            accuracy(out, done)
+        elif jets:
+            steady_jets = [c for c in jets if not num(c["p"].get("jet.pulsation_amplitude"))]
+            pulsing = [c for c in jets if num(c["p"].get("jet.pulsation_amplitude"))]
+            if steady_jets:
+                steady(out, steady_jets)
+            if pulsing:
+                pulsating(out, pulsing)
+        side_view(out, done)
+        print(f"report: study {study}: {len(done)} of {len(cs)} cases done")
+
+
+if __name__ == "__main__":
+    main()
