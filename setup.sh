@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(build-essential cmake g++ libeigen3-dev libhdf5-dev hdf5-tools libsqlite3-dev sqlite3
           libgtest-dev libgmock-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev libfmt-dev
-          nlohmann-json3-dev python3 python3-matplotlib python3-h5py  # the plots: results/report.py
+          nlohmann-json3-dev python3 python3-matplotlib python3-h5py  # the plots: tools/report.py
           slurm-wlm slurmctld slurmd slurm-client munge bc)  # the last line: the SLURM tests (issue 10)
 missing=()
 for p in "${packages[@]}"; do
