@@ -34,12 +34,8 @@ std::pair<Vec3, Vec3> arbitrary_tangents(const Vec3& n) {
 // and axial strain biases it (measured with radial normals on lattice columns: the 1/r part of
 // P_L responded 68 % of the theory with 45-degree planes, 91 % in the principal planes).
 // Falls back to an arbitrary tangent where the neighbours do not span the tangent plane.
-// Used with plane_pairs = 1. Measured in motion against two pairs (0.7.0): column, x = 0.697,
-// R = 6 d0, eps0 0.05: +3.3 % (two pairs +10.1 %); R = 3.75 d0 (a coarse jet's), eps0 0.02: 43.9
-// against Rayleigh's 50.4 1/s and breakup at 47 ms. But at x = 0.45 (6 d0) the mode stalls at
-// eps = 0.035, where the surface rows restructure on the lattice and the P_L pattern inverts
-// (two pairs: -4.6 %); the mode-2 drop at 7 d0 decays 15 1/s (two pairs 6, Lamb 5); a coarse jet
-// forced at 25 Hz still gives an irregular H(t) (7.4 Hz dominant, C = 4.05). So it is an option.
+// Used with plane_pairs = 1, an option: in motion it grows a coarse column closer to Rayleigh's
+// rate than two pairs but stalls the 6 d0 column at x = 0.45 (docs/known-weaknesses.md).
 std::pair<Vec3, Vec3> SurfaceTension::principal_tangents(const SupportPairs& P, std::size_t i) const {
   const Vec3& ni = n_smooth_[i];
   Vec3 t1 = tangent_of(ni);
@@ -201,9 +197,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   // +1.7 / +4.4 / +2.6 % with it, and the decay per period from 25 / 13 / 13 % to 4 / 3 / 2 %
   // (Lamb: 4 %). Measured on the same drop (R = 8 d0): the force delivered is 98 % of the continuum
   // traction of the P_L the particles carry, and P_L reads 90 % of the mode's curvature. The same J
-  // raises the Rayleigh-Plateau growth rate by about sqrt(J): at x = 0.697, +7.4 -> +12.7 % at
-  // R = 6 d0 (measured with 0.4.0 from a column cut from the lattice, a start that 0.6.0 found to
-  // kick the mode; from the exact eigenmode, 0.6.0: -5.3 %). J -> 1 as d0 kappa -> 0: it changes
+  // raises the Rayleigh-Plateau growth rate by about sqrt(J). J -> 1 as d0 kappa -> 0: it changes
   // only the first-order error.
   const auto& f = s.fluid;
   const SupportPairs& P = nb.support();

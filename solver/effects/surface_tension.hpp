@@ -13,8 +13,7 @@
 //     orthogonal pairs, rotated by pi/(2 pairs) about n_i, and averages their kappa_1 + kappa_2:
 //     by Euler's theorem each pair estimates the same sum; one pair (the paper) depends on which
 //     tangent happens to be t1 (measured, static drop: a lattice-aligned prolate drift; with two
-//     pairs the drop stays round and its volume drift falls from 9 % to 3 % in 20 ms). Since 0.7.0
-//     one pair is laid along the principal directions (principal_tangents), which makes each
+//     pairs the drop stays round and its volume drift falls from 9 % to 3 % in 20 ms). One pair is laid along the principal directions (principal_tangents), which makes each
 //     plane's estimate exact on a cylinder or a sphere for exact normals. The 45-degree planes of
 //     two pairs are biased by axial strain: they read 65 % of the varicose mode's azimuthal
 //     response (1/r), one principal pair 91-106 % (measured on lattice columns, R = 3.75-8 d0).

@@ -10,7 +10,7 @@
 // drop R = 8 d0, 20 ms: volume +3 % without).
 // Why two parts: the filter acts every step, about once per particle-scale capillary time, far
 // faster than any resolved mode, so even the small curvature a resolved mode has inside one support
-// is damped hard by a linear fit. Measured (0.6.0), Rayleigh-Plateau column R = 6 d0, x = 0.697,
+// is damped hard by a linear fit. Measured, Rayleigh-Plateau column R = 6 d0, x = 0.697,
 // from the exact eigenmode: growth -65 % with the linear fit alone (eps1 = 0.3; a mode-2 drop at
 // 7 d0 then loses 25 % of its amplitude per period, Lamb: 4 %), -2 % with the
 // quadratic alone (eps2 = 0.3), which however passes so much particle noise that a mode-2 drop
