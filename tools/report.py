@@ -19,6 +19,9 @@ the database names) and writes into DIR/STUDY/:
     curve per numerical setting (tolerance, time.cfl, capillary_factor) over the particle sizes,
     the Pareto front (no other run both cheaper and more accurate) as a black line, and the fronts
     of accuracy-VERSION.csv files beside it (the study as an earlier version ran it) dashed;
+  * noise-floor studies (scenes at rest, unperturbed columns): noise-floor.csv, each noise metric
+    of each case against its target (the targets of the quiet-method work, docs/validation.md),
+    also printed as a table;
   * side.png when a case wrote frames (output.frame_interval > 0): particles at six times seen
     from the side, like Fig. 3 of the paper (the jet case with frames and the most particles).
 Plots need python3-matplotlib (and python3-h5py for the side view), both Debian packages.
@@ -256,6 +259,75 @@ def accuracy(out, cs):
     save(fig, os.path.join(out, "accuracy.png"))
 
 
+def noise_rows(c):
+    """(metric, value, target text, met) of one case of a noise-floor study."""
+    m, p, k = c["m"], c["p"], kind(c)
+    d0 = num(p.get("particles.diameter"))
+    rows = []
+
+    def row(name, value, limit, upper=True):
+        if value is None:
+            return
+        met = value <= limit if upper else value >= limit
+        rows.append((name, value, ("<= " if upper else ">= ") + f"{limit:g}", met))
+
+    if k == "drop" and num(p.get("drop.amplitude")) == 0:
+        row("spurious_speed_late", num(m.get("spurious_speed_late")), 0.05)
+        row("spurious_speed_rms_late", num(m.get("spurious_speed_rms_late")), 0.05)
+        err = num(m.get("laplace_pressure_error_end"))
+        row("|laplace_pressure_error_end|", abs(err) if err is not None else None, 0.05)
+        rows.append(("curvature_error_rms", num(m.get("curvature_error_rms")), "", None))
+    elif k == "drop":
+        per, ref = num(m.get("oscillation_period")), num(m.get("rayleigh_period"))
+        row("|period / Rayleigh - 1|", abs(per / ref - 1) if per and ref else None, 0.03)
+        dec, lamb = num(m.get("amplitude_decay_rate")), num(m.get("lamb_decay_rate"))
+        row("|decay / Lamb - 1|", abs(dec / lamb - 1) if dec and lamb else None, 0.3)
+    elif k == "tank":
+        row("residual_speed_late", num(m.get("residual_speed_late")), 0.1)
+        settle = num(m.get("surface_settling"))
+        row("|surface_settling|", abs(settle) if settle is not None else None, 0.1)
+    elif k == "column" and num(p.get("column.amplitude")) == 0:
+        wt = num(m.get("breakup_omega_t"))
+        if wt is None and num(m.get("growth_rate_reference")):  # no breakup: at least the run's length
+            wt = num(m["growth_rate_reference"]) * num(m.get("simulated_time"))
+            rows.append(("breakup_omega_t (no breakup by)", wt, ">= 12", wt >= 12))
+        else:
+            row("breakup_omega_t", wt, 12, upper=False)
+        rows.append(("curvature_error_rms", num(m.get("curvature_error_rms")), "", None))
+    elif k == "column":
+        g, ref = num(m.get("growth_rate")), num(m.get("growth_rate_reference"))
+        ratio = num(p.get("column.radius")) / d0 if d0 else 0
+        row("|growth / Rayleigh - 1|", abs(g / ref - 1) if g is not None and ref else None,
+            0.2 if ratio < 4.5 else 0.1)
+    return rows
+
+
+def noise_floor(out, cs):
+    """noise-floor.csv: every noise metric of every case against its target."""
+    rows = []
+    for c in cs:
+        p, k = c["p"], kind(c)
+        d0 = num(p.get("particles.diameter"))
+        size = num(p.get("drop.radius") or p.get("column.radius") or p.get("tank.height"))
+        for name, value, target, met in noise_rows(c):
+            rows.append([k, round(size / d0, 2) if size and d0 else None, num(p.get("incompressibility.tolerance")),
+                         name, value, target, "" if met is None else ("yes" if met else "no"),
+                         num(c["m"].get("wall_seconds")), c["id"]])
+    write_csv(os.path.join(out, "noise-floor.csv"),
+              ["scene", "size_in_d0", "tolerance", "metric", "value", "target", "met", "wall_seconds", "case"], rows)
+    print(f"{'scene':8} {'size/d0':>7} {'tol':>6}  {'metric':34} {'value':>9}  {'target':>8}  met")
+    for r in rows:
+        value = f"{r[4]:.4g}" if r[4] is not None else "-"
+        print(f"{r[0]:8} {r[1] if r[1] is not None else '':>7} {r[2] if r[2] is not None else '':>6}  {r[3]:34} "
+              f"{value:>9}  {r[5]:>8}  {r[6]}")
+
+
+def is_noise_case(c):
+    m, p = c["m"], c["p"]
+    return kind(c) == "tank" or (kind(c) in ("drop", "column") and
+                                 num(p.get("drop.amplitude", p.get("column.amplitude"))) == 0)
+
+
 def side_view(out, cs):
     try:
         import h5py
@@ -329,7 +401,9 @@ def main():
         cases_csv(out, cs)
         jets = [c for c in done if kind(c) == "jet"]
         others = [c for c in done if kind(c) in ("drop", "column")]
-        if others:
+        if any(is_noise_case(c) for c in done):
+            noise_floor(out, done)
+        elif others:
             accuracy(out, done)
         elif jets:
             steady_jets = [c for c in jets if not num(c["p"].get("jet.pulsation_amplitude"))]

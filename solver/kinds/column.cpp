@@ -125,7 +125,9 @@ double Column::fit_growth(const std::vector<double>& t, const std::vector<double
   return 0.5 * (lo + hi);
 }
 
-std::vector<double> Column::observe(const State& s, const EffectList&, const Neighbours& nb) {
+std::vector<double> Column::observe(const State& s, const EffectList& effects, const Neighbours& nb) {
+  if (t_.empty() && eps0_ == 0.0)  // a static cylinder: the curvature noise of its first observation
+    if (const auto* pl = effect_field(effects, "laplace_pressure")) curvature0_ = curvature_error(*pl, gamma_ / R_);
   const double eps = mode_ == 0 ? amplitude_of(s, k_) : displacement_of(s, k_, R_);
   // Drops are connected sets of at least kMinDropParticles; single particles and pairs shaken
   // off the surface are spray, not a breakup.
@@ -173,6 +175,20 @@ void Column::metrics(const State&, const EffectList&, nlohmann::json& out, std::
   out["breakup_time"] = breakup_time_;
   out["drop_count"] = sets_;
   out["stray_particles"] = stray_;
+  // The noise floor: a column that breaks at t_b grew from an effective seed delta = R exp(-omega t_b)
+  // (omega: Rayleigh's rate at this x). Unperturbed (amplitude 0), delta is the method's own noise.
+  const double omega_ref = mode_ == 0 ? rayleigh_growth_rate(x, gamma_, rho_, R_) : 0.0;
+  if (breakup_time_ > 0 && omega_ref > 0) {
+    out["breakup_omega_t"] = omega_ref * breakup_time_;
+    out["effective_seed"] = std::exp(-omega_ref * breakup_time_);
+    log.push_back(fmt::format("column: breakup at omega t = {:.2f} (omega = {:.4g} 1/s): effective seed delta/R = {:.3g} "
+                              "(amplitude {:.3g})",
+                              omega_ref * breakup_time_, omega_ref, std::exp(-omega_ref * breakup_time_), eps0_));
+  }
+  if (eps0_ == 0.0 && curvature0_.count > 0) {
+    out["curvature_error_mean"] = curvature0_.mean;
+    out["curvature_error_rms"] = curvature0_.rms;
+  }
   if (mode_ == 1) {
     sinuous_metrics(out, log);
     return;
@@ -239,6 +255,7 @@ void Column::save(Archive& ar, const std::string& p) const {
   ar.put_reals(p + "t", t_);
   ar.put_reals(p + "amplitude", eps_);
   ar.put_real(p + "breakup_time", breakup_time_);
+  ar.put_reals(p + "curvature_error", {curvature0_.mean, curvature0_.rms, static_cast<double>(curvature0_.count)});
   ar.put_ints(p + "sets_stray", {static_cast<std::int64_t>(sets_), static_cast<std::int64_t>(stray_)});
 }
 
@@ -246,6 +263,11 @@ void Column::load(const Archive& ar, const std::string& p) {
   t_ = ar.reals(p + "t");
   eps_ = ar.reals(p + "amplitude");
   breakup_time_ = ar.real(p + "breakup_time");
+  if (ar.has(p + "curvature_error")) {
+    const auto& c = ar.reals(p + "curvature_error");
+    if (c.size() != 3) throw CheckpointError("checkpoint entry '" + p + "curvature_error' has the wrong size");
+    curvature0_ = {c[0], c[1], static_cast<long>(c[2])};
+  }
   const auto& v = ar.ints(p + "sets_stray");
   if (v.size() != 2) throw CheckpointError("checkpoint entry '" + p + "sets_stray' has the wrong size");
   sets_ = static_cast<std::size_t>(v[0]);

@@ -19,9 +19,14 @@
 // eps(t) from t = 0 while eps <= 0.2 and before breakup; growth_rate_slope, the slope of ln eps(t)
 // over the linear phase (after the smallest eps, 1.5 eps_min <= eps <= 0.2, before breakup: it
 // reads omega tanh(omega t), low early on); breakup_time, the first observation
-// with more than one connected set; drop_count at the end; growth_rate_reference.
+// with more than one connected set; drop_count at the end; growth_rate_reference. The noise floor
+// (noise_floor.hpp): breakup_omega_t = omega t_b and effective_seed = exp(-omega t_b), the seed
+// delta/R a noiseless column would need to break at t_b (unperturbed: the method's own noise);
+// curvature_error_mean / curvature_error_rms of a static cylinder (amplitude 0: P_L of the first
+// observation against gamma / R).
 #pragma once
 #include "solver/kinds/kind.hpp"
+#include "solver/kinds/noise_floor.hpp"
 
 namespace jetsph {
 
@@ -32,7 +37,7 @@ class Column final : public Kind {
   double velocity_scale(const Scene& scene) const override;
   double speed_bound(const Scene& scene) const override;
   std::vector<std::string> series_columns() const override { return {"amplitude", "drops", "stray_particles"}; }
-  std::vector<double> observe(const State& s, const EffectList&, const Neighbours& nb) override;
+  std::vector<double> observe(const State& s, const EffectList& effects, const Neighbours& nb) override;
   void metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const override;
   void save(Archive& ar, const std::string& prefix) const override;
   void load(const Archive& ar, const std::string& prefix) override;
@@ -62,6 +67,7 @@ class Column final : public Kind {
   int mode_ = 0;
   std::vector<double> t_, eps_;
   double breakup_time_ = -1;
+  CurvatureError curvature0_;
   std::size_t sets_ = 1, stray_ = 0;
 };
 

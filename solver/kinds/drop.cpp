@@ -39,6 +39,7 @@ void Drop::build(const Scene& scene, State& s) {
   nu_ = scene.real("fluid.kinematic_viscosity");
   const double d0 = s.d0;
   const long n = particles_across(scene, "drop.radius", d0, 2);
+  speed_ = SpuriousSpeed(velocity_scale(scene));
   cube_ = scene.string("drop.shape") == "cube";
   if (cube_) {
     if (amplitude_ != 0.0) scene.fail("drop.amplitude", "must be 0 with drop.shape = \"cube\" (the cube is the deformation)");
@@ -113,7 +114,10 @@ std::vector<double> Drop::observe(const State& s, const EffectList& effects, con
         ++count;
       }
   const double mean = count ? sum / count : 0.0;
+  if (const auto* pl = effect_field(effects, "laplace_pressure")) curvature_ = curvature_error(*pl, 2 * gamma_ / R_);
+  speed_.observe(s);
   if (first_) {
+    curvature0_ = curvature_;
     volume0_ = volume_;
     reach0_ = reach;
     pl_mean0_ = mean;
@@ -132,6 +136,8 @@ void Drop::save(Archive& ar, const std::string& p) const {
   ar.put_reals(p + "extent", extent_);
   ar.put_reals(p + "scalars", {volume0_, volume_, pl_mean0_, pl_std0_, max_speed_, reach0_, reach_});
   ar.put_int(p + "first", first_);
+  ar.put_reals(p + "curvature_error", {curvature0_.mean, curvature0_.rms, curvature_.mean, curvature_.rms});
+  speed_.save(ar, p);
 }
 
 void Drop::load(const Archive& ar, const std::string& p) {
@@ -141,6 +147,13 @@ void Drop::load(const Archive& ar, const std::string& p) {
   if (v.size() != 7) throw CheckpointError("checkpoint entry '" + p + "scalars' has the wrong size");
   volume0_ = v[0], volume_ = v[1], pl_mean0_ = v[2], pl_std0_ = v[3], max_speed_ = v[4], reach0_ = v[5], reach_ = v[6];
   first_ = ar.integer(p + "first") != 0;
+  if (ar.has(p + "curvature_error")) {
+    const auto& c = ar.reals(p + "curvature_error");
+    if (c.size() != 4) throw CheckpointError("checkpoint entry '" + p + "curvature_error' has the wrong size");
+    curvature0_ = {c[0], c[1], 1};
+    curvature_ = {c[2], c[3], 1};
+  }
+  speed_.load(ar, p);
 }
 
 void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const {
@@ -155,6 +168,17 @@ void Drop::metrics(const State&, const EffectList&, nlohmann::json& out, std::ve
   out["max_speed_run"] = max_speed_;
   out["excess_surface_energy"] = excess_energy_;
   if (amplitude_ == 0.0) out["max_spurious_speed"] = max_speed_;
+  if (amplitude_ == 0.0 && !cube_) {  // a static sphere: its noise floor
+    out["spurious_speed_late"] = speed_.late_max();
+    out["spurious_speed_rms_late"] = speed_.late_rms();
+    out["curvature_error_mean"] = curvature0_.mean;
+    out["curvature_error_rms"] = curvature0_.rms;
+    out["laplace_pressure_error_end"] = curvature_.mean;
+    log.push_back(fmt::format("drop: static sphere, noise floor: spurious speed over the second half max {:.3g}, r.m.s. "
+                              "{:.3g} sqrt(gamma/(rho R)); P_L/(2 gamma/R) - 1 at the start mean {:+.3f}, r.m.s. {:.3f}; "
+                              "mean at the end {:+.3f}",
+                              speed_.late_max(), speed_.late_rms(), curvature0_.mean, curvature0_.rms, curvature_.mean));
+  }
   // Period: mean spacing of successive extrema of the extent, times two.
   // The extent swings by about +-2 amplitude R; turns smaller than a quarter of that are noise.
   // A static drop (amplitude 0) has no oscillation to measure: its extent only jitters.

@@ -6,12 +6,16 @@
 // Metrics: laplace_pressure_mean/std (surface particles, first observation; static sphere:
 // 2 gamma / R), oscillation_period (from the extremes of the extent along z, 2 sqrt(5 <dz^2>)),
 // amplitude_decay_per_period, volume_change (ellipsoid of equal second moments, end vs start),
-// max_spurious_speed (amplitude 0: the largest speed over the run); reach_start/end (farthest
+// max_spurious_speed (amplitude 0: the largest speed over the run); the noise floor of a static
+// sphere (amplitude 0, noise_floor.hpp): spurious_speed_late / spurious_speed_rms_late (second
+// half of the run, in sqrt(gamma / (rho R))), curvature_error_mean / curvature_error_rms (P_L of
+// the first observation against 2 gamma / R), laplace_pressure_error_end; reach_start/end (farthest
 // particle from the centre, in R), excess_surface_energy (gamma (A - 4 pi R^2) of the initial
 // shape: an upper bound on the kinetic energy). drop.shape = "cube": a cube of the same volume instead
 // (sharp corners relaxing towards a sphere, a hard case).
 #pragma once
 #include "solver/kinds/kind.hpp"
+#include "solver/kinds/noise_floor.hpp"
 
 namespace jetsph {
 
@@ -39,6 +43,8 @@ class Drop final : public Kind {
   double volume0_ = 0, volume_ = 0, pl_mean0_ = 0, pl_std0_ = 0, max_speed_ = 0, reach0_ = 0, reach_ = 0;
   bool first_ = true, cube_ = false;
   double excess_energy_ = 0;  // gamma (A - A_sphere) of the initial shape
+  SpuriousSpeed speed_;
+  CurvatureError curvature0_, curvature_;
 };
 
 // Legendre polynomial P_l(x) by the three-term recurrence.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <fmt/format.h>
 
 namespace jetsph {
 
@@ -24,6 +25,7 @@ void Tank::build(const Scene& scene, State& s) {
   nx_ = nx;
   ny_ = ny;
   top_initial_ = cell_centre(nz - 1, d0);
+  speed_ = SpuriousSpeed(velocity_scale(scene));
   for (long k = -nw; k < top; ++k)
     for (long j = -nw; j < ny + nw; ++j)
       for (long i = -nw; i < nx + nw; ++i) {
@@ -72,14 +74,22 @@ Surface free_surface(const State& s, long nx_cells, long ny_cells) {
 
 std::vector<double> Tank::observe(const State& s, const EffectList&, const Neighbours&) {
   const auto surf = free_surface(s, nx_, ny_);
+  speed_.observe(s);
   return {surf.mean, surf.std / s.d0};
 }
 
-void Tank::metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>&) const {
+void Tank::metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const {
   const auto surf = free_surface(s, nx_, ny_);
   out["surface_flatness"] = surf.std / s.d0;
   out["surface_height"] = surf.mean;
   out["surface_settling"] = (top_initial_ - surf.mean) / s.d0;  // in particle diameters
+  out["residual_speed"] = speed_.last_max();
+  out["residual_speed_late"] = speed_.late_max();
+  out["residual_speed_rms_late"] = speed_.late_rms();
+  out["residual_kinetic_energy"] = 0.5 * speed_.last_rms() * speed_.last_rms();
+  log.push_back(fmt::format("tank: at rest, the surface sank {:.3f} d0; max speed at the end {:.3g} sqrt(g d0) (over the "
+                            "second half {:.3g}, r.m.s. {:.3g})",
+                            (top_initial_ - surf.mean) / s.d0, speed_.last_max(), speed_.late_max(), speed_.late_rms()));
 }
 
 double Tank::speed_bound(const Scene& scene) const {
