@@ -50,7 +50,11 @@ Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effe
       cfl_(scene.real("time.cfl")),
       max_travel_(scene.real("time.max_travel")),
       max_dt_(scene.real("time.max_dt")),
-      project_velocity_(scene.boolean("incompressibility.project_velocity")) {
+      project_velocity_(scene.boolean("incompressibility.project_velocity")),
+      velocity_from_displacement_(scene.string("incompressibility.velocity_update") == "displacement") {
+  if (!velocity_from_displacement_ && !project_velocity_)
+    scene.fail("incompressibility.velocity_update",
+               "\"predicted\" needs incompressibility.project_velocity = true (nothing else would keep v divergence-free)");
   if (const auto f = test_fault("dt-times")) dt_fault_ = *f;
   for (const auto& e : effects_) {
     if (e->needs_wall_fluid_lists()) nb_.request_wall_fluid();
@@ -114,7 +118,7 @@ StepReport Solver::step(double t_stop) {
   run_stage(t_emit_, kEmit);  // at the predicted positions: the one neighbour build below includes the new rows
   timer_.time(t_neighbours_, [&] { nb_.refresh(s_); });
   timer_.time(t_homogenise_, [&] { report.homogenise = homogeniser_.run(s_, nb_); });
-  timer_.time(t_correct_, [&] { correct(dt); });
+  if (velocity_from_displacement_) timer_.time(t_correct_, [&] { correct(dt); });
   if (project_velocity_)  // the homogenisation left the lists and support pairs of these positions
     timer_.time(t_project_, [&] { report.projection_products = homogeniser_.project_velocity(s_, nb_, dt); });
   run_stage(t_finish_, kFinishVelocity);

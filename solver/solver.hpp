@@ -2,7 +2,9 @@
 //   surface -> prepare -> accelerate -> timestep -> predict -> emit -> neighbours -> homogenise
 //   -> correct -> project_velocity -> finish_velocity -> remove
 // predict: v* = v + dt a, x* = x + dt v*;  homogenise: positions corrected until every
-// non-surface density is within the tolerance (paper §2.1);  correct: v = (x - x_old) / dt.
+// non-surface density is within the tolerance (paper §2.1);  correct: v = (x - x_old) / dt
+// (incompressibility.velocity_update = "displacement", the paper; "predicted" skips it: the
+// correction then only shifts the particles, and v is v* made divergence-free by project_velocity).
 // The neighbour lists are built once per step, after the particles moved and the inflow added its
 // new ones; the homogenisation's corrections stay within their skin, so the same lists serve the
 // rest of the step and the next step's surface, prepare and accelerate (a rebuild happens only if
@@ -66,6 +68,7 @@ class Solver {
   double cfl_, max_travel_, max_dt_;
   double dt_fault_ = 1.0;  // JETSPH_FAULT=dt-times:F (fault.hpp), 1 in every normal run
   bool project_velocity_;
+  bool velocity_from_displacement_;  // incompressibility.velocity_update = "displacement"
   bool has_remove_ = false;  // an effect deletes particles (it reads the connected sets)
   std::string binding_;
   std::vector<Vec3> x_old_;

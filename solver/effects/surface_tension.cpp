@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -60,6 +61,53 @@ std::pair<Vec3, Vec3> SurfaceTension::principal_tangents(const SupportPairs& P, 
   return {e1, ni.cross(e1)};
 }
 
+// The paper's estimate (eqs. 2-3): principal curvatures A +- sqrt(B^2 + C^2) of kappa(phi) = A + B cos 2phi
+// + C sin 2phi fitted to the normal-line curvature of each plane.
+std::array<double, 2> SurfaceTension::plane_curvatures(const SupportPairs& P, std::size_t i, double h) const {
+  const Vec3& ni = n_smooth_[i];
+  // Planes through n_i at angles pi p / (2 pairs) around it: pairs = 1 is the paper's two
+  // orthogonal planes, laid along the principal directions; by Euler's theorem every orthogonal pair
+  // has the same kappa_1 + kappa_2, so more pairs average the same quantity over more neighbours.
+  const auto [e1, e2] = plane_pairs_ == 1 ? principal_tangents(P, i) : arbitrary_tangents(ni);
+  // kappa(phi) = A + B cos 2phi + C sin 2phi (Euler), fitted by least squares: the angles are
+  // equally spaced over [0, pi), so A, B and C decouple.
+  double A = 0, B = 0, C = 0;
+  const int planes = 2 * plane_pairs_;
+  for (int p = 0; p < planes; ++p) {
+    const double phi = std::numbers::pi * p / planes;
+    const Vec3 tk = std::cos(phi) * e1 + std::sin(phi) * e2;
+    const Vec3 plane_normal = ni.cross(tk);  // the plane contains n_i and t_k
+    double num = 0, den = 0;
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const Vec3& nj = n_smooth_[P.j(k)];
+      if (nj.squaredNorm() == 0.0) continue;
+      const Vec3 xji = -P.x(k);
+      const double r = std::abs(xji.dot(plane_normal));
+      if (r > h) continue;
+      const double H = std::cos(std::numbers::pi * r / (2 * h));  // eq. 2
+      const double sj = xji.dot(tk), zj = xji.dot(ni);
+      double a = nj.dot(tk), b = nj.dot(ni);
+      const double len = std::hypot(a, b);
+      if (len == 0.0) continue;
+      a /= len;
+      b /= len;
+      const double D = sj * b - zj * a;  // the normal lines through i and j cross at 1/kappa
+      num += H * a * D;
+      den += H * D * D;
+    }
+    const double kp = den > 0 ? num / den : 0.0;  // no surface neighbour in the plane: flat
+    A += kp / planes;
+    B += 2 * kp * std::cos(2 * phi) / planes;
+    C += 2 * kp * std::sin(2 * phi) / planes;
+  }
+  if (planes == 2) {  // one pair (phi = 0, pi/2): B = (kappa_0 - kappa_90)/2, and C is unknown;
+    B *= 0.5;         // its two planes are taken as the principal ones
+    C = 0;
+  }
+  const double spread = std::hypot(B, C);
+  return {A + spread, A - spread};
+}
+
 void SurfaceTension::prepare(State& s, const Neighbours& nb) {
   const auto& f = s.fluid;
   const SupportPairs& P = nb.support();
@@ -86,55 +134,13 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     n_smooth_[i] = len > 0 ? Vec3(sum / len) : Vec3::Zero();
   }
 
-  // 2-3. Two-plane curvature.
+  // 2-3. Principal curvatures of the particle-centre surface, then of the liquid's surface.
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     kappa_[i] = 0;
     area_ratio_[i] = 1;
-    const Vec3& ni = n_smooth_[i];
-    if (ni.squaredNorm() == 0.0) continue;
-    // Planes through n_i at angles pi p / (2 pairs) around it: pairs = 1 is the paper's two
-    // orthogonal planes; by Euler's theorem every orthogonal pair has the same kappa_1 + kappa_2,
-    // so more pairs average the same quantity over more neighbours (measured: less lattice bias).
-    // One pair: the paper's two orthogonal planes, laid along the principal directions.
-    const auto [e1, e2] = plane_pairs_ == 1 ? principal_tangents(P, i) : arbitrary_tangents(ni);
-    // Normal curvature of the particle-centre surface in each plane, kappa(phi_p).
-    // kappa(phi) = A + B cos 2phi + C sin 2phi (Euler), fitted by least squares: the angles are
-    // equally spaced over [0, pi), so A, B and C decouple.
-    double A = 0, B = 0, C = 0;
-    const int planes = 2 * plane_pairs_;
-    for (int p = 0; p < planes; ++p) {
-      const double phi = std::numbers::pi * p / planes;
-      const Vec3 tk = std::cos(phi) * e1 + std::sin(phi) * e2;
-      const Vec3 plane_normal = ni.cross(tk);  // the plane contains n_i and t_k
-      double num = 0, den = 0;
-      for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-        const std::uint32_t j = P.j(k);
-        const Vec3& nj = n_smooth_[j];
-        if (nj.squaredNorm() == 0.0) continue;
-        const Vec3 xji = -P.x(k);
-        const double r = std::abs(xji.dot(plane_normal));
-        if (r > h) continue;
-        const double H = std::cos(std::numbers::pi * r / (2 * h));  // eq. 2
-        const double sj = xji.dot(tk), zj = xji.dot(ni);
-        double a = nj.dot(tk), b = nj.dot(ni);
-        const double len = std::hypot(a, b);
-        if (len == 0.0) continue;
-        a /= len;
-        b /= len;
-        const double D = sj * b - zj * a;
-        num += H * a * D;
-        den += H * D * D;
-      }
-      const double kp = den > 0 ? num / den : 0.0;  // no surface neighbour in the plane: flat
-      A += kp / planes;
-      B += 2 * kp * std::cos(2 * phi) / planes;
-      C += 2 * kp * std::sin(2 * phi) / planes;
-    }
-    if (planes == 2) {  // one pair (phi = 0, pi/2): B = (kappa_0 - kappa_90)/2, and C is unknown;
-      B *= 0.5;         // its two planes are taken as the principal ones
-      C = 0;
-    }
+    if (n_smooth_[i].squaredNorm() == 0.0) continue;
+    const std::array<double, 2> k12 = plane_curvatures(P, i, h);
     // Principal curvatures of the centre surface, then of the liquid's surface d0/2 further out:
     // kappa / (1 + kappa d0/2) along each principal direction (exact for a parallel surface; applied
     // to the curvature of each plane instead, it under-corrects a cylinder, whose 45-degree planes
@@ -142,9 +148,8 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     // Bounds: convex at most 2/d0 (a one-particle drop), concave at most 1/d0, where the parallel
     // surface d0/2 outside still exists (at -2/d0 it degenerates: 1 + kappa d0/2 = 0, measured as
     // NaN after a column's breakup).
-    const double spread = std::hypot(B, C);
     double sum = 0, J = 1;
-    for (const double kc : {A + spread, A - spread}) {
+    for (const double kc : k12) {
       const double k = std::clamp(kc, -0.5 * kappa_max, kappa_max);
       const double stretch = 1.0 + 0.5 * s.d0 * k;  // length ratio, liquid surface / centre surface
       sum += k / stretch;

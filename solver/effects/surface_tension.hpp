@@ -42,6 +42,7 @@
 // Capillary time-step limit: dt <= C sqrt(rho0 d0^3 / (2 pi gamma)) (Brackbill et al. 1992),
 // C = effects.surface_tension.capillary_factor.
 #pragma once
+#include <array>
 #include "solver/core/liquid_bodies.hpp"
 #include "solver/effects/effect.hpp"
 #include "solver/io/scene.hpp"
@@ -75,6 +76,7 @@ class SurfaceTension final : public Effect {
 
  private:
   std::pair<Vec3, Vec3> principal_tangents(const SupportPairs& P, std::size_t i) const;
+  std::array<double, 2> plane_curvatures(const SupportPairs& P, std::size_t i, double h) const;
   double gamma_, capillary_factor_;
   int plane_pairs_;
   VelocityFilter velocity_filter_;

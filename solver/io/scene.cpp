@@ -183,6 +183,10 @@ const std::vector<KeySpec>& common_schema() {
        in_range(1, 1000000), "consecutive unconverged steps that end the run (exit 3)"},
       {"incompressibility.project_velocity", Type::Boolean, Value{true}, Check{},
        "after the position correction, also remove the velocity's density rate (DFSPH)"},
+      {"incompressibility.velocity_update", Type::String, Value{std::string("displacement")},
+       one_of({"displacement", "predicted"}),
+       "displacement: v = (x_corrected - x_old) / dt (the paper); predicted: v keeps v + dt a and the position "
+       "correction only shifts particles (needs project_velocity, which then makes v divergence-free)"},
       {"time.cfl", Type::Real, Value{0.2}, in_range(0.0, 1.0, true),
        "dt <= cfl max(r_ij, d0) / |v_i - v_j| over neighbour pairs (and cfl sqrt(d0 / |a_i - a_j|))"},
       {"time.max_travel", Type::Real, Value{1.0}, in_range(0.0, 1.0, true),

@@ -32,6 +32,11 @@ TEST(Cli, BadInputExitsTwoNamingTheKeyAndWritesOnlyTheLog) {
        "jet.mean_velocity"},
       {"filter-beyond-one", slurp(JETSPH_SCENES "/drop.toml"), "--set effects.surface_tension.velocity_filter=0.99",
        "velocity_filter + velocity_filter_linear must be at most 1"},
+      {"velocity-update-unknown", base, "--set incompressibility.velocity_update=pressure",
+       "'incompressibility.velocity_update'"},
+      {"predicted-without-projection", base,
+       "--set incompressibility.velocity_update=predicted --set incompressibility.project_velocity=false",
+       "needs incompressibility.project_velocity = true"},
   };
   for (const auto& c : cases) {
     const fs::path scene = write_scene(c.name, c.scene);

@@ -62,3 +62,25 @@ TEST(Column, SinuousModeOscillatesAtRayleighsFrequency) {
   EXPECT_LT(m["displacement_max_late"].get<double>(), 1.1 * 0.1) << "the sinuous mode must not grow";
   EXPECT_EQ(m["drop_count"].get<int>(), 1);
 }
+
+// The coarse column (R = 5 d0, d0 = 0.3 mm, 1,800 particles) from the eigenmode at x = 0.697,
+// eps0 = 0.02, with the quiet-method options: one pair of curvature planes along the principal
+// directions (effects.surface_tension.plane_pairs = 1) and the velocity kept from the prediction
+// (incompressibility.velocity_update = "predicted": the position correction only shifts the
+// particles, the projection makes v divergence-free). Reference: Rayleigh's inviscid rate
+// (50.4 1/s at the x = 0.6981 used). Tolerance: 10 % at the tolerances 0.5 % and 2 % (the
+// quiet-method target; measured 0.11.0: -3.3 % and -6.4 %; with the paper's defaults -64 % and
+// -51 %, results/noise-floor/).
+TEST(Column, CoarseColumnGrowsAtRayleighsRateWithTheQuietOptions) {
+  for (const char* tolerance : {"0.005", "0.02"}) {
+    int code = -1;
+    const auto m = jetsph::test::run_and_read(
+        JETSPH_SCENES "/column.toml", std::string("column-coarse-") + tolerance,
+        {"particles.diameter=0.3e-3", "scene.end_time=0.07", std::string("incompressibility.tolerance=") + tolerance,
+         "effects.surface_tension.plane_pairs=1", "incompressibility.velocity_update=predicted"},
+        &code);
+    ASSERT_EQ(code, 0);
+    const double reference = m["growth_rate_reference"].get<double>();
+    EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.10 * reference) << "tolerance " << tolerance;
+  }
+}
