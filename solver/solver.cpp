@@ -85,6 +85,24 @@ void Solver::initialise() {
     if (e->stages() & kAccelerate) e->accelerate(s_, nb_);
 }
 
+Solver::Relaxation Solver::relax(double duration) {
+  Relaxation r;
+  auto& f = s_.fluid;
+  while (s_.t < duration * (1 - 1e-12)) {
+    step(duration);
+    ++r.steps;
+    r.last_speed = 0;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      r.last_speed = std::max(r.last_speed, f.v[i].norm());
+      if (!f.driven[i]) f.v[i] = Vec3::Zero();
+    }
+  }
+  s_.t = 0;
+  s_.step = 0;
+  initialise();
+  return r;
+}
+
 void Solver::run_stage(std::size_t slot, unsigned stage) {
   timer_.time(slot, [&] {
     for (std::size_t e = 0; e < effects_.size(); ++e) {

@@ -48,6 +48,15 @@ class Solver {
 
   // Densities and surface flags of the initial state (for the first observation).
   void initialise();
+  // Dynamic relaxation before t = 0 (scene.relaxation_time): the scene's own steps for `duration`
+  // simulated seconds with every free particle's velocity zeroed after each, then t = 0, step 0 and
+  // initialise(). The particles leave the lattice for the method's own equilibrium of the
+  // scene (hydrostatics against the walls, a drop's surface layer), so the run starts at rest.
+  struct Relaxation {
+    std::int64_t steps = 0;
+    double last_speed = 0;  // the largest speed of the last step before it was zeroed [m/s]
+  };
+  Relaxation relax(double duration);
 
   // Everything step() depends on: particle arrays, time, step, ids, neighbour lists' reference,
   // and every effect's own state (under "effects/<name>/"); see archive.hpp.

@@ -139,7 +139,8 @@ class RunLoop {
   bool resume();  // false: refused (logged), exit 2
   void warn_about_origin(const Archive& ar);
   void open_series();
-  void start();
+  int start();  // 0, or kNumericalFailure if the relaxation failed
+  int relax();
   int step_until_stopped();
   void account(const StepReport& r);
   double observe();
@@ -185,7 +186,7 @@ int RunLoop::run() {
   log_.line(fmt::format("fluid particles {}, wall particles {}, d0 {} m, h {} m, effects: {}", s_.fluid.size(),
                         s_.walls.size(), s_.d0, s_.kernel.h, effect_list.empty() ? "none" : effect_list));
   open_series();
-  start();
+  if (const int failed = start()) return finish(failed);
   return finish(step_until_stopped());
 }
 
@@ -247,18 +248,36 @@ void RunLoop::open_series() {
 
 // From here on this segment computes: a metrics.json of an earlier segment must not be taken
 // for its result (the runner ingests a finished one), so it goes until this one writes its own.
-void RunLoop::start() {
+int RunLoop::start() {
   std::error_code ec;
   fs::remove(dir_ + "metrics.json", ec);
   install_stop_handlers();
   wall0_ = last_print_ = std::chrono::steady_clock::now();
   cpu0_ = process_cpu_seconds();
-  if (from_) return;
+  if (from_) return 0;
+  if (const int failed = relax()) return failed;
   observe();
   if (frames_) {
     frames_->write_walls(s_);
     write_frame();
   }
+  return 0;
+}
+
+// scene.relaxation_time > 0: the relaxation before t = 0 (Solver::relax); 0 or kNumericalFailure.
+int RunLoop::relax() {
+  const double duration = scene_.real("scene.relaxation_time");
+  if (duration <= 0) return 0;
+  try {
+    const Solver::Relaxation r = solver_.relax(duration);
+    log_.line(fmt::format("relaxed for {:.4g} s before t = 0 in {} steps, every velocity zeroed after each step (the "
+                          "largest speed of the last step {:.3g} m/s)",
+                          duration, r.steps, r.last_speed));
+  } catch (const NumericalFailure& e) {
+    failure_ = solver_failure(s_, e.what());
+    return kNumericalFailure;
+  }
+  return 0;
 }
 
 int RunLoop::step_until_stopped() {

@@ -13,6 +13,9 @@ Setup set_up(const RunOptions& o) {
   u.kind = make_kind(u.scene.kind());
   State s = initial_state(u.scene);
   u.kind->build(u.scene, s);
+  if (u.scene.real("scene.relaxation_time") > 0 && !u.kind->starts_at_rest())
+    u.scene.fail("scene.relaxation_time", "must be 0 for kind \"" + u.scene.kind() +
+                                              "\": it is defined by its motion, which a relaxation would remove");
   perturb_initial_positions(u.scene, s);
   auto effects = make_effects(u.scene, s);
   for (auto& e : u.kind->own_effects(u.scene, s)) effects.push_back(std::move(e));

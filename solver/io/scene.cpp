@@ -167,6 +167,9 @@ const std::vector<KeySpec>& common_schema() {
   static const std::vector<KeySpec> schema = {
       {"scene.kind", Type::String, std::nullopt, one_of(kind_names()), "which scene to build (docs/kinds.md)"},
       {"scene.end_time", Type::Real, std::nullopt, positive(), "simulated seconds"},
+      {"scene.relaxation_time", Type::Real, Value{0.0}, non_negative(),
+       "simulated seconds of relaxation before t = 0, every velocity zeroed after each step (an equilibrium start "
+       "for scenes at rest; 0: start from the lattice)"},
       {"fluid.density", Type::Real, std::nullopt, positive(), "reference density rho0 [kg/m^3]"},
       {"fluid.kinematic_viscosity", Type::Real, std::nullopt, non_negative(), "nu [m^2/s]"},
       {"fluid.surface_tension", Type::Real, Value{0.0}, non_negative(), "gamma [N/m]; must be > 0 with [effects.surface_tension]"},

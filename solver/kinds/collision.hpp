@@ -20,6 +20,7 @@ class Collision final : public Kind {
   static std::vector<KeySpec> schema();
   void build(const Scene& scene, State& s) override;
   double velocity_scale(const Scene& scene) const override;
+  bool starts_at_rest() const override { return false; }
   double speed_bound(const Scene& scene) const override;
   std::vector<std::string> series_columns() const override { return {"sets", "separation"}; }
   std::vector<double> observe(const State& s, const EffectList& effects, const Neighbours& nb) override;

@@ -38,6 +38,9 @@ class Kind {
   // The largest speed the physics of this scene allows (the stability suite asserts it; the
   // run stops with exit 3 beyond time.max_speed, by default 3 times this); 0: no bound known.
   virtual double speed_bound(const Scene&) const { return 0.0; }
+  // False where the scene is defined by its initial motion or an inflow (a jet, a collision): a
+  // relaxation before t = 0 (scene.relaxation_time) would remove what the scene is about.
+  virtual bool starts_at_rest() const { return true; }
   virtual std::vector<std::string> series_columns() const { return {}; }
   // One row of the kind's columns; called at t = 0 and every observe_interval.
   virtual std::vector<double> observe(const State&, const EffectList&, const Neighbours&) { return {}; }

@@ -24,7 +24,7 @@ void Tank::build(const Scene& scene, State& s) {
   const long top = nz + 2 * nw;
   nx_ = nx;
   ny_ = ny;
-  top_initial_ = cell_centre(nz - 1, d0);
+  top_lattice_ = top_initial_ = cell_centre(nz - 1, d0);
   speed_ = SpuriousSpeed(velocity_scale(scene));
   for (long k = -nw; k < top; ++k)
     for (long j = -nw; j < ny + nw; ++j)
@@ -74,15 +74,32 @@ Surface free_surface(const State& s, long nx_cells, long ny_cells) {
 
 std::vector<double> Tank::observe(const State& s, const EffectList&, const Neighbours&) {
   const auto surf = free_surface(s, nx_, ny_);
+  if (first_) top_initial_ = surf.mean;  // t = 0: after a relaxation, the relaxed surface
+  first_ = false;
   speed_.observe(s);
   return {surf.mean, surf.std / s.d0};
+}
+
+void Tank::save(Archive& ar, const std::string& prefix) const {
+  speed_.save(ar, prefix);
+  ar.put_reals(prefix + "surface_start", {top_initial_, first_ ? 1.0 : 0.0});
+}
+
+void Tank::load(const Archive& ar, const std::string& prefix) {
+  speed_.load(ar, prefix);
+  if (!ar.has(prefix + "surface_start")) return;  // a checkpoint of 0.10.0: the lattice top
+  const auto& v = ar.reals(prefix + "surface_start");
+  if (v.size() != 2) throw CheckpointError("checkpoint entry '" + prefix + "surface_start' has the wrong size");
+  top_initial_ = v[0];
+  first_ = v[1] != 0.0;
 }
 
 void Tank::metrics(const State& s, const EffectList&, nlohmann::json& out, std::vector<std::string>& log) const {
   const auto surf = free_surface(s, nx_, ny_);
   out["surface_flatness"] = surf.std / s.d0;
   out["surface_height"] = surf.mean;
-  out["surface_settling"] = (top_initial_ - surf.mean) / s.d0;  // in particle diameters
+  out["surface_settling"] = (top_initial_ - surf.mean) / s.d0;  // in particle diameters, since t = 0
+  out["surface_settling_from_lattice"] = (top_lattice_ - surf.mean) / s.d0;
   out["residual_speed"] = speed_.last_max();
   out["residual_speed_late"] = speed_.late_max();
   out["residual_speed_rms_late"] = speed_.late_rms();

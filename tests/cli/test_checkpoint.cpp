@@ -69,9 +69,12 @@ TEST(Checkpoint, ResumeIsBitIdenticalForEveryKind) {
       {"column", "column.toml", "", 10},
       {"jet", "jet-steady-coarse.toml", "", 60},
       {"collision", "collision.toml", "", 20},
+      // A relaxation before t = 0 happens once, in the first segment; the resumed one starts from the checkpoint.
+      {"tank-relaxed", "tank.toml", "--set scene.relaxation_time=0.01", 20},
+      {"drop-relaxed", "drop.toml", "--set scene.relaxation_time=0.001 --set drop.amplitude=0", 15},
   };
   for (const auto& c : cases) {
-    const std::string scene = kScenes + "/" + c.scene + " --quiet --set output.observe_interval=0";
+    const std::string scene = kScenes + "/" + c.scene + " --quiet --set output.observe_interval=0 " + c.set;
     const fs::path whole = fresh("ckpt-whole-" + c.kind), parts = fresh("ckpt-parts-" + c.kind);
     const std::string n = std::to_string(c.steps), n2 = std::to_string(2 * c.steps);
     ASSERT_EQ(run("run " + scene + " --out " + whole.string() + " --max-steps " + n2), 4) << c.kind;

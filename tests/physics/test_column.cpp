@@ -69,7 +69,7 @@ TEST(Column, SinuousModeOscillatesAtRayleighsFrequency) {
 // (incompressibility.velocity_update = "predicted": the position correction only shifts the
 // particles, the projection makes v divergence-free). Reference: Rayleigh's inviscid rate
 // (50.4 1/s at the x = 0.6981 used). Tolerance: 10 % at the tolerances 0.5 % and 2 % (the
-// quiet-method target; measured 0.11.0: -3.3 % and -6.4 %; with the paper's defaults -64 % and
+// quiet-method target; measured 0.11.0: +3.3 % and +6.4 %; with the paper's defaults -64 % and
 // -51 %, results/noise-floor/).
 TEST(Column, CoarseColumnGrowsAtRayleighsRateWithTheQuietOptions) {
   for (const char* tolerance : {"0.005", "0.02"}) {

@@ -87,3 +87,23 @@ TEST(Report, AStudyThatWasNeverRunIsNamed) {
   EXPECT_EQ(sweep("report nosuch --results " + (dir / "results").string(), out), 2);
   EXPECT_NE(slurp(out).find("nosuch/study.sqlite: no database"), std::string::npos) << slurp(out);
 }
+
+// A noise-floor study (a static drop and a tank at rest): noise-floor.csv has each noise metric of
+// each case against its target, with the value the case recorded.
+TEST(Report, NoiseFloorAgainstTargets) {
+  const fs::path dir = fresh("report-noise"), out = dir / "out.txt";
+  const std::string results = " --results " + (dir / "results").string();
+  const fs::path study = dir / "noise.toml";
+  std::ofstream(study) << "[study]\nname = \"n\"\n[zip]\nscene = [\"" << kScenes << "/drop-static.toml\", \"" << kScenes
+                       << "/tank-rest.toml\"]\n"
+                       << "\"particles.diameter\" = [0.3e-3, 1.0e-3]\n"
+                       << "\"scene.end_time\" = [0.002, 0.01]\n";
+  ASSERT_EQ(sweep("run " + study.string() + results, out), 0) << slurp(out);
+  ASSERT_EQ(sweep("report n" + results, out), 0) << slurp(out);
+  expect_files(dir / "results" / "n", {"cases.csv", "noise-floor.csv"});
+  const std::string table = slurp(dir / "results" / "n" / "noise-floor.csv");
+  for (const char* row : {"drop,4.0,0.01,spurious_speed_late,", "drop,4.0,0.01,curvature_error_rms,",
+                          "tank,7.0,0.01,residual_speed_late,", "tank,7.0,0.01,|surface_settling|,"})
+    EXPECT_NE(table.find(row), std::string::npos) << row << " in\n" << table;
+  EXPECT_NE(slurp(out).find("residual_speed_late"), std::string::npos) << "the table is printed too";
+}

@@ -30,6 +30,7 @@ class Jet final : public Kind {
   void build(const Scene& scene, State& s) override;
   std::vector<std::unique_ptr<Effect>> own_effects(const Scene& scene, const State& s) override;
   double velocity_scale(const Scene& scene) const override;
+  bool starts_at_rest() const override { return false; }
   Expectation expectation(const Scene& scene, const State& initial) const override;
   double speed_bound(const Scene& scene) const override;
   std::vector<std::string> series_columns() const override {
