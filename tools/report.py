@@ -22,6 +22,8 @@ the database names) and writes into DIR/STUDY/:
   * noise-floor studies (scenes at rest, unperturbed columns): noise-floor.csv, each noise metric
     of each case against its target (the targets of the quiet-method work, docs/validation.md),
     also printed as a table;
+  * jets: profiles.csv and profiles.png, the attached column along z after the start-up: the
+    varicose disturbance A(z) with its fitted exponential and the r.m.s. axis offset;
   * side.png when a case wrote frames (output.frame_interval > 0): particles at six times seen
     from the side, like Fig. 3 of the paper (the jet case with frames and the most particles).
 Plots need python3-matplotlib (and python3-h5py for the side view), both Debian packages.
@@ -139,6 +141,51 @@ def steady(out, jets):
     save(fig, os.path.join(out, "steady.png"))
 
 
+def profiles(out, jets):
+    """profiles.csv and profiles.png: each jet's column along z after the start-up (column_profile.hpp):
+    the varicose disturbance A(z) (standard deviation of the slice radius over the observations) in
+    nozzle radii, log scale, with its fitted exponential, and the r.m.s. axis offset in nozzle diameters."""
+    rows, cases_with = [], []
+    for c in jets:
+        text = c["m"].get("column_profile")
+        if not isinstance(text, str):
+            continue
+        prof = json.loads(text)
+        if not prof.get("z"):
+            continue
+        cases_with.append((c, prof))
+        for k, z in enumerate(prof["z"]):
+            rows.append([c["id"], z, prof["radius_mean"][k], prof["radius_std"][k], prof["axis_rms"][k],
+                         prof["samples"][k]])
+    if not cases_with:
+        return
+    write_csv(os.path.join(out, "profiles.csv"), ["case", "z", "radius_mean", "radius_std", "axis_rms", "samples"], rows)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for c, prof in sorted(cases_with, key=lambda cp: num(cp[0]["p"].get("jet.mean_velocity")) or 0):
+        d = num(c["p"].get("jet.nozzle_diameter"))
+        R = d / 2
+        label = f"ū {num(c['p'].get('jet.mean_velocity')):g} m/s"
+        amp = num(c["p"].get("jet.pulsation_amplitude"))
+        if amp:
+            label += f", A {amp:g}"
+        z = [zz / d for zz in prof["z"]]
+        line = ax1.semilogy(z, [a / R if a > 0 else float("nan") for a in prof["radius_std"]], "-", lw=1, label=label)
+        k, d0 = num(c["m"].get("column_growth_rate_spatial")), num(c["m"].get("disturbance_at_exit"))
+        if k is not None and d0:
+            ax1.semilogy(z, [d0 * math.exp(k * zz * d) / R for zz in z], ":", color=line[0].get_color(), lw=1)
+        ax2.plot(z, [a / d for a in prof["axis_rms"]], "-", lw=1, label=label)
+    ax1.set_xlabel("distance below the exit z / d")
+    ax1.set_ylabel("varicose disturbance A(z) / R")
+    ax1.set_title("radius fluctuation along the column (dotted: the fit δ0 exp(kz))", fontsize=9)
+    ax2.set_xlabel("distance below the exit z / d")
+    ax2.set_ylabel("r.m.s. axis offset / d")
+    ax2.set_title("bending: a jet without a gas has no unstable sinuous mode", fontsize=9)
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    save(fig, os.path.join(out, "profiles.png"))
+
+
 def series(folder):
     path = os.path.join(folder, "series.csv")
     if not os.path.exists(path):
@@ -181,9 +228,21 @@ def pulsating(out, jets):
 NUMERICS = ("incompressibility.tolerance", "time.cfl", "effects.surface_tension.capillary_factor")
 
 
+def method(c):
+    """The method's options a case was run with: "paper", or the ones that differ from it."""
+    p = c["p"]
+    parts = []
+    if str(p.get("incompressibility.velocity_update", "displacement")).strip("'\"") != "displacement":
+        parts.append("predicted v")
+    pairs = num(p.get("effects.surface_tension.plane_pairs"))
+    if pairs is not None and pairs != 2:
+        parts.append(f"{pairs:g} plane pair" + ("s" if pairs != 1 else ""))
+    return ", ".join(parts) if parts else "paper"
+
+
 def numerics(c):
-    """The numerical settings a case was run with (tolerance, CFL number, capillary factor)."""
-    return tuple(num(c["p"].get(k)) for k in NUMERICS)
+    """The numerical settings a case was run with (tolerance, CFL number, capillary factor, method)."""
+    return tuple(num(c["p"].get(k)) for k in NUMERICS) + (method(c),)
 
 
 def pareto(points):
@@ -217,7 +276,7 @@ def accuracy(out, cs):
                     [num(m.get("wall_seconds")), err, num(m.get("fluid_particles_initial")),
                      num(m.get("satellite_count")), c["id"]])
     write_csv(os.path.join(out, "accuracy.csv"),
-              ["scene", "particles_diameter", "tolerance", "cfl", "capillary_factor", "wall_seconds",
+              ["scene", "particles_diameter", "tolerance", "cfl", "capillary_factor", "method", "wall_seconds",
                "relative_error", "fluid_particles", "satellite_count", "case"], rows)
     # Reference fronts: accuracy-VERSION.csv beside it (the same study run by an earlier version).
     references = {}
@@ -227,21 +286,22 @@ def accuracy(out, cs):
                 references[name[len("accuracy-"):-4]] = list(csv.DictReader(f))
     titles = {"drop": "drop: period vs Rayleigh", "column": "column: growth vs dispersion relation",
               "jet": "jet: L vs the finest run of its numerics"}
-    present = [k for k in titles if any(r[0] == k and r[5] and r[6] for r in rows)]
+    present = [k for k in titles if any(r[0] == k and r[6] and r[7] for r in rows)]
     fig, axes = plt.subplots(1, max(1, len(present)), figsize=(5 * max(1, len(present)), 4.6), squeeze=False)
-    settings = sorted({tuple(r[2:5]) for r in rows}, key=lambda t: tuple(x if x is not None else -1 for x in t))
+    settings = sorted({tuple(r[2:6]) for r in rows}, key=lambda t: (t[3] != "paper",) + tuple(x if x is not None else -1 for x in t[:3]) + (t[3],))
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, k in zip(axes[0], present):
-        pts = [r for r in rows if r[0] == k and r[5] and r[6] and r[6] > 0]
+        pts = [r for r in rows if r[0] == k and r[6] and r[7] and r[7] > 0]
         for n, setting in enumerate(settings):
-            mine = sorted([r for r in pts if tuple(r[2:5]) == setting], key=lambda r: r[1] or 0, reverse=True)
+            mine = sorted([r for r in pts if tuple(r[2:6]) == setting], key=lambda r: r[1] or 0, reverse=True)
             if not mine:
                 continue
-            tol, cfl, cap = setting
-            ax.loglog([r[5] for r in mine], [r[6] for r in mine], "o-", ms=4, lw=0.6, alpha=0.7,
-                      color=colours[n % len(colours)],
-                      label=f"tol {100 * tol:g} %, cfl {cfl:g}, cap {cap:g}" if None not in setting else None)
-        front = pareto([(r[5], r[6]) for r in pts])
+            tol, cfl, cap, how = setting
+            ax.loglog([r[6] for r in mine], [r[7] for r in mine], "o-" if how == "paper" else "s--", ms=4, lw=0.6,
+                      alpha=0.7, color=colours[n % len(colours)],
+                      label=(f"tol {100 * tol:g} %, cfl {cfl:g}, cap {cap:g}" + ("" if how == "paper" else f", {how}"))
+                      if None not in setting else None)
+        front = pareto([(r[6], r[7]) for r in pts])
         ax.loglog([w for w, _ in front], [e for _, e in front], "-", color="black", lw=2, alpha=0.5,
                   label="Pareto front")
         for version, ref in references.items():
@@ -408,6 +468,7 @@ def main():
         elif jets:
             steady_jets = [c for c in jets if not num(c["p"].get("jet.pulsation_amplitude"))]
             pulsing = [c for c in jets if num(c["p"].get("jet.pulsation_amplitude"))]
+            profiles(out, jets)
             if steady_jets:
                 steady(out, steady_jets)
             if pulsing:
