@@ -1,7 +1,12 @@
 // Coarse jets of issue 4's acceptance (label "jet", several minutes each on 2 cores):
 //  - steady, d0 = 0.4 mm, ubar = 0.38 m/s, 0.25 s: at least three pinch-offs after the start-up
 //    head, none closer to the nozzle than two diameters; breakup_constant reported (Weber's C,
-//    experiments 12-18, numerical noise lowers it);
+//    experiments 12-18, numerical noise lowers it); the column profile after the start-up
+//    (column_profile.hpp) is self-consistent with spatial linear theory: a disturbance
+//    A(z) = delta0 exp(kz) reaches the radius at L = ln(R / delta0) / k, which must be the measured
+//    mean pinch-off length within 35 % (the last, non-linear part of the growth is faster than
+//    exponential; measured 0.11.0: 41.4 mm predicted from k = 88 1/m and delta0 = 0.026 R, against
+//    33.5 mm, +24 %);
 //  - pulsating, A = 0.1 m/s, T = 0.05 s, 0.5 s (ten periods; H(t) from two periods on, jet.cpp),
 //    d0 = 0.3 mm (R = 5 d0): the column length oscillates at the forcing,
 //    column_length_frequency within 5 % of 20 Hz. Measured (0.8.0): 19.90 Hz; the nine main
@@ -23,6 +28,11 @@ TEST(JetLong, CoarseSteadyJetBreaks) {
   EXPECT_GE(m["pinch_off_count"].get<int>(), 3);
   for (const auto& e : m["pinch_off_events"]) EXPECT_GT(e[1].get<double>(), 2 * 3e-3) << "t = " << e[0];
   EXPECT_GT(m["breakup_constant"].get<double>(), 0.0);
+  ASSERT_TRUE(m.contains("column_growth_rate_spatial"));
+  const double k = m["column_growth_rate_spatial"].get<double>(), relative = m["disturbance_at_exit_relative"].get<double>();
+  ASSERT_GT(k, 0.0);
+  const double predicted = std::log(1.0 / relative) / k, L = m["pinch_off_length_mean"].get<double>();
+  EXPECT_NEAR(predicted, L, 0.35 * L) << "k = " << k << " 1/m, delta0 / R = " << relative;
 }
 
 TEST(JetLong, CoarsePulsatingJetFollowsTheForcing) {

@@ -108,7 +108,11 @@ Kind::Expectation Jet::expectation(const Scene& scene, const State& initial) con
 }
 
 std::vector<double> Jet::observe(const State& s, const EffectList& effects, const Neighbours& nb) {
-  const double H = observer_.observe(s, find_clusters(s, nb, kClusterLink * s.d0));
+  const Clusters sets = find_clusters(s, nb, kClusterLink * s.d0);
+  const double H = observer_.observe(s, sets);
+  // The profile after the start-up: from the first pinch-off, for a pulsating jet not before two periods.
+  if (!observer_.events().empty() && (pulsation_.amplitude == 0.0 || s.t >= 2 * pulsation_.period))
+    profile_.observe(s, sets, attached_label(s, sets));
   t_.push_back(s.t);
   H_.push_back(H);
   double emitted = 0, removed = 0;  // the particle count must change only by these
@@ -189,6 +193,15 @@ void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out
     }
   out["wall_particles"] = s.walls.size();
   out["satellite_count"] = observer_.satellites();
+  const double omega = gamma_ > 0 ? 0.3433 * std::sqrt(gamma_ / (rho_ * R_ * R_ * R_)) : 0.0;  // Rayleigh, x = 0.697
+  profile_.metrics(s.d0, R_, omega / U, out);
+  if (out.contains("column_growth_rate_spatial"))
+    log.push_back(fmt::format("jet: the column after the start-up ({} observations): axis deviation {:.3g} m r.m.s.; "
+                              "varicose disturbance grows at {:.4g} 1/m along the jet (Rayleigh's omega / ubar "
+                              "{:.4g} 1/m) from {:.3g} m at the exit ({:.3g} R)",
+                              profile_.observations(), out["axis_deviation_rms"].get<double>(),
+                              out["column_growth_rate_spatial"].get<double>(), omega / U,
+                              out["disturbance_at_exit"].get<double>(), out["disturbance_at_exit_relative"].get<double>()));
   log.push_back(fmt::format("jet: Re = {:.0f}, We = {:.3g}, Oh = {:.3g}; {} pinch-offs ({} after the first, the "
                             "start-up head): L = {:.4g} +- {:.3g} m, C = L / (d (sqrt We + 3 We/Re)) = {:.3g}; "
                             "Grant & Middleman L = {:.4g} m; H(t) from t = {:.4g} s: mean {:.4g} m, peak-to-peak "
@@ -203,12 +216,14 @@ void Jet::save(Archive& ar, const std::string& p) const {
   ar.put_reals(p + "t", t_);
   ar.put_reals(p + "column_length", H_);
   observer_.save(ar, p + "pinch_off/");
+  profile_.save(ar, p + "profile/");
 }
 
 void Jet::load(const Archive& ar, const std::string& p) {
   t_ = ar.reals(p + "t");
   H_ = ar.reals(p + "column_length");
   observer_.load(ar, p + "pinch_off/");
+  profile_.load(ar, p + "profile/");
 }
 
 double Jet::speed_bound(const Scene& scene) const {

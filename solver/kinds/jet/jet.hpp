@@ -16,10 +16,13 @@
 //   H(t) after the first pinch-off), reynolds = ubar d / nu, weber = rho ubar^2 d / gamma,
 //   ohnesorge, breakup_constant C = L / (d (sqrt We + 3 We / Re)) (Weber 1931),
 //   grant_middleman_length d 19.5 [sqrt We (1 + 3 Oh)]^0.85 (Grant & Middleman 1966),
-//   injected_volume against injected_volume_expected = integral ubar pi R^2 dt, wall_particles.
+//   injected_volume against injected_volume_expected = integral ubar pi R^2 dt, wall_particles;
+//   the column's shape along the jet after the start-up (column_profile.hpp): axis_deviation_rms,
+//   column_growth_rate_spatial, disturbance_at_exit, column_profile.
 #pragma once
 #include "solver/kinds/kind.hpp"
 #include "solver/kinds/jet/nozzle_inflow.hpp"
+#include "solver/kinds/jet/column_profile.hpp"
 #include "solver/kinds/jet/pinch_off.hpp"
 
 namespace jetsph {
@@ -48,6 +51,7 @@ class Jet final : public Kind {
   Pulsation pulsation_;
   std::vector<Eigen::Vector2d> columns_;
   PinchOffObserver observer_{0.0};
+  ColumnProfile profile_;
   std::vector<double> t_, H_;
 };
 

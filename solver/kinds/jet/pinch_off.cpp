@@ -6,16 +6,16 @@
 
 namespace jetsph {
 
+std::uint32_t attached_label(const State& s, const Clusters& sets) {
+  for (std::size_t i = 0; i < s.fluid.size(); ++i)
+    if (s.fluid.driven[i]) return sets.label[i];
+  return std::numeric_limits<std::uint32_t>::max();
+}
+
 double PinchOffObserver::observe(const State& s, const Clusters& sets) {
   const auto& f = s.fluid;
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  // The attached label: that of the driven particles (the nozzle's liquid).
-  std::uint32_t attached_label = std::numeric_limits<std::uint32_t>::max();
-  for (std::size_t i = 0; i < f.size(); ++i)
-    if (f.driven[i]) {
-      attached_label = sets.label[i];
-      break;
-    }
+  const std::uint32_t attached = attached_label(s, sets);
   struct Piece {
     std::size_t count = 0, was_attached = 0;
     double top = -kInf;
@@ -24,7 +24,7 @@ double PinchOffObserver::observe(const State& s, const Clusters& sets) {
   double lowest = kInf;
   std::unordered_set<std::int64_t> now;
   for (std::size_t i = 0; i < f.size(); ++i) {
-    if (sets.label[i] == attached_label) {
+    if (sets.label[i] == attached) {
       now.insert(f.id[i]);
       lowest = std::min(lowest, f.x[i].z());
       continue;

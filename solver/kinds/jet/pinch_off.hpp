@@ -24,6 +24,9 @@ struct PinchOff {
   double t = 0, length = 0, volume = 0;
 };
 
+// The label of the set that holds the nozzle's driven particles (the attached set; max: none).
+std::uint32_t attached_label(const State& s, const Clusters& sets);
+
 class PinchOffObserver {
  public:
   static constexpr std::size_t kMinDropParticles = 4;

@@ -1,0 +1,91 @@
+#include "solver/kinds/jet/column_profile.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "solver/kinds/series_analysis.hpp"
+
+namespace jetsph {
+
+void ColumnProfile::observe(const State& s, const Clusters& sets, std::uint32_t label) {
+  const double dz = kSlice * s.d0;
+  std::vector<double> n, sx, sy;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    const Vec3& x = s.fluid.x[i];
+    if (sets.label[i] != label || x.z() >= 0) continue;
+    const auto k = static_cast<std::size_t>(-x.z() / dz);
+    if (k >= n.size()) n.resize(k + 1), sx.resize(k + 1), sy.resize(k + 1);
+    n[k] += 1;
+    sx[k] += x.x();
+    sy[k] += x.y();
+  }
+  if (n.size() > samples_.size())
+    for (auto* v : {&samples_, &offset2_, &radius_, &radius2_}) v->resize(n.size());
+  const double V = s.m / s.rho0;
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    if (n[k] == 0) continue;
+    const double ox = sx[k] / n[k], oy = sy[k] / n[k], r = std::sqrt(n[k] * V / (std::numbers::pi * dz));
+    samples_[k] += 1;
+    offset2_[k] += ox * ox + oy * oy;
+    radius_[k] += r;
+    radius2_[k] += r * r;
+  }
+  ++observations_;
+}
+
+void ColumnProfile::metrics(double d0, double R, double omega_over_u, nlohmann::json& out) const {
+  nlohmann::json profile = {{"z", nlohmann::json::array()}, {"radius_mean", nlohmann::json::array()},
+                            {"radius_std", nlohmann::json::array()}, {"axis_rms", nlohmann::json::array()},
+                            {"samples", nlohmann::json::array()}};
+  double offset2 = 0, samples = 0;
+  std::vector<double> z_fit, log_amplitude;
+  for (std::size_t k = 0; k < samples_.size(); ++k) {
+    const double N = samples_[k];
+    if (N == 0) continue;
+    const double z = (k + 0.5) * kSlice * d0, mean = radius_[k] / N;
+    const double amplitude = std::sqrt(std::max(0.0, radius2_[k] / N - mean * mean));
+    profile["z"].push_back(z);
+    profile["radius_mean"].push_back(mean);
+    profile["radius_std"].push_back(amplitude);
+    profile["axis_rms"].push_back(std::sqrt(offset2_[k] / N));
+    profile["samples"].push_back(N);
+    offset2 += offset2_[k];
+    samples += N;
+    if (N >= 0.9 * static_cast<double>(observations_) && amplitude > 0) {
+      z_fit.push_back(z);
+      log_amplitude.push_back(std::log(amplitude));
+    }
+  }
+  out["column_profile"] = profile;
+  out["column_profile_observations"] = observations_;
+  out["axis_deviation_rms"] = samples > 0 ? std::sqrt(offset2 / samples) : 0.0;
+  out["column_growth_rate_spatial_reference"] = omega_over_u;
+  if (observations_ >= 5 && z_fit.size() >= 3) {
+    const LineFit line = fit_line(z_fit, log_amplitude);
+    out["column_growth_rate_spatial"] = line.slope;
+    out["disturbance_at_exit"] = std::exp(line.intercept);
+    out["disturbance_at_exit_relative"] = std::exp(line.intercept) / R;
+  }
+}
+
+void ColumnProfile::save(Archive& ar, const std::string& p) const {
+  ar.put_int(p + "observations", static_cast<std::int64_t>(observations_));
+  ar.put_reals(p + "samples", samples_);
+  ar.put_reals(p + "offset2", offset2_);
+  ar.put_reals(p + "radius", radius_);
+  ar.put_reals(p + "radius2", radius2_);
+}
+
+void ColumnProfile::load(const Archive& ar, const std::string& p) {
+  if (!ar.has(p + "observations")) return;  // a checkpoint of 0.10.0: the profile starts at the resume
+  observations_ = static_cast<std::size_t>(ar.integer(p + "observations"));
+  samples_ = ar.reals(p + "samples");
+  offset2_ = ar.reals(p + "offset2");
+  radius_ = ar.reals(p + "radius");
+  radius2_ = ar.reals(p + "radius2");
+  const std::size_t n = samples_.size();
+  if (offset2_.size() != n || radius_.size() != n || radius2_.size() != n)
+    throw CheckpointError("checkpoint entries '" + p + "*' differ in length");
+}
+
+}  // namespace jetsph
