@@ -171,8 +171,10 @@ def profiles(out, jets):
         z = [zz / d for zz in prof["z"]]
         line = ax1.semilogy(z, [a / R if a > 0 else float("nan") for a in prof["radius_std"]], "-", lw=1, label=label)
         k, d0 = num(c["m"].get("column_growth_rate_spatial")), num(c["m"].get("disturbance_at_exit"))
-        if k is not None and d0:
-            ax1.semilogy(z, [d0 * math.exp(k * zz * d) / R for zz in z], ":", color=line[0].get_color(), lw=1)
+        obs = num(c["m"].get("column_profile_observations")) or 0
+        fitted = [zz for zz, n in zip(z, prof["samples"]) if n >= 0.9 * obs]  # the slices of the fit
+        if k is not None and d0 and fitted:
+            ax1.semilogy(fitted, [d0 * math.exp(k * zz * d) / R for zz in fitted], ":", color=line[0].get_color(), lw=1.5)
         ax2.plot(z, [a / d for a in prof["axis_rms"]], "-", lw=1, label=label)
     ax1.set_xlabel("distance below the exit z / d")
     ax1.set_ylabel("varicose disturbance A(z) / R")
