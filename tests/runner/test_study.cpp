@@ -130,7 +130,9 @@ TEST(Study, ThePapersStudiesExpandAsDocumented) {
   const auto quick = jetsweep::load_study(JETSPH_STUDIES "/quick.toml");
   EXPECT_GE(quick.cases.size(), 2u);
   const auto accuracy = jetsweep::load_study(JETSPH_STUDIES "/accuracy.toml");
-  EXPECT_EQ(accuracy.cases.size(), 12u * 7u) << "three scenes at four sizes, seven numerical settings";
+  EXPECT_EQ(accuracy.cases.size(), 12u * 8u) << "three scenes at four sizes, eight numerical settings";
+  const auto noise = jetsweep::load_study(JETSPH_STUDIES "/noise-floor.toml");
+  EXPECT_EQ(noise.cases.size(), 10u) << "the noise-floor study's ten scenes";
 }
 
 TEST(Study, AnAxisNamedSceneGivesEachCaseItsBaseScene) {
