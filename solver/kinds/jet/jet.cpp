@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <numbers>
 
+#include "solver/kinds/column.hpp"
 #include "solver/kinds/series_analysis.hpp"
 
 namespace jetsph {
@@ -193,7 +194,8 @@ void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out
     }
   out["wall_particles"] = s.walls.size();
   out["satellite_count"] = observer_.satellites();
-  const double omega = gamma_ > 0 ? 0.3433 * std::sqrt(gamma_ / (rho_ * R_ * R_ * R_)) : 0.0;  // Rayleigh, x = 0.697
+  // Rayleigh's fastest rate (x = 0.697) at the nozzle radius.
+  const double omega = gamma_ > 0 ? Column::rayleigh_growth_rate(0.697, gamma_, rho_, R_) : 0.0;
   profile_.metrics(s.d0, R_, omega / U, out);
   if (out.contains("column_growth_rate_spatial"))
     log.push_back(fmt::format("jet: the column after the start-up ({} observations): axis deviation {:.3g} m r.m.s.; "
