@@ -33,11 +33,24 @@ void perturb_initial_positions(const Scene& scene, State& s) {
     z ^= z >> 31;
     return static_cast<double>(z >> 11) * 0x1.0p-52 - 1.0;
   };
-  for (auto& x : s.fluid.x) {
+  auto displace = [&](Vec3& x) {
     Vec3 d;
     do d = Vec3(uniform(), uniform(), uniform());
     while (d.squaredNorm() > 1.0 || d.squaredNorm() < 1e-6);
     x += (1e-9 * s.d0 / d.norm()) * d;
+  };
+  const auto count = static_cast<std::size_t>(scene.integer("particles.perturbed_particles"));
+  if (count == 0 || count >= s.fluid.size()) {
+    for (auto& x : s.fluid.x) displace(x);
+    return;
+  }
+  std::vector<std::uint8_t> taken(s.fluid.size(), 0);  // `count` distinct particles drawn from the seed
+  for (std::size_t k = 0; k < count;) {
+    const auto i = std::min(s.fluid.size() - 1, static_cast<std::size_t>(0.5 * (uniform() + 1) * s.fluid.size()));
+    if (taken[i]) continue;
+    taken[i] = 1;
+    displace(s.fluid.x[i]);
+    ++k;
   }
 }
 

@@ -28,6 +28,7 @@ nlohmann::json run_metrics(const Scene& scene, const Solver& solver, Kind& kind,
   m["stop_reason"] = stop_reason;
   m["steps"] = s.step;
   m["simulated_time"] = s.t;
+  m["observe_interval"] = scene.real("output.observe_interval");
   m["wall_seconds"] = wall;
   m["cpu_seconds"] = cpu;
   m["cpu_seconds_per_simulated_second"] = s.t > 0 ? cpu / s.t : 0.0;

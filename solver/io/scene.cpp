@@ -178,6 +178,9 @@ const std::vector<KeySpec>& common_schema() {
       {"particles.perturbation_seed", Type::Integer, Value{std::int64_t{0}}, in_range(0, 2147483647),
        "0: none; else every initial fluid particle is displaced by a random 1e-9 d0 from this seed (another "
        "realisation of the same case, for statistics)"},
+      {"particles.perturbed_particles", Type::Integer, Value{std::int64_t{0}}, in_range(0, 2147483647),
+       "with particles.perturbation_seed: how many initial fluid particles are displaced (drawn from the seed); "
+       "0: every one"},
       {"incompressibility.tolerance", Type::Real, Value{0.01}, in_range(0.0, 0.2, true),
        "largest allowed |rho - rho0|/rho0 of every non-surface particle (paper: 1 %)"},
       {"incompressibility.max_iterations", Type::Integer, Value{std::int64_t{100}},
@@ -356,7 +359,13 @@ std::string fnv1a(const std::string& text) {
 }
 }  // namespace
 
-std::string Scene::hash() const { return fnv1a(resolved_text()); }
+std::string Scene::hash() const {
+  std::string out;
+  for (const auto& e : effects_) out += fmt::format("effects.{} = on\n", e);
+  for (const auto& [k, v] : values_)
+    if (k != "scene.end_time") out += k + " = " + format_value(v) + "\n";
+  return fnv1a(out);
+}
 
 bool Scene::restart_neutral(const std::string& key) {
   return key.rfind("output.checkpoint_", 0) == 0 || key == "output.frame_interval";

@@ -69,7 +69,9 @@ class Scene {
   // Canonical text: one `key = value` line per resolved key in sorted order, numbers in their
   // shortest round-trip form; equal scenes give equal text (the basis of case identity).
   std::string resolved_text() const;
-  std::string hash() const;  // FNV-1a 64 of resolved_text(), hex
+  // The scene's identity: FNV-1a 64 (hex) of resolved_text() without scene.end_time, so that a run
+  // extended to a later end time (--resume --extend) is of the same scene.
+  std::string hash() const;
   // What a resume must match: the resolved text without the keys that cannot change the
   // physics (checkpoint and frame output), and optionally without scene.end_time (--extend).
   static bool restart_neutral(const std::string& key);

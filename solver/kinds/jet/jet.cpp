@@ -6,6 +6,7 @@
 
 #include "solver/kinds/column.hpp"
 #include "solver/kinds/series_analysis.hpp"
+#include "solver/statistics/sample_statistics.hpp"
 
 namespace jetsph {
 
@@ -139,17 +140,26 @@ void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out
   nlohmann::json list = nlohmann::json::array();
   for (const auto& e : events) list.push_back({e.t, e.length, e.volume});
   out["pinch_off_events"] = list;
-  // Statistics after the first pinch-off (the start-up head).
-  double sum = 0, sum2 = 0;
-  const std::size_t counted = events.size() > 1 ? events.size() - 1 : 0;
-  for (std::size_t k = 1; k < events.size(); ++k) {
-    sum += events[k].length;
-    sum2 += events[k].length * events[k].length;
-  }
-  const double L = counted ? sum / static_cast<double>(counted) : 0.0;
+  // Statistics after the first pinch-off (the start-up head), sample_statistics.hpp.
+  std::vector<double> lengths;
+  for (std::size_t k = 1; k < events.size(); ++k) lengths.push_back(events[k].length);
+  const SampleSummary st = summarise(lengths);
+  const std::size_t counted = st.n;
+  const double L = st.mean;
   out["pinch_off_count"] = counted;
   out["pinch_off_length_mean"] = L;
-  out["pinch_off_length_std"] = counted > 1 ? std::sqrt(std::max(0.0, (sum2 - counted * L * L) / static_cast<double>(counted - 1))) : 0.0;
+  out["pinch_off_length_std"] = st.std;
+  out["pinch_off_length_sem"] = st.sem;
+  if (st.has_interval) {
+    out["pinch_off_length_ci95_low"] = st.ci95_low;
+    out["pinch_off_length_ci95_high"] = st.ci95_high;
+  }
+  if (st.has_autocorrelation) out["pinch_off_length_lag1_autocorrelation"] = st.lag1_autocorrelation;
+  if (st.batches >= 2) {
+    out["pinch_off_length_batches"] = st.batches;
+    out["pinch_off_length_batch_ci95_low"] = st.batch_ci95_low;
+    out["pinch_off_length_batch_ci95_high"] = st.batch_ci95_high;
+  }
   const double weber_scale = We > 0 ? d * (std::sqrt(We) + 3 * We / Re) : 0.0;
   out["breakup_constant"] = counted && weber_scale > 0 ? L / weber_scale : 0.0;
   // Column length after the start-up: from the first pinch-off (the start-up head; the whole run
@@ -175,6 +185,8 @@ void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out
   out["column_length_mean"] = H.empty() ? 0.0 : Hsum / static_cast<double>(H.size());
   out["column_length_peak_to_peak"] = Hmax - Hmin;
   out["column_length_frequency"] = dominant_frequency(t, H);
+  // The periodogram cannot tell frequencies apart closer than one cycle per record.
+  out["column_length_frequency_resolution"] = t.size() > 1 ? 1 / (t.back() - t.front()) : 0.0;
   // A column that reaches the end of the domain is cut there (nozzle_inflow.hpp): its H(t) and any
   // later pinch-off are then the domain's, not the jet's. Flagged over the analysed window, within
   // two particle diameters of the plane.
@@ -205,13 +217,17 @@ void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out
                               out["column_growth_rate_spatial"].get<double>(), omega / U,
                               out["disturbance_at_exit"].get<double>(), out["disturbance_at_exit_relative"].get<double>()));
   log.push_back(fmt::format("jet: Re = {:.0f}, We = {:.3g}, Oh = {:.3g}; {} pinch-offs ({} after the first, the "
-                            "start-up head): L = {:.4g} +- {:.3g} m, C = L / (d (sqrt We + 3 We/Re)) = {:.3g}; "
-                            "Grant & Middleman L = {:.4g} m; H(t) from t = {:.4g} s: mean {:.4g} m, peak-to-peak "
-                            "{:.3g} m, dominant frequency {:.4g} Hz",
-                            Re, We, Oh, events.size(), counted, L, out["pinch_off_length_std"].get<double>(),
+                            "start-up head): L = {:.4g} m, std {:.3g} m, 95 % interval of the mean {}, "
+                            "C = L / (d (sqrt We + 3 We/Re)) = {:.3g}; Grant & Middleman L = {:.4g} m; H(t) from "
+                            "t = {:.4g} s: mean {:.4g} m, peak-to-peak {:.3g} m, dominant frequency {:.4g} Hz "
+                            "(resolution {:.2g} Hz)",
+                            Re, We, Oh, events.size(), counted, L, st.std,
+                            st.has_interval ? fmt::format("[{:.4g}, {:.4g}] m", st.ci95_low, st.ci95_high)
+                                            : std::string("(needs two events)"),
                             out["breakup_constant"].get<double>(), out["grant_middleman_length"].get<double>(), t_from,
                             out["column_length_mean"].get<double>(), Hmax - Hmin,
-                            out["column_length_frequency"].get<double>()));
+                            out["column_length_frequency"].get<double>(),
+                            out["column_length_frequency_resolution"].get<double>()));
 }
 
 void Jet::save(Archive& ar, const std::string& p) const {

@@ -11,9 +11,11 @@
 // Start-up rule: the first pinch-off cuts the jet's leading head, which the start from a full
 // nozzle shapes; it is listed in pinch_off_events but excluded from the statistics, and the
 // column-length statistics start at it. Metrics:
-//   pinch_off_length_mean, _std, _count (events after the first), pinch_off_events [[t, L, V]],
+//   pinch_off_length_mean, _std, _count (events after the first), _sem, _ci95_low/_high (the 95 %
+//   interval of the mean), _lag1_autocorrelation, _batch_ci95_low/_high with _batches (an interval
+//   for correlated events; sample_statistics.hpp), pinch_off_events [[t, L, V]],
 //   column_length_mean, column_length_peak_to_peak, column_length_frequency (dominant frequency of
-//   H(t) after the first pinch-off), reynolds = ubar d / nu, weber = rho ubar^2 d / gamma,
+//   H(t) after the first pinch-off; _resolution 1 / record length), reynolds = ubar d / nu, weber = rho ubar^2 d / gamma,
 //   ohnesorge, breakup_constant C = L / (d (sqrt We + 3 We / Re)) (Weber 1931),
 //   grant_middleman_length d 19.5 [sqrt We (1 + 3 Oh)]^0.85 (Grant & Middleman 1966),
 //   injected_volume against injected_volume_expected = integral ubar pi R^2 dt, wall_particles;

@@ -1,0 +1,45 @@
+// A statistical test of the determinism claim (label "statistics", a few minutes, `ctest -L
+// statistics`): one run's pinch-off lengths are chaotic, so the same jet with one initial particle
+// moved by 1e-9 d0 gives other single events, but its lengths must come from the same
+// distribution. Reference: the two-sample Kolmogorov-Smirnov test (sample_statistics.hpp), which
+// must not tell the two runs' events apart at 5 % (p > 0.05); the 95 % intervals of the two means
+// must overlap. The jet: the quick study's (d0 = 0.5 mm) at 0.52 m/s, 1 s, about 30 events each.
+// Successive events of one jet can be correlated (their lag-1 autocorrelation is printed), which
+// makes the test reject a little more often than 5 %, not less.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "solver/statistics/sample_statistics.hpp"
+#include "tests/physics/run_helper.hpp"
+
+namespace {
+const std::string kJet = std::string(JETSPH_SCENES) + "/jet-steady.toml";
+
+std::vector<double> lengths_after_the_head(const nlohmann::json& m) {
+  std::vector<double> out;
+  const auto& ev = m["pinch_off_events"];
+  for (std::size_t k = 1; k < ev.size(); ++k) out.push_back(ev[k][1].get<double>());
+  return out;
+}
+}  // namespace
+
+TEST(Determinism, ANanoNudgeOfOneParticleChangesTheEventsNotTheirDistribution) {
+  const std::vector<std::string> jet = {"particles.diameter=0.5e-3", "jet.mean_velocity=0.52", "scene.end_time=1.0"};
+  auto nudged = jet;
+  nudged.push_back("particles.perturbation_seed=1");
+  nudged.push_back("particles.perturbed_particles=1");
+  const auto a = lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-a", jet));
+  const auto b = lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-b", nudged));
+  ASSERT_GE(a.size(), 15u);
+  ASSERT_GE(b.size(), 15u);
+  EXPECT_NE(a, b) << "one particle moved by 1e-9 d0 changes the single events (the jet is chaotic)";
+  const auto ks = jetsph::kolmogorov_smirnov(a, b);
+  const auto sa = jetsph::summarise(a), sb = jetsph::summarise(b);
+  std::printf("determinism: %zu and %zu events, L = %.2f [%.2f, %.2f] and %.2f [%.2f, %.2f] mm, lag-1 autocorrelation "
+              "%.2f and %.2f; Kolmogorov-Smirnov D = %.3f, p = %.3f\n",
+              a.size(), b.size(), 1e3 * sa.mean, 1e3 * sa.ci95_low, 1e3 * sa.ci95_high, 1e3 * sb.mean, 1e3 * sb.ci95_low,
+              1e3 * sb.ci95_high, sa.lag1_autocorrelation, sb.lag1_autocorrelation, ks.statistic, ks.p_value);
+  EXPECT_GT(ks.p_value, 0.05);
+  EXPECT_LT(std::max(sa.ci95_low, sb.ci95_low), std::min(sa.ci95_high, sb.ci95_high)) << "the intervals overlap";
+}
