@@ -1,6 +1,6 @@
 # The runner library: store/ (studies, the database, case folders), local/ (processes, the
 # scheduler on this machine's cores), slurm/ (job arrays, reconciliation, array tasks); and jetsweep.
-add_library(jetsweep_core STATIC store/study.cpp store/database.cpp store/case_store.cpp
+add_library(jetsweep_core STATIC store/study.cpp store/database.cpp store/case_store.cpp store/extension.cpp
   local/process.cpp local/case_exit.cpp local/scheduler.cpp slurm/slurm.cpp slurm/task_ref.cpp slurm/exec_record.cpp
   slurm/cluster.cpp slurm/exec.cpp report.cpp)
 target_include_directories(jetsweep_core PUBLIC ${PROJECT_SOURCE_DIR})

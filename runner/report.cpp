@@ -35,11 +35,13 @@ std::vector<std::string> studies_under(const std::string& results) {
 
 int print_plan(const Study& st, const std::string& results, bool rerun_outdated, std::ostream& out) {
   std::map<std::string, CaseRow> known;
+  std::map<std::string, int> events;
   const std::string path = database_of(results, st.name);
   if (!path.empty()) {
     Database db(path);
     CaseStore store(db, (fs::path(results) / st.name).string());
     for (auto& r : store.cases(false)) known[r.id] = r;
+    events = store.pinch_off_counts();
   }
   out << fmt::format("study {} ({}): {} cases, base scene {}\n", st.name, st.file, st.cases.size(), st.scene.empty() ? "one per case (the axis scene)" : st.scene);
   out << fmt::format("{:<16}  {:<11}  {:>11}  {:<}\n", "id", "state", "expected", "case / why");
@@ -53,7 +55,7 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
       if (r.state == CaseState::done) {
         state = "done";
         why = r.code_version == JETSPH_VERSION
-                  ? "done: not re-run"
+                  ? (r.statistics_incomplete ? "done (" + r.error + "): not re-run" : "done: not re-run")
                   : fmt::format("done by jetsph {} (this is {}): kept{}", r.code_version, JETSPH_VERSION,
                                 rerun_outdated ? "; re-run because of --rerun-outdated" : ", --rerun-outdated re-runs it");
         if (rerun_outdated && r.code_version != JETSPH_VERSION) state = "to rerun";
@@ -75,9 +77,15 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
       } else if (r.state == CaseState::interrupted || r.state == CaseState::running) {
         state = r.state == CaseState::running ? "running" : "to resume";
         why = fmt::format("{} at t = {:.4g} of {:.4g} s ({}): resumes from its newest checkpoint",
-                          r.state, t, c.end_time, r.error.empty() ? "lease" : r.error);
+                          r.state, t, r.end_time, r.error.empty() ? "lease" : r.error);
       }
     }
+    if (const auto e = events.find(c.id); e != events.end())
+      why += st.min_pinch_offs > 0 ? fmt::format("; {} of {} pinch-offs so far", e->second, st.min_pinch_offs)
+                                   : fmt::format("; {} pinch-offs", e->second);
+    else if (st.min_pinch_offs > 0 && c.jet)
+      why += fmt::format("; runs until {} pinch-offs after the start-up head or t = {:.4g} s", st.min_pinch_offs,
+                         st.max_end_time);
     const bool counts = state != "done" && state != "running" && state != "queued" &&
                         !(state == "failed" && why.find("no attempts") != std::string::npos);
     if (counts) ++to_run;
@@ -150,6 +158,8 @@ int print_status(const std::string& results, const std::string& study, std::ostr
                            r.started, r.heartbeat);
       } else if (r.state == CaseState::queued) {
         out << fmt::format("  queued {} ({}): SLURM task {}, submitted {}\n", r.id, r.label, r.slurm_job, r.started);
+      } else if (r.state == CaseState::done && r.statistics_incomplete) {
+        out << fmt::format("  done {} ({}): {}\n", r.id, r.label, r.error);
       } else if (r.state == CaseState::failed || r.state == CaseState::interrupted) {
         out << fmt::format("  {} {} ({}), {} launches, {} failures{}: {}\n", r.state, r.id, r.label, r.attempts,
                            r.failures, r.slurm_job.empty() ? "" : ", SLURM task " + r.slurm_job, r.error);
@@ -159,22 +169,37 @@ int print_status(const std::string& results, const std::string& study, std::ostr
   return 0;
 }
 
+namespace {
+void print_pinch_off_table(const nlohmann::json& rows, const std::string& study, std::ostream& out);
+}  // namespace
+
+// The columns of `jetsweep query pinch-off`, as the view names them (database.cpp); the first three
+// are text.
+const std::vector<std::string>& pinch_off_columns() {
+  static const std::vector<std::string> names = {
+      "case_id", "label", "state", "reynolds", "mean_velocity", "pulsation_amplitude", "pinch_off_count",
+      "pinch_off_length_mean", "pinch_off_length_std", "pinch_off_length_sem", "pinch_off_length_ci95_low",
+      "pinch_off_length_ci95_high", "pinch_off_length_lag1_autocorrelation", "pinch_off_length_batch_ci95_low",
+      "pinch_off_length_batch_ci95_high", "breakup_constant", "column_length_frequency",
+      "column_length_frequency_resolution", "statistics_incomplete", "simulated_time"};
+  return names;
+}
+
 void print_pinch_off(Database& db, const std::string& study, const std::string& format, std::ostream& out) {
-  auto s = db.prepare(
-      "SELECT case_id, label, state, reynolds, mean_velocity, pulsation_amplitude, pinch_off_length_mean, "
-      "pinch_off_length_std, pinch_off_count, breakup_constant, column_length_frequency FROM pinch_off_by_re "
-      "WHERE study = ?");
+  const auto& names = pinch_off_columns();
+  std::string columns;
+  for (const auto& n : names) columns += (columns.empty() ? "" : ", ") + n;
+  auto s = db.prepare("SELECT " + columns + " FROM pinch_off_by_re WHERE study = ?");
   s.bind(1, study);
-  const std::vector<std::string> names = {"case", "label", "state", "reynolds", "mean_velocity", "pulsation_amplitude",
-                                          "pinch_off_length_mean", "pinch_off_length_std", "pinch_off_count",
-                                          "breakup_constant", "column_length_frequency"};
   nlohmann::json rows = nlohmann::json::array();
   while (s.step()) {
     nlohmann::json row;
     for (int c = 0; c < static_cast<int>(names.size()); ++c) {
-      if (s.is_null(c)) row[names[c]] = nullptr;
-      else if (c < 3) row[names[c]] = s.text(c);
-      else row[names[c]] = s.real(c);
+      const std::string key = c == 0 ? "case" : names[c];
+      if (s.is_null(c)) row[key] = nullptr;
+      else if (c < 3) row[key] = s.text(c);
+      else if (names[c] == "statistics_incomplete") row[key] = s.integer(c) != 0;
+      else row[key] = s.real(c);
     }
     rows.push_back(row);
   }
@@ -183,31 +208,49 @@ void print_pinch_off(Database& db, const std::string& study, const std::string& 
     return;
   }
   auto num = [](const nlohmann::json& v, const char* fmtspec) {
+    if (v.is_boolean()) return std::string(v.get<bool>() ? "true" : "false");
     return v.is_null() ? std::string("") : fmt::format(fmt::runtime(fmtspec), v.get<double>());
   };
   if (format == "csv") {
-    out << "case,study,state,reynolds,mean_velocity,pulsation_amplitude,pinch_off_length_mean,pinch_off_length_std,"
-           "pinch_off_count,breakup_constant,column_length_frequency,label\n";
-    for (const auto& r : rows)
-      out << fmt::format("{},{},{},{},{},{},{},{},{},{},{},\"{}\"\n", r["case"].get<std::string>(), study,
-                         r["state"].get<std::string>(), num(r["reynolds"], "{}"), num(r["mean_velocity"], "{}"),
-                         num(r["pulsation_amplitude"], "{}"), num(r["pinch_off_length_mean"], "{}"),
-                         num(r["pinch_off_length_std"], "{}"), num(r["pinch_off_count"], "{}"),
-                         num(r["breakup_constant"], "{}"), num(r["column_length_frequency"], "{}"),
-                         r["label"].get<std::string>());
+    out << "case,study";
+    for (std::size_t c = 2; c < names.size(); ++c)
+      if (names[c] != "label") out << "," << names[c];
+    out << ",label\n";
+    for (const auto& r : rows) {
+      out << r["case"].get<std::string>() << "," << study << "," << r["state"].get<std::string>();
+      for (std::size_t c = 3; c < names.size(); ++c) out << "," << num(r[names[c]], "{}");
+      out << ",\"" << r["label"].get<std::string>() << "\"\n";
+    }
     return;
   }
-  out << fmt::format("pinch-off lengths, study {} (L in mm; events after the start-up head)\n", study);
-  out << fmt::format("{:>7} {:>7} {:>6} {:>8} {:>7} {:>6} {:>6} {:>8}  {:<11} {}\n", "Re", "u [m/s]", "A", "L mean",
-                     "L std", "events", "C", "H f [Hz]", "state", "case");
+  print_pinch_off_table(rows, study, out);
+}
+
+namespace {
+// The table: L in mm, the mean with its 95 % interval; r1 the lag-1 autocorrelation of the events.
+void print_pinch_off_table(const nlohmann::json& rows, const std::string& study, std::ostream& out) {
+  auto num = [](const nlohmann::json& v, const char* fmtspec) {
+    return v.is_null() ? std::string("") : fmt::format(fmt::runtime(fmtspec), v.get<double>());
+  };
+  auto mm = [](const nlohmann::json& v) { return v.is_null() ? std::string("") : fmt::format("{:.1f}", 1e3 * v.get<double>()); };
+  out << fmt::format("pinch-off lengths, study {} (L in mm; events after the start-up head; 95 % interval of the "
+                     "mean, Student's t; r1: lag-1 autocorrelation of the events)\n", study);
+  out << fmt::format("{:>7} {:>7} {:>6} {:>6} {:>8} {:>15} {:>7} {:>6} {:>6} {:>8}  {:<17} {}\n", "Re", "u [m/s]", "A",
+                     "events", "L mean", "95 % interval", "L std", "r1", "C", "H f [Hz]", "state", "case");
   for (const auto& r : rows) {
-    auto mm = [&](const char* k) { return r[k].is_null() ? std::string("") : fmt::format("{:.1f}", 1e3 * r[k].get<double>()); };
-    out << fmt::format("{:>7} {:>7} {:>6} {:>8} {:>7} {:>6} {:>6} {:>8}  {:<11} {}\n", num(r["reynolds"], "{:.0f}"),
-                       num(r["mean_velocity"], "{:.3g}"), num(r["pulsation_amplitude"], "{:.3g}"),
-                       mm("pinch_off_length_mean"), mm("pinch_off_length_std"), num(r["pinch_off_count"], "{:.0f}"),
-                       num(r["breakup_constant"], "{:.3g}"), num(r["column_length_frequency"], "{:.3g}"),
-                       r["state"].get<std::string>(), r["label"].get<std::string>());
+    const std::string ci = r["pinch_off_length_ci95_low"].is_null()
+                               ? std::string("")
+                               : fmt::format("{} - {}", mm(r["pinch_off_length_ci95_low"]), mm(r["pinch_off_length_ci95_high"]));
+    std::string state = r["state"].get<std::string>();
+    if (r["statistics_incomplete"].is_boolean() && r["statistics_incomplete"].get<bool>()) state += " (few events)";
+    out << fmt::format("{:>7} {:>7} {:>6} {:>6} {:>8} {:>15} {:>7} {:>6} {:>6} {:>8}  {:<17} {}\n",
+                       num(r["reynolds"], "{:.0f}"), num(r["mean_velocity"], "{:.3g}"),
+                       num(r["pulsation_amplitude"], "{:.3g}"), num(r["pinch_off_count"], "{:.0f}"),
+                       mm(r["pinch_off_length_mean"]), ci, mm(r["pinch_off_length_std"]),
+                       num(r["pinch_off_length_lag1_autocorrelation"], "{:.2f}"), num(r["breakup_constant"], "{:.3g}"),
+                       num(r["column_length_frequency"], "{:.3g}"), state, r["label"].get<std::string>());
   }
 }
+}  // namespace
 
 }  // namespace jetsweep

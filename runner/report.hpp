@@ -21,6 +21,8 @@ std::vector<std::string> studies_under(const std::string& results);
 bool settle_study(const std::string& results, const std::string& study, std::ostream& out);
 int print_plan(const Study& st, const std::string& results, bool rerun_outdated, std::ostream& out);
 int print_status(const std::string& results, const std::string& study, std::ostream& out);
+// The columns of the view pinch_off_by_re that `query pinch-off` prints, in order.
+const std::vector<std::string>& pinch_off_columns();
 // format: table | csv | json. Rows of every in-study case, ordered by Re.
 void print_pinch_off(Database& db, const std::string& study, const std::string& format, std::ostream& out);
 

@@ -48,12 +48,27 @@ gtest_discover_tests(jet_tests PROPERTIES LABELS jet TIMEOUT 3600)
 
 # The runner (label "runner", in the default run): study expansion, and jetsweep end to end.
 add_executable(runner_tests runner/test_study.cpp runner/test_jetsweep.cpp runner/test_report.cpp
-  runner/test_case_rules.cpp)
+  runner/test_case_rules.cpp runner/test_statistics.cpp)
 target_link_libraries(runner_tests PRIVATE scratch_dir jetsweep_core GTest::gtest_main SQLite::SQLite3)
-target_compile_definitions(runner_tests PRIVATE JETSWEEP_BIN="$<TARGET_FILE:jetsweep>"
+target_compile_definitions(runner_tests PRIVATE JETSWEEP_BIN="$<TARGET_FILE:jetsweep>" JETSPH_BIN="$<TARGET_FILE:jetsph>"
   JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes" JETSPH_STUDIES="${PROJECT_SOURCE_DIR}/studies")
 add_dependencies(runner_tests jetsweep jetsph)
 gtest_discover_tests(runner_tests PROPERTIES LABELS runner TIMEOUT 600)
+
+# Long runner checks: the chaos test (label "chaos") and the statistical test of determinism
+# (label "statistics"); minutes each, excluded from the default run: `ctest -L 'chaos|statistics'`.
+add_executable(chaos_tests runner/test_chaos.cpp)
+target_link_libraries(chaos_tests PRIVATE scratch_dir GTest::gtest_main SQLite::SQLite3 nlohmann_json::nlohmann_json)
+target_compile_definitions(chaos_tests PRIVATE JETSWEEP_BIN="$<TARGET_FILE:jetsweep>"
+  JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
+target_include_directories(chaos_tests PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(chaos_tests jetsweep jetsph)
+gtest_discover_tests(chaos_tests PROPERTIES LABELS chaos TIMEOUT 1800)
+
+add_executable(statistics_tests physics/test_determinism_statistics.cpp)
+target_link_libraries(statistics_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
+target_compile_definitions(statistics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
+gtest_discover_tests(statistics_tests PROPERTIES LABELS statistics TIMEOUT 1800)
 
 # Stability suite (label "stability", in the default run): hard cases at coarse resolutions.
 add_executable(stability_tests stability/test_stability.cpp)

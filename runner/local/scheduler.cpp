@@ -112,7 +112,7 @@ class LocalRun {
 void LocalRun::build_queue() {
   for (auto row : store_.cases()) {
     if (outdated(row, settings_.rerun_outdated, version_)) {
-      store_.restart_outdated(row.id);
+      store_.restart_outdated(row.id, by_id_[row.id].end_time);
       fresh_start_.insert(row.id);
       row.state = CaseState::fresh;
       row.attempts = row.failures = 0;
@@ -130,7 +130,7 @@ void LocalRun::build_queue() {
 void LocalRun::launch(const std::string& id) {
   const Case& c = by_id_[id];
   const std::string folder = store_.folder(id);
-  write_case_file(folder, st_, c);
+  write_case_file(folder, st_, c, store_.get(id)->end_time);
   fs::remove(folder + "/metrics.json");  // an earlier attempt's: never read as this one's result
   const auto argv = jetsph_argv(settings_.jetsph, folder, threads_, fresh_start_.erase(id) ? "--overwrite" : "--resume");
   const pid_t pid = spawn_case(argv, folder + "/jetsph.out", folder + "/case.lock");
@@ -157,11 +157,18 @@ void LocalRun::finished(const Running& r, int status) {
     return;
   }
   std::string why;
-  if (x.kind == CaseExit::finished && store_.ingest(r.id, 0, why)) {
+  const Ingested in = x.kind == CaseExit::finished ? store_.ingest(r.id, 0, why) : Ingested::no;
+  if (in == Ingested::extending) {  // its checkpoints stay: the run continues from its end
+    queue_.insert(queue_.begin(), r.id);
+    std::cout << fmt::format("{}{} ({}): {}\n", clear(), r.id, r.label, why);
+    return;
+  }
+  if (in == Ingested::done) {
     ++done_now_;
     if (!settings_.keep_checkpoints) fs::remove_all(folder + "/checkpoints");
-    std::cout << fmt::format("{}done {} ({}) in {}\n", clear(), r.id, r.label,
-                             jetsph::duration_text(std::chrono::duration<double>(Clock::now() - r.started).count()));
+    std::cout << fmt::format("{}done {} ({}) in {}{}\n", clear(), r.id, r.label,
+                             jetsph::duration_text(std::chrono::duration<double>(Clock::now() - r.started).count()),
+                             why.empty() ? "" : "; " + why);
     return;
   }
   // A signal death after this runner asked its cases to stop is part of the stop.

@@ -96,10 +96,13 @@ void reconcile_slurm(CaseStore& store, const std::string& study, std::vector<std
     const int restarts = e.is_null() ? r.slurm_restarts : e.value("restart_count", 0);
     const int timeouts = e.is_null() ? r.timeouts : e.value("timeouts", 0);
     std::string why;
-    if (store.ingest(r.id, 0, why)) {  // a finished result, also while its task runs on
-      store.set_slurm_state(r.id, CaseState::done, r.slurm_job, e.is_null() ? r.host : e.value("host", r.host), restarts,
-                            timeouts);
-      log.push_back(fmt::format("slurm: {} ({}) done (task {})", r.id, r.label, r.slurm_job));
+    if (const Ingested in = store.ingest(r.id, 0, why); in != Ingested::no) {  // also while its task runs on
+      const bool done = in == Ingested::done;
+      store.set_slurm_state(r.id, done ? CaseState::done : CaseState::interrupted, r.slurm_job,
+                            e.is_null() ? r.host : e.value("host", r.host), restarts, timeouts);
+      log.push_back(done ? fmt::format("slurm: {} ({}) done (task {})", r.id, r.label, r.slurm_job)
+                         : fmt::format("slurm: {} ({}) {} (task {}): `jetsweep submit` runs it on", r.id, r.label, why,
+                                       r.slurm_job));
       continue;
     }
     if (const auto it = live.find(r.slurm_job); it != live.end()) {
@@ -190,7 +193,29 @@ int wait_for_slurm(CaseStore& store, Database& db, const Study& st, const Submit
 
 }  // namespace
 
+namespace {
+int submit_once(const Study& st, const SubmitSettings& s);
+}  // namespace
+
+// With --wait, the cases that came back short of their pinch-offs (extension.hpp) are submitted
+// again until none is left: the study is done when `submit --wait` returns.
 int submit_study(const Study& st, const SubmitSettings& s) {
+  while (true) {
+    const int code = submit_once(st, s);
+    if (code != 4 || !s.wait || st.min_pinch_offs == 0) return code;
+    const std::string dir = fs::absolute(fs::path(s.results) / st.name).string();
+    Database db(dir + "/study.sqlite");
+    CaseStore store(db, dir);
+    bool extending = false;
+    for (const auto& r : store.cases())
+      extending = extending || (r.state == CaseState::interrupted && r.error.rfind("extending", 0) == 0);
+    if (!extending || runner_signals() > 0) return code;
+    std::cout << fmt::format("study {}: submitting the cases that need more pinch-offs\n", st.name) << std::flush;
+  }
+}
+
+namespace {
+int submit_once(const Study& st, const SubmitSettings& s) {
   if (!slurm_present())
     throw jetsph::InputError("submit: sbatch, squeue or scancel is not on PATH (install slurm-client, or run the study "
                              "here with `jetsweep run`)");
@@ -216,7 +241,7 @@ int submit_study(const Study& st, const SubmitSettings& s) {
     if (r.state == CaseState::queued || (r.state == CaseState::running && !r.slurm_job.empty())) ++on_slurm;
     if (busy.count(r.id)) continue;
     if (outdated(r, s.rerun_outdated, JETSPH_VERSION)) {  // start afresh: the older version's outputs go
-      store.restart_outdated(r.id);
+      store.restart_outdated(r.id, by_id[r.id].end_time);
       r.state = CaseState::fresh;
       r.failures = 0;
     }
@@ -245,7 +270,7 @@ int submit_study(const Study& st, const SubmitSettings& s) {
     std::replace(name.begin(), name.end(), ':', '-');
     const std::string base = dir + "/slurm/" + name;
     for (const auto& task : part)
-      for (const auto& id : task) write_case_file(store.folder(id), st, by_id[id]);
+      for (const auto& id : task) write_case_file(store.folder(id), st, by_id[id], store.get(id)->end_time);
     const nlohmann::json job = {{"study", st.name}, {"study_dir", dir}, {"jetsph", s.jetsph}, {"threads", threads},
                                 {"max_timeouts", s.max_timeouts}, {"keep_checkpoints", s.keep_checkpoints},
                                 {"token", token}, {"version", JETSPH_VERSION}, {"tasks", part}};
@@ -291,6 +316,7 @@ int submit_study(const Study& st, const SubmitSettings& s) {
   if (failed_submissions) return 1;
   return s.wait ? wait_for_slurm(store, db, st, s) : 0;
 }
+}  // namespace
 
 int cancel_study(const std::string& results, const std::string& study) {
   const std::string path = database_of(results, study);

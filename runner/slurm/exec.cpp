@@ -103,6 +103,14 @@ class CaseWorker {
  private:
   std::optional<Outcome> run_solver(const std::vector<std::string>& argv);  // none: it ran, status_ says how
   Outcome outcome();
+  // The finished run has fewer pinch-offs than the study asks (extension.hpp): the runner extends
+  // it, from its checkpoints.
+  bool extended_later() const {
+    std::string why;
+    nlohmann::json m;
+    if (!finished_result(folder_, id_, case_end_time(folder_), &why, &m)) return false;
+    return next_extension(m, case_end_time(folder_), case_rule(folder_)).extend;
+  }
   Outcome record(Outcome o, const std::string& state, const std::string& error) {
     rec_["state"] = state;
     if (!error.empty()) rec_["error"] = error;
@@ -151,7 +159,7 @@ std::optional<Outcome> CaseWorker::run_solver(const std::vector<std::string>& ar
     if (classify_exit(status_).kind != CaseExit::lock_held) return std::nullopt;
     std::cout << fmt::format("case {}: another worker holds {}/case.lock: waiting\n", id_, folder_) << std::flush;
     for (int k = 0; k < 50 && !g_term && !g_usr1; ++k) usleep(100000);
-    if (finished_result(folder_, id_)) return Outcome::finished;
+    if (finished_result(folder_, id_, case_end_time(folder_))) return Outcome::finished;
     if (g_usr1) return Outcome::requeue;
   }
 }
@@ -161,7 +169,7 @@ Outcome CaseWorker::outcome() {
   const ExitStatus x = classify_exit(status_);
   rec_["exit_code"] = x.code;
   if (x.kind == CaseExit::finished) {
-    if (!f_.keep) fs::remove_all(folder_ + "/checkpoints");
+    if (!f_.keep && !extended_later()) fs::remove_all(folder_ + "/checkpoints");
     return record(Outcome::finished, "finished", "");
   }
   if (x.kind == CaseExit::lock_error)
@@ -228,7 +236,8 @@ int exec_task(const std::string& tasks_file, int index) {
   Outcome last = Outcome::finished;
   for (const auto& id_json : f.tasks[index]) {
     const std::string id = id_json.get<std::string>();
-    if (finished_result(f.study_dir + "/cases/" + id, id)) {
+    const std::string folder = f.study_dir + "/cases/" + id;
+    if (finished_result(folder, id, case_end_time(folder))) {
       std::cout << fmt::format("case {}: already done\n", id);
       continue;
     }

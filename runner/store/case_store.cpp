@@ -36,20 +36,33 @@ CaseStore::CaseStore(Database& db, std::string study_dir) : db_(db), study_dir_(
 
 void CaseStore::sync(const Study& st) {
   db_.transaction([&] {
-    db_.prepare("INSERT INTO studies(name, file, scene, description, updated) VALUES (?, ?, ?, ?, ?) "
-                "ON CONFLICT(name) DO UPDATE SET file = excluded.file, scene = excluded.scene, "
-                "description = excluded.description, updated = excluded.updated")
-        .bind(1, st.name).bind(2, st.file).bind(3, st.scene).bind(4, st.description).bind(5, now_text())
-        .run();
+    auto study = db_.prepare(
+        "INSERT INTO studies(name, file, scene, description, updated, min_pinch_offs, max_end_time) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT(name) DO UPDATE SET file = excluded.file, scene = excluded.scene, "
+        "description = excluded.description, updated = excluded.updated, min_pinch_offs = excluded.min_pinch_offs, "
+        "max_end_time = excluded.max_end_time");
+    study.bind(1, st.name).bind(2, st.file).bind(3, st.scene).bind(4, st.description).bind(5, now_text())
+        .bind(6, static_cast<std::int64_t>(st.min_pinch_offs));
+    if (st.min_pinch_offs > 0) study.bind(7, st.max_end_time);
+    else study.bind_null(7);
+    study.run();
     db_.exec("UPDATE cases SET in_study = 0");
     auto insert = db_.prepare(
         "INSERT INTO cases(id, study, label, overrides, resolved, cost, end_time, folder) VALUES (?, ?, ?, ?, ?, ?, ?, ?) "
         "ON CONFLICT(id) DO UPDATE SET in_study = 1, label = excluded.label, cost = excluded.cost");
+    // The study ends later than the case (its scene.end_time was raised): the case runs on to it.
+    // Cases on SLURM or running keep their end time until they come back.
+    auto later = db_.prepare(
+        "UPDATE cases SET end_time = ?1, state = CASE state WHEN 'done' THEN 'interrupted' ELSE state END, "
+        "error = CASE state WHEN 'done' THEN ?2 ELSE error END, statistics_incomplete = 0 "
+        "WHERE id = ?3 AND end_time < ?1 * (1 - 1e-12) AND state IN ('new', 'interrupted', 'failed', 'done')");
     auto param = db_.prepare("INSERT OR IGNORE INTO params(case_id, key, value, real) VALUES (?, ?, ?, ?)");
     for (const auto& c : st.cases) {
       insert.bind(1, c.id).bind(2, st.name).bind(3, c.label).bind(4, nlohmann::json(c.overrides).dump())
           .bind(5, c.resolved).bind(6, c.cost).bind(7, c.end_time).bind(8, folder(c.id));
       insert.run();
+      later.bind(1, c.end_time).bind(2, fmt::format("extending: the study's scene.end_time is now {:.4g} s", c.end_time))
+          .bind(3, c.id).run();
       std::istringstream lines(c.resolved);
       for (std::string line; std::getline(lines, line);) {
         const auto eq = line.find(" = ");
@@ -64,6 +77,7 @@ void CaseStore::sync(const Study& st) {
       }
     }
   });
+  reconsider_done(rule());
 }
 
 namespace {
@@ -71,7 +85,8 @@ constexpr const char* kColumns =
     "id, label, state, COALESCE(error, ''), COALESCE(host, ''), COALESCE(pid_start, ''), COALESCE(started, ''), "
     "COALESCE(finished, ''), COALESCE(heartbeat, ''), COALESCE(code_version, ''), COALESCE(slurm_job, ''), "
     "overrides, attempts, timeouts, COALESCE(exit_code, -1), COALESCE(pid, 0), COALESCE(cost, 0), "
-    "COALESCE(end_time, 0), COALESCE(simulated_time, 0), COALESCE(wall_seconds, 0), failures, slurm_restarts";
+    "COALESCE(end_time, 0), COALESCE(simulated_time, 0), COALESCE(wall_seconds, 0), failures, slurm_restarts, "
+    "statistics_incomplete";
 
 CaseRow row_of(const Statement& s) {
   CaseRow r;
@@ -83,6 +98,7 @@ CaseRow row_of(const Statement& s) {
   r.exit_code = static_cast<int>(s.integer(14)), r.pid = s.integer(15);
   r.cost = s.real(16), r.end_time = s.real(17), r.simulated_time = s.real(18), r.wall_seconds = s.real(19);
   r.failures = static_cast<int>(s.integer(20)), r.slurm_restarts = static_cast<int>(s.integer(21));
+  r.statistics_incomplete = s.integer(22) != 0;
   return r;
 }
 }  // namespace
@@ -128,14 +144,15 @@ void CaseStore::mark_ended(const std::string& id, CaseState state, int exit_code
   });
 }
 
-void CaseStore::restart_outdated(const std::string& id) {
+void CaseStore::restart_outdated(const std::string& id, double end_time) {
   // The older version's outputs go first: a later run must neither resume from its checkpoints
   // nor read its metrics.
   for (const char* f : {"checkpoints", "metrics.json", "series.csv", "log.txt", "exec.json"})
     fs::remove_all(fs::path(folder(id)) / f);
   db_.transaction([&] {
-    db_.prepare("UPDATE cases SET state = 'new', attempts = 0, failures = 0, exit_code = NULL, error = NULL WHERE id = ?")
-        .bind(1, id)
+    db_.prepare("UPDATE cases SET state = 'new', attempts = 0, failures = 0, exit_code = NULL, error = NULL, "
+                "end_time = ?, statistics_incomplete = 0 WHERE id = ?")
+        .bind(1, end_time).bind(2, id)
         .run();
   });
 }
@@ -170,9 +187,55 @@ void CaseStore::set_slurm_state(const std::string& id, CaseState state, const st
   });
 }
 
-bool CaseStore::ingest(const std::string& id, int exit_code, std::string& why) {
+StatisticsRule CaseStore::rule() {
+  auto s = db_.prepare("SELECT min_pinch_offs, COALESCE(max_end_time, 0) FROM studies LIMIT 1");
+  StatisticsRule r;
+  while (s.step()) r = {static_cast<int>(s.integer(0)), s.real(1)};
+  return r;
+}
+
+// A done case measured against the study's rule as it is now (its min_pinch_offs or max_end_time
+// may have been raised since the case ended): extended when it falls short and may run on.
+void CaseStore::reconsider_done(const StatisticsRule& rule) {
+  std::vector<std::pair<CaseRow, nlohmann::json>> todo;
+  for (const auto& r : cases()) {
+    if (r.state != CaseState::done) continue;
+    nlohmann::json m;
+    auto s = db_.prepare("SELECT name, value FROM metrics WHERE case_id = ? AND name IN ('pinch_off_count', "
+                         "'simulated_time', 'observe_interval')");
+    s.bind(1, r.id);
+    while (s.step()) m[s.text(0)] = s.is_null(1) ? 0.0 : s.real(1);
+    if (!m.contains("pinch_off_count")) continue;
+    m["pinch_off_count"] = static_cast<int>(m["pinch_off_count"].get<double>());
+    auto ev = db_.prepare("SELECT t, length, volume FROM pinch_off_events WHERE case_id = ? ORDER BY idx");
+    ev.bind(1, r.id);
+    m["pinch_off_events"] = nlohmann::json::array();
+    while (ev.step()) m["pinch_off_events"].push_back({ev.real(0), ev.real(1), ev.real(2)});
+    todo.emplace_back(r, std::move(m));
+  }
+  db_.transaction([&] {
+    auto up = db_.prepare("UPDATE cases SET state = ?, end_time = ?, error = ?, statistics_incomplete = ? WHERE id = ?");
+    for (const auto& [r, m] : todo) {
+      const Extension e = next_extension(m, r.end_time, rule);
+      if (e.extend == (r.state != CaseState::done) && e.incomplete == r.statistics_incomplete) continue;
+      up.bind(1, std::string(e.extend ? "interrupted" : "done")).bind(2, e.extend ? e.end_time : r.end_time)
+          .bind(3, e.why).bind(4, std::int64_t{e.incomplete ? 1 : 0}).bind(5, r.id).run();
+    }
+  });
+}
+
+std::map<std::string, int> CaseStore::pinch_off_counts() {
+  auto s = db_.prepare("SELECT case_id, value FROM metrics WHERE name = 'pinch_off_count'");
+  std::map<std::string, int> out;
+  while (s.step()) out[s.text(0)] = static_cast<int>(s.integer(1));
+  return out;
+}
+
+Ingested CaseStore::ingest(const std::string& id, int exit_code, std::string& why) {
   nlohmann::json m;
-  if (!finished_result(folder(id), id, &why, &m)) return false;
+  const auto row = get(id);
+  if (!row || !finished_result(folder(id), id, row->end_time, &why, &m)) return Ingested::no;
+  const Extension ext = next_extension(m, row->end_time, rule());
   db_.transaction([&] {
     db_.prepare("DELETE FROM metrics WHERE case_id = ?").bind(1, id).run();
     db_.prepare("DELETE FROM pinch_off_events WHERE case_id = ?").bind(1, id).run();
@@ -190,13 +253,16 @@ bool CaseStore::ingest(const std::string& id, int exit_code, std::string& why) {
       for (const auto& e : m["pinch_off_events"])
         ev.bind(1, id).bind(2, k++).bind(3, e[0].get<double>()).bind(4, e[1].get<double>()).bind(5, e[2].get<double>()).run();
     }
-    db_.prepare("UPDATE cases SET state = 'done', exit_code = ?, error = NULL, finished = ?, simulated_time = ?, "
-                "wall_seconds = ? WHERE id = ?")
-        .bind(1, exit_code).bind(2, now_text()).bind(3, m.value("simulated_time", 0.0))
-        .bind(4, m.value("wall_seconds", 0.0)).bind(5, id)
+    db_.prepare("UPDATE cases SET state = ?, exit_code = ?, error = ?, finished = ?, simulated_time = ?, "
+                "wall_seconds = ?, end_time = ?, statistics_incomplete = ? WHERE id = ?")
+        .bind(1, std::string(ext.extend ? "interrupted" : "done")).bind(2, exit_code)
+        .bind(3, ext.why).bind(4, now_text()).bind(5, m.value("simulated_time", 0.0))
+        .bind(6, m.value("wall_seconds", 0.0)).bind(7, ext.extend ? ext.end_time : row->end_time)
+        .bind(8, std::int64_t{ext.incomplete ? 1 : 0}).bind(9, id)
         .run();
   });
-  return true;
+  why = ext.why;
+  return ext.extend ? Ingested::extending : Ingested::done;
 }
 
 std::vector<std::pair<std::string, std::int64_t>> CaseStore::reconcile(std::vector<std::string>& log) {
@@ -209,8 +275,9 @@ std::vector<std::pair<std::string, std::int64_t>> CaseStore::reconcile(std::vect
       continue;
     }
     std::string why;
-    if (ingest(c.id, 0, why)) {
-      log.push_back(fmt::format("reconcile: {} ({}) had finished: recorded as done", c.id, c.label));
+    if (const Ingested in = ingest(c.id, 0, why); in != Ingested::no) {
+      log.push_back(fmt::format("reconcile: {} ({}) had finished: recorded as {}", c.id, c.label,
+                                in == Ingested::done ? "done" : "interrupted, " + why));
     } else {
       mark_ended(c.id, CaseState::interrupted, -1, fmt::format("its process ({} pid {}) is gone", c.host, c.pid));
       log.push_back(fmt::format("reconcile: {} ({}) was running as pid {} on {}, which is gone: interrupted", c.id,
@@ -220,23 +287,54 @@ std::vector<std::pair<std::string, std::int64_t>> CaseStore::reconcile(std::vect
   return alive;
 }
 
-void write_case_file(const std::string& folder, const Study& st, const Case& c) {
+void write_case_file(const std::string& folder, const Study& st, const Case& c, double end_time) {
   fs::create_directories(folder);
-  const nlohmann::json about = {{"study", st.name}, {"study_file", st.file}, {"id", c.id}, {"label", c.label},
-                                {"scene", c.scene}, {"overrides", c.overrides}, {"resolved", c.resolved}};
+  nlohmann::json about = {{"study", st.name}, {"study_file", st.file}, {"id", c.id}, {"label", c.label},
+                          {"scene", c.scene}, {"overrides", c.overrides}, {"resolved", c.resolved},
+                          {"end_time", end_time}};
+  if (st.min_pinch_offs > 0) about["statistics"] = {{"min_pinch_offs", st.min_pinch_offs}, {"max_end_time", st.max_end_time}};
   jetsph::write_json_atomically(folder + "/case.json", about);
+}
+
+namespace {
+nlohmann::json read_case_file(const std::string& folder) {
+  std::ifstream in(fs::path(folder) / "case.json");
+  if (!in) throw std::runtime_error(fmt::format("{}/case.json: missing (the case folder is incomplete)", folder));
+  return nlohmann::json::parse(in);
+}
+}  // namespace
+
+double case_end_time(const std::string& folder) {
+  try {
+    return read_case_file(folder).value("end_time", 0.0);
+  } catch (const std::exception&) {
+    return 0.0;
+  }
+}
+
+StatisticsRule case_rule(const std::string& folder) {
+  try {
+    const auto about = read_case_file(folder);
+    if (!about.contains("statistics")) return {};
+    return {about["statistics"].value("min_pinch_offs", 0), about["statistics"].value("max_end_time", 0.0)};
+  } catch (const std::exception&) {
+    return {};
+  }
 }
 
 std::vector<std::string> jetsph_argv(const std::string& jetsph, const std::string& folder, int threads,
                                      const std::string& mode) {
-  std::ifstream in(fs::path(folder) / "case.json");
-  if (!in) throw std::runtime_error(fmt::format("{}/case.json: missing (the case folder is incomplete)", folder));
-  const auto about = nlohmann::json::parse(in);
+  const auto about = read_case_file(folder);
   std::vector<std::string> argv = {jetsph, "run", about.at("scene").get<std::string>(), "--out", folder,
                                    "--threads", std::to_string(threads), "--quiet", mode};
   for (const auto& o : about.at("overrides")) {
     argv.push_back("--set");
     argv.push_back(o.get<std::string>());
+  }
+  if (const double end = about.value("end_time", 0.0); end > 0) {  // the last --set wins
+    argv.push_back("--set");
+    argv.push_back(fmt::format("scene.end_time={}", end));
+    if (mode == "--resume") argv.push_back("--extend");
   }
   return argv;
 }
@@ -261,7 +359,8 @@ std::string failure_reason(const std::string& folder, int code) {
   return fmt::format("exit {}{}", code, error.empty() ? "" : ": " + error);
 }
 
-bool finished_result(const std::string& folder, const std::string& id, std::string* why, nlohmann::json* metrics) {
+bool finished_result(const std::string& folder, const std::string& id, double end_time, std::string* why,
+                     nlohmann::json* metrics) {
   auto fail = [&](std::string r) {
     if (why) *why = std::move(r);
     return false;
@@ -281,6 +380,9 @@ bool finished_result(const std::string& folder, const std::string& id, std::stri
                             JETSPH_VERSION));
   if (m.value("scene_hash", std::string()) != id)
     return fail(fmt::format("metrics.json is of scene {}, not {}", m.value("scene_hash", std::string("?")), id));
+  if (end_time > 0 && m.value("simulated_time", 0.0) < end_time * (1 - 1e-9))
+    return fail(fmt::format("metrics.json is of a run to t = {} s; the case now runs to {} s",
+                            m.value("simulated_time", 0.0), end_time));
   if (metrics) *metrics = std::move(m);
   return true;
 }

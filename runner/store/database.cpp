@@ -18,11 +18,12 @@ constexpr const char* kCasesColumns = R"sql((
   exit_code INTEGER, error TEXT, started TEXT, finished TEXT,
   host TEXT, pid INTEGER, pid_start TEXT, heartbeat TEXT, slurm_job TEXT,
   slurm_restarts INTEGER NOT NULL DEFAULT 0, folder TEXT, cost REAL, end_time REAL, simulated_time REAL, wall_seconds REAL,
-  code_version TEXT, binary_hash TEXT))sql";
+  code_version TEXT, binary_hash TEXT, statistics_incomplete INTEGER NOT NULL DEFAULT 0))sql";
 
 constexpr const char* kOtherTables = R"sql(
 CREATE TABLE IF NOT EXISTS studies(
-  name TEXT PRIMARY KEY, file TEXT, scene TEXT, description TEXT, updated TEXT);
+  name TEXT PRIMARY KEY, file TEXT, scene TEXT, description TEXT, updated TEXT,
+  min_pinch_offs INTEGER NOT NULL DEFAULT 0, max_end_time REAL);
 CREATE TABLE IF NOT EXISTS params(
   case_id TEXT NOT NULL REFERENCES cases(id), key TEXT NOT NULL, value TEXT, real REAL,
   PRIMARY KEY (case_id, key));
@@ -36,14 +37,28 @@ CREATE VIEW IF NOT EXISTS pinch_off_by_re AS
   SELECT c.id AS case_id, c.label AS label, c.state AS state,
     pu.real * pd.real / pn.real AS reynolds,
     pu.real AS mean_velocity, pa.real AS pulsation_amplitude,
+    (SELECT value FROM metrics WHERE case_id = c.id AND name = 'pinch_off_count') AS pinch_off_count,
     (SELECT m.value FROM metrics m JOIN metrics n ON n.case_id = m.case_id AND n.name = 'pinch_off_count'
       WHERE m.case_id = c.id AND m.name = 'pinch_off_length_mean' AND n.value > 0) AS pinch_off_length_mean,
     (SELECT m.value FROM metrics m JOIN metrics n ON n.case_id = m.case_id AND n.name = 'pinch_off_count'
       WHERE m.case_id = c.id AND m.name = 'pinch_off_length_std' AND n.value > 1) AS pinch_off_length_std,
-    (SELECT value FROM metrics WHERE case_id = c.id AND name = 'pinch_off_count') AS pinch_off_count,
+    (SELECT m.value FROM metrics m JOIN metrics n ON n.case_id = m.case_id AND n.name = 'pinch_off_count'
+      WHERE m.case_id = c.id AND m.name = 'pinch_off_length_sem' AND n.value > 1) AS pinch_off_length_sem,
+    (SELECT value FROM metrics WHERE case_id = c.id AND name = 'pinch_off_length_ci95_low') AS pinch_off_length_ci95_low,
+    (SELECT value FROM metrics WHERE case_id = c.id AND name = 'pinch_off_length_ci95_high') AS pinch_off_length_ci95_high,
+    (SELECT value FROM metrics WHERE case_id = c.id AND name = 'pinch_off_length_lag1_autocorrelation')
+      AS pinch_off_length_lag1_autocorrelation,
+    (SELECT value FROM metrics WHERE case_id = c.id AND name = 'pinch_off_length_batch_ci95_low')
+      AS pinch_off_length_batch_ci95_low,
+    (SELECT value FROM metrics WHERE case_id = c.id AND name = 'pinch_off_length_batch_ci95_high')
+      AS pinch_off_length_batch_ci95_high,
     (SELECT m.value FROM metrics m JOIN metrics n ON n.case_id = m.case_id AND n.name = 'pinch_off_count'
       WHERE m.case_id = c.id AND m.name = 'breakup_constant' AND n.value > 0) AS breakup_constant,
     (SELECT value FROM metrics WHERE case_id = c.id AND name = 'column_length_frequency') AS column_length_frequency,
+    (SELECT value FROM metrics WHERE case_id = c.id AND name = 'column_length_frequency_resolution')
+      AS column_length_frequency_resolution,
+    c.statistics_incomplete AS statistics_incomplete,
+    (SELECT value FROM metrics WHERE case_id = c.id AND name = 'simulated_time') AS simulated_time,
     c.study AS study
   FROM cases c
     LEFT JOIN params pu ON pu.case_id = c.id AND pu.key = 'jet.mean_velocity'
@@ -55,6 +70,29 @@ CREATE VIEW IF NOT EXISTS pinch_off_by_re AS
 )sql";
 
 std::string schema() { return std::string("CREATE TABLE IF NOT EXISTS cases") + kCasesColumns + ";" + kOtherTables; }
+
+// Columns added after a table was first created (SQLite adds them in place), and the view of an
+// older version (without the intervals), made again.
+void add_missing_columns(Database& db) {
+  auto has = [&](const char* table, const char* column) {
+    auto s = db.prepare(fmt::format("PRAGMA table_info({})", table));
+    bool found = false;
+    while (s.step()) found = found || s.text(1) == column;
+    return found;
+  };
+  if (!has("cases", "statistics_incomplete"))
+    db.exec("ALTER TABLE cases ADD COLUMN statistics_incomplete INTEGER NOT NULL DEFAULT 0");
+  if (!has("studies", "min_pinch_offs")) db.exec("ALTER TABLE studies ADD COLUMN min_pinch_offs INTEGER NOT NULL DEFAULT 0");
+  if (!has("studies", "max_end_time")) db.exec("ALTER TABLE studies ADD COLUMN max_end_time REAL");
+  auto view = db.prepare("SELECT sql FROM sqlite_master WHERE type = 'view' AND name = 'pinch_off_by_re'");
+  std::string sql;
+  while (view.step()) sql = view.text(0);
+  if (sql.find("pinch_off_length_batch_ci95_high") == std::string::npos)
+    db.transaction([&] {
+      db.exec("DROP VIEW IF EXISTS pinch_off_by_re");
+      db.exec(schema());
+    });
+}
 
 // A database of jetsweep 0.1/0.2 has no state 'queued' (SLURM) and no slurm_restarts: its cases
 // table is rebuilt with the current schema (SQLite cannot alter a CHECK), the rows copied over.
@@ -135,6 +173,7 @@ Database::Database(const std::string& path) : path_(path) {
   exec("PRAGMA foreign_keys = ON");
   exec(schema());
   migrate(*this);
+  add_missing_columns(*this);
 }
 Database::~Database() { sqlite3_close(db_); }
 

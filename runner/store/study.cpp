@@ -1,5 +1,6 @@
 #include "runner/store/study.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 #include <sstream>
@@ -95,12 +96,36 @@ toml::table parse_study_file(const std::string& path) {
   }
 }
 
-// [study]: name, description, threads_per_case, max_attempts (the scene: resolve_scenes).
+// [study] min_pinch_offs (an integer >= 0) and max_end_time (seconds > 0), given together; that
+// max_end_time is not below any case's scene.end_time is checked once the cases are expanded.
+void read_statistics_keys(Study& st, const toml::table& study, const std::string& path) {
+  const auto* n = study.get("min_pinch_offs");
+  const auto* t = study.get("max_end_time");
+  if (n && (!n->is_integer() || n->as_integer()->get() < 0 || n->as_integer()->get() > 1000000))
+    throw InputError(fmt::format("{}: [study] 'min_pinch_offs' = {}: must be an integer from 0 (no extension) to "
+                                 "1000000, the pinch-offs after the start-up head a jet case must have",
+                                 path, value_text(*n, path, "min_pinch_offs")));
+  if (t && !((t->is_floating_point() || t->is_integer()) && t->value<double>().value_or(0) > 0))
+    throw InputError(fmt::format("{}: [study] 'max_end_time' = {}: must be a time in seconds > 0", path,
+                                 value_text(*t, path, "max_end_time")));
+  if (n && n->as_integer()->get() > 0 && !t)
+    throw InputError(fmt::format("{}: [study] 'min_pinch_offs' = {} needs 'max_end_time', the latest scene.end_time "
+                                 "a case may be extended to", path, n->as_integer()->get()));
+  if (t && !(n && n->as_integer()->get() > 0))
+    throw InputError(fmt::format("{}: [study] 'max_end_time' = {} needs 'min_pinch_offs' >= 1 (it bounds the "
+                                 "extension of cases with fewer pinch-offs)", path, t->value<double>().value_or(0)));
+  if (n) st.min_pinch_offs = static_cast<int>(n->as_integer()->get());
+  if (t) st.max_end_time = t->value<double>().value_or(0);
+}
+
+// [study]: name, description, threads_per_case, max_attempts, min_pinch_offs, max_end_time (the
+// scene: resolve_scenes).
 void read_study_table(Study& st, const toml::table& study, const std::string& path) {
   for (const auto& [k, node] : study)
-    if (k != "name" && k != "scene" && k != "description" && k != "threads_per_case" && k != "max_attempts")
+    if (k != "name" && k != "scene" && k != "description" && k != "threads_per_case" && k != "max_attempts" &&
+        k != "min_pinch_offs" && k != "max_end_time")
       throw InputError(fmt::format("{}: unknown key '{}' in [study]; known keys: name, scene, description, "
-                                   "threads_per_case, max_attempts", path, k.str()));
+                                   "threads_per_case, max_attempts, min_pinch_offs, max_end_time", path, k.str()));
   st.name = require_string(study, "name", path);
   if (st.name.empty() || st.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
                              std::string::npos)
@@ -116,6 +141,7 @@ void read_study_table(Study& st, const toml::table& study, const std::string& pa
   };
   positive_int("threads_per_case", st.threads_per_case);
   positive_int("max_attempts", st.max_attempts);
+  read_statistics_keys(st, study, path);
 }
 
 // [set], [axes] and [zip] (one group, or several as [zip.NAME], of equal lengths each).
@@ -224,15 +250,21 @@ void expand_cases(Study& st, const std::string& path) {
       c.id = e.scene_hash;
       c.cost = e.cost.wall_seconds(st.threads_per_case);
       c.end_time = e.end_time;
-      c.resolved = jetsph::Scene::load(o.scene, o.overrides).resolved_text();
+      const jetsph::Scene scene = jetsph::Scene::load(o.scene, o.overrides);
+      c.resolved = scene.resolved_text();
+      c.jet = scene.kind() == "jet";
     } catch (const InputError& e) {
       throw InputError(fmt::format("{}: case {}: {}", path, c.label.empty() ? "(the base scene)" : c.label, e.what()));
     }
     if (c.label.empty()) c.label = "(base scene)";
     for (const auto& other : st.cases)
       if (other.id == c.id)
-        throw InputError(fmt::format("{}: cases '{}' and '{}' resolve to the same scene (hash {})", path, other.label,
-                                     c.label, c.id));
+        throw InputError(fmt::format("{}: cases '{}' and '{}' resolve to the same scene (hash {}; scene.end_time is "
+                                     "not part of a case's identity: a longer run of a case is the same case)",
+                                     path, other.label, c.label, c.id));
+    if (st.min_pinch_offs > 0 && c.end_time > st.max_end_time)
+      throw InputError(fmt::format("{}: [study] 'max_end_time' = {}: below the scene.end_time = {} of case {}; it "
+                                   "must be at least every case's end time", path, st.max_end_time, c.end_time, c.label));
     st.cases.push_back(std::move(c));
   }
 }
@@ -249,6 +281,9 @@ Study load_study(const std::string& path) {
   read_overrides(st, root, path);
   resolve_scenes(st, *study, path);
   expand_cases(st, path);
+  if (st.min_pinch_offs > 0 && std::none_of(st.cases.begin(), st.cases.end(), [](const Case& c) { return c.jet; }))
+    throw InputError(fmt::format("{}: [study] 'min_pinch_offs' = {}: counts the pinch-offs of jets, and the study has "
+                                 "no jet case", path, st.min_pinch_offs));
   return st;
 }
 

@@ -1,15 +1,20 @@
 // A study file (studies/*.toml) and its expansion into cases.
 //   [study]  name, scene (relative to the study file; or `scene = [...]` as an axis or in a zip, one
 //            base scene file per value), description, threads_per_case (default 1),
-//            max_attempts (default 3: a case that fails is run again until it has failed this often)
+//            max_attempts (default 3: a case that fails is run again until it has failed this often),
+//            min_pinch_offs and max_end_time (together: a jet case that ends with fewer pinch-offs
+//            after its start-up head than min_pinch_offs is extended to a later scene.end_time, in
+//            steps chosen from its events' rate, until it has them or reaches max_end_time; then it
+//            is done, flagged statistics_incomplete; extension.hpp)
 //   [set]    dotted scene keys applied to every case
 //   [axes]   dotted scene keys with arrays of values: combined as a product
 //   [zip]    arrays of equal length, paired element by element, then a product with [axes];
 //            several groups as [zip.NAME] subtables
 // Every case is the base scene with the overrides applied, resolved by the solver's own scene
-// code (solver/scene.hpp): its identity is the hash of the fully resolved scene, so the order of
-// keys in the file, or which table sets a key, cannot change it, and adding a value to an axis
-// adds only the new cases. Everything is checked before anything runs (InputError, naming the
+// code (solver/scene.hpp): its identity is the hash of the fully resolved scene but its end time
+// (Scene::hash), so the order of keys in the file, or which table sets a key, cannot change it,
+// adding a value to an axis adds only the new cases, and a case extended to a later end time (or a
+// study whose scene.end_time is raised) stays the same case. Everything is checked before anything runs (InputError, naming the
 // study file, the key and the value).
 #pragma once
 #include <cstdint>
@@ -25,7 +30,8 @@ struct Case {
   std::string label;                   // the varying part: "jet.mean_velocity=0.3"
   std::string resolved;                // the resolved scene text
   double cost = 0;                     // expected wall seconds (cost_model.hpp; longest first)
-  double end_time = 0;
+  double end_time = 0;                 // the study's scene.end_time for it
+  bool jet = false;                    // scene.kind = "jet": min_pinch_offs applies
 };
 
 struct Study {
@@ -35,6 +41,8 @@ struct Study {
   std::string description;
   int threads_per_case = 1;
   int max_attempts = 3;
+  int min_pinch_offs = 0;   // 0: no extension
+  double max_end_time = 0;  // with min_pinch_offs
   std::vector<std::string> set;                                // KEY=VALUE
   std::vector<std::pair<std::string, std::vector<std::string>>> axes;  // key, TOML values
   std::vector<std::vector<std::pair<std::string, std::vector<std::string>>>> zips;

@@ -106,12 +106,12 @@ TEST(CaseStore, StateTransitions) {
   EXPECT_EQ(store.get(id)->failures, 1) << "an interruption is not a failure";
   store.mark_queued({id}, {TaskRef::submitting("tok", 0).text()}, true);
   EXPECT_EQ(state(), CaseState::queued);
-  store.restart_outdated(id);
+  store.restart_outdated(id, 0.001);
   EXPECT_EQ(state(), CaseState::fresh);
   EXPECT_EQ(store.get(id)->attempts, 0);
   EXPECT_EQ(store.get(id)->failures, 0);
   std::string why;
-  EXPECT_FALSE(store.ingest(id, 0, why)) << "no metrics.json: not done";
+  EXPECT_EQ(store.ingest(id, 0, why), Ingested::no) << "no metrics.json: not done";
   EXPECT_FALSE(why.empty());
   EXPECT_EQ(state(), CaseState::fresh);
 }
@@ -127,4 +127,34 @@ TEST(TaskRef, StoredFormsRoundTrip) {
   EXPECT_EQ(held.text(), "4711_3");
   EXPECT_FALSE(TaskRef::parse("4711_3").pending());
   EXPECT_EQ(TaskRef::parse("4711_3").array, "4711");
+}
+
+// The extension rule (extension.hpp) on constructed metrics.
+TEST(Extension, StepFromTheEventsRateCappedAtTheLimit) {
+  const StatisticsRule rule{6, 1.0};
+  // Head at 0.05 s, two events after it by T = 0.15 s: 20 per second; four missing need 0.2 s,
+  // times 1.25 = 0.25 s: on to 0.4 s (a multiple of the 0.01 s observe interval).
+  nlohmann::json m = {{"pinch_off_count", 2}, {"simulated_time", 0.15}, {"observe_interval", 0.01},
+                      {"pinch_off_events", {{0.05, 0.03, 1e-8}, {0.1, 0.03, 1e-8}, {0.15, 0.03, 1e-8}}}};
+  Extension e = next_extension(m, 0.15, rule);
+  EXPECT_TRUE(e.extend);
+  EXPECT_FALSE(e.incomplete);
+  EXPECT_NEAR(e.end_time, 0.4, 1e-12);
+  EXPECT_NE(e.why.find("2 of 6"), std::string::npos) << e.why;
+  // Capped at max_end_time.
+  EXPECT_NEAR(next_extension(m, 0.15, {6, 0.3}).end_time, 0.3, 1e-12);
+  // No event after the head: no rate, the run doubles (rounded up to an observation time).
+  m = {{"pinch_off_count", 0}, {"simulated_time", 0.123}, {"observe_interval", 0.01},
+       {"pinch_off_events", {{0.1, 0.03, 1e-8}}}};
+  EXPECT_NEAR(next_extension(m, 0.123, rule).end_time, 0.25, 1e-12);
+  // At the limit: done, flagged.
+  e = next_extension(m, 1.0, rule);
+  EXPECT_FALSE(e.extend);
+  EXPECT_TRUE(e.incomplete);
+  // Enough events, no rule, or not a jet (no pinch_off_count): nothing to do.
+  m["pinch_off_count"] = 6;
+  EXPECT_FALSE(next_extension(m, 0.123, rule).extend);
+  m["pinch_off_count"] = 1;
+  EXPECT_FALSE(next_extension(m, 0.123, StatisticsRule{}).extend);
+  EXPECT_FALSE(next_extension(nlohmann::json{{"simulated_time", 0.1}}, 0.1, rule).extend);
 }

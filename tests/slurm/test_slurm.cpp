@@ -267,3 +267,24 @@ TEST(Slurm, BadInputIsNamed) {
   EXPECT_EQ(sweep("cancel nosuchstudy --results " + (dir / "r").string(), out), 2);
   EXPECT_NE(slurp(out).find("no study nosuchstudy"), std::string::npos) << slurp(out);
 }
+
+TEST(Slurm, ACaseShortOfPinchOffsIsSubmittedAgainAndExtended) {
+  // [study] min_pinch_offs: no pinch-off by 0.01 s, so the case is extended to 0.02 s and then to
+  // max_end_time = 0.03 s; on SLURM each extension is a new submission of the same case (its task
+  // keeps the checkpoints; `submit --wait` sends it again until it is done), and the result is the
+  // local run's, bit for bit.
+  const fs::path dir = fresh("slurm-extend"), out = dir / "out.txt";
+  const fs::path study = dir / "grow.toml";
+  std::ofstream(study) << "[study]\nname = \"grow\"\nscene = \"" << kScenes << "/jet-steady-coarse.toml\"\n"
+                       << "min_pinch_offs = 2\nmax_end_time = 0.03\n[set]\n\"scene.end_time\" = 0.01\n"
+                          "\"output.observe_interval\" = 0.001\n\"jet.mean_velocity\" = 0.3\n";
+  ASSERT_EQ(sweep("run " + study.string() + " --results " + (dir / "local").string(), out), 0) << slurp(out);
+  const fs::path db = dir / "slurm" / "grow" / "study.sqlite";
+  ASSERT_EQ(sweep("submit " + study.string() + " --results " + (dir / "slurm").string() + " --time 10 --wait", out), 0)
+      << slurp(out);
+  const std::string log = slurp(out);
+  EXPECT_EQ(count_of(log, "submitted SLURM array"), 3) << log;
+  EXPECT_NE(log.find("continues to t = 0.02 s"), std::string::npos) << log;
+  EXPECT_EQ(sql(db, "SELECT state, end_time, statistics_incomplete FROM cases"), "done|0.03|1\n");
+  expect_same_results(dir / "local", dir / "slurm", "grow", 1);
+}
