@@ -156,11 +156,13 @@ void LocalRun::finished(const Running& r, int status) {
     std::cout << fmt::format("{}not started {} ({}): {}\n", clear(), r.id, r.label, describe(x));
     return;
   }
+  // A complete result counts however the process ended (killed after it wrote metrics.json): the
+  // folder's metrics.json is this launch's, the previous one's was removed before it started.
   std::string why;
-  const Ingested in = x.kind == CaseExit::finished ? store_.ingest(r.id, 0, why) : Ingested::no;
+  const Ingested in = store_.ingest(r.id, 0, why);
   if (in == Ingested::extending) {  // its checkpoints stay: the run continues from its end
     queue_.insert(queue_.begin(), r.id);
-    std::cout << fmt::format("{}{} ({}): {}\n", clear(), r.id, r.label, why);
+    std::cout << fmt::format("{}{} ({}): {}\n", clear(), r.id, r.label, why) << std::flush;
     return;
   }
   if (in == Ingested::done) {
@@ -168,7 +170,8 @@ void LocalRun::finished(const Running& r, int status) {
     if (!settings_.keep_checkpoints) fs::remove_all(folder + "/checkpoints");
     std::cout << fmt::format("{}done {} ({}) in {}{}\n", clear(), r.id, r.label,
                              jetsph::duration_text(std::chrono::duration<double>(Clock::now() - r.started).count()),
-                             why.empty() ? "" : "; " + why);
+                             why.empty() ? "" : "; " + why)
+              << std::flush;
     return;
   }
   // A signal death after this runner asked its cases to stop is part of the stop.

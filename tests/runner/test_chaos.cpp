@@ -1,9 +1,10 @@
 // Chaos (label "chaos", a few minutes, `ctest -L chaos`): a small study whose cases are extended
 // until they have their statistics ([study] min_pinch_offs, max_end_time) is run while the runner
 // and single cases are killed with SIGKILL at random moments, many times, extensions included.
-// Reference: the same study run once without interruption. Every case must end done, once (the
-// runners print "done ID" once per case over all runs), with the clean run's final state bit for
-// bit (state_checksum) and pinch-off events, and the database must pass SQLite's integrity_check.
+// Reference: the same study run once without interruption. Every case must end done, once (its
+// last run segment finished once: never run again once done), with the clean run's final state
+// bit for bit (state_checksum) and pinch-off events, and the database must pass SQLite's
+// integrity_check.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -32,6 +33,12 @@ std::map<std::string, nlohmann::json> final_metrics(const fs::path& results) {
   for (const auto& e : fs::directory_iterator(results / "chaos" / "cases"))
     out[e.path().filename().string()] = nlohmann::json::parse(slurp(e.path() / "metrics.json"));
   return out;
+}
+
+std::string fmt_time(double t) {  // as the solver's log prints it ({:.6g})
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", t);
+  return buf;
 }
 
 pid_t start(const std::string& cmd) {
@@ -105,12 +112,14 @@ TEST(Chaos, RunnerAndCasesKilledAtRandomEndDoneOnceAndBitIdentical) {
     EXPECT_EQ(got.at(id)["state_checksum"], m["state_checksum"]) << id;
     EXPECT_EQ(got.at(id)["pinch_off_events"], m["pinch_off_events"]) << id;
     EXPECT_EQ(got.at(id)["simulated_time"], m["simulated_time"]) << id;
-    // Recorded as done once: by the runner that saw it finish, or by the next one's reconciliation.
-    int done = 0;
-    std::istringstream lines(printed);
+    // Done once: its last run segment finished once (a complete result is recorded however the
+    // process ended, and a done case is never started again).
+    const std::string log = slurp(chaotic / "chaos" / "cases" / id / "log.txt");
+    const std::string end = fmt_time(m["simulated_time"].get<double>());
+    int finishes = 0;
+    std::istringstream lines(log);
     for (std::string line; std::getline(lines, line);)
-      done += line.rfind("done " + id, 0) == 0 || (line.find(id) != std::string::npos &&
-                                                    line.find("recorded as done") != std::string::npos);
-    EXPECT_EQ(done, 1) << id << " is done once:\n" << printed;
+      finishes += line.rfind("finished after", 0) == 0 && line.find(", t = " + end + " s,") != std::string::npos;
+    EXPECT_EQ(finishes, 1) << id << " finished its last segment once:\n" << log;
   }
 }
