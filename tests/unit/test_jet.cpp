@@ -4,7 +4,8 @@
 //    that detach while touching each other are one piece; a piece below the minimum volume is a
 //    satellite; a piece that was never attached is not an event;
 //  - the inflow's volume (nozzle_inflow.hpp): injected volume against integral ubar pi R^2 dt
-//    within 1 %, steady and pulsating; its removal at the domain end (whole detached pieces);
+//    within 1 %, steady and pulsating, Poiseuille and uniform; the release plane; its removal at
+//    the domain end (whole detached pieces);
 //  - the pulsation integral against its closed form, and dominant_frequency on a sampled sine.
 #include <gtest/gtest.h>
 
@@ -193,4 +194,40 @@ TEST(SeriesAnalysis, DominantFrequencyOfASampledSine) {
                 0.001 * std::sin(2 * std::numbers::pi * 3 * t.back()));
   }
   EXPECT_NEAR(dominant_frequency(t, y), 20.0, 0.2);
+}
+
+TEST(NozzleInflow, UniformProfileCarriesTheSameFluxAndTheReleasePlaneFreesTheLiquid) {
+  // jet.inflow_profile = "uniform": every column at the same speed, the discrete flux exactly
+  // ubar pi R^2 (speed * columns * d0^2, to rounding), the injected volume within 1 % as above;
+  // jet.release_depth: a driven particle becomes free once below z = release_z, not before.
+  State s = test::empty_state(0.2e-3);
+  const double R = 1.5e-3, d0 = s.d0, release = 3 * d0;
+  std::vector<Eigen::Vector2d> columns;
+  for (int j = -8; j < 8; ++j)
+    for (int i = -8; i < 8; ++i) {
+      const Eigen::Vector2d c((i + 0.5) * d0, (j + 0.5) * d0);
+      if (c.norm() < R) columns.push_back(c);
+    }
+  const Pulsation p{0.38, 0.0, 0.05};
+  NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, 0.1, columns, InflowProfile::uniform, release);
+  EXPECT_DOUBLE_EQ(inflow.axial_speed(0.0, 0.0), inflow.axial_speed(0.9 * R, 0.0));
+  EXPECT_NEAR(inflow.axial_speed(0.0, 0.0) * static_cast<double>(columns.size()) * d0 * d0,
+              0.38 * std::numbers::pi * R * R, 1e-12);
+  const double dt = 50e-6;
+  for (int step = 0; step < 2000; ++step) {
+    for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.x[i] += dt * s.fluid.v[i];
+    s.dt = dt;
+    inflow.emit(s);
+    s.t += dt;
+  }
+  EXPECT_NEAR(inflow.injected_volume(s) / (p.integral(0, s.t) * std::numbers::pi * R * R), 1.0, 0.01);
+  std::size_t free_above = 0, driven_below = 0, released = 0;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    free_above += !s.fluid.driven[i] && s.fluid.x[i].z() > release + dt * 0.76;  // freed this step at most
+    driven_below += s.fluid.driven[i] && s.fluid.x[i].z() < release;
+    released += !s.fluid.driven[i];
+  }
+  EXPECT_EQ(free_above, 0u);
+  EXPECT_EQ(driven_below, 0u);
+  EXPECT_GT(released, 100u);
 }

@@ -16,6 +16,11 @@ std::vector<KeySpec> Jet::schema() {
           {"jet.mean_velocity", Type::Real, std::nullopt, positive(), "U in ubar(t) = U + A sin(2 pi t / T) [m/s]"},
           {"jet.pulsation_amplitude", Type::Real, Value{0.0}, non_negative(), "A [m/s]; 0: a steady jet"},
           {"jet.pulsation_period", Type::Real, Value{0.05}, positive(), "T [s] (paper: 0.05 s)"},
+          {"jet.inflow_profile", Type::String, Value{std::string("poiseuille")}, one_of({"poiseuille", "uniform"}),
+           "the driven liquid's velocity across the nozzle: poiseuille 2 ubar (1 - r^2/R^2) (the paper) or uniform "
+           "ubar (plug inflow)"},
+          {"jet.release_depth", Type::Real, Value{0.0}, non_negative(),
+           "the driven liquid becomes free this far above the exit, inside the nozzle [m]; 0: at the exit plane"},
           {"jet.domain_length", Type::Real, Value{0.1}, positive(),
            "liquid farther than this below the exit is removed [m]"},
           {"jet.drop_removal_distance", Type::Real, Value{6e-3}, positive(),
@@ -41,6 +46,11 @@ void Jet::build(const Scene& scene, State& s) {
     scene.fail("jet.pulsation_amplitude", fmt::format("must be below jet.mean_velocity = {} m/s: the nozzle only "
                                                       "injects, it cannot draw the liquid back", pulsation_.mean));
   if (domain_ < 4 * d0) scene.fail("jet.domain_length", "must be at least 4 particle diameters");
+  inflow_profile_ = scene.string("jet.inflow_profile") == "uniform" ? InflowProfile::uniform : InflowProfile::poiseuille;
+  release_z_ = scene.real("jet.release_depth");
+  if (release_z_ > length_ - 2 * d0)
+    scene.fail("jet.release_depth", fmt::format("must leave at least two particle layers of driven liquid in the "
+                                                "{:.4g} m long nozzle (at most {:.4g} m)", length_, length_ - 2 * d0));
   (void)across;
   const double drop = scene.real("jet.min_drop_diameter") > 0 ? scene.real("jet.min_drop_diameter") : R_;
   observer_ = PinchOffObserver(std::numbers::pi / 6 * drop * drop * drop);
@@ -54,7 +64,7 @@ void Jet::build(const Scene& scene, State& s) {
       if (c.norm() < R_) columns_.push_back(c);
     }
   inlet_z_ = cell_centre(nz - 1, d0);
-  NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_);
+  NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_, inflow_profile_, release_z_);
   for (long k = 0; k < nz; ++k)
     for (long j = -reach; j < reach; ++j)
       for (long i = -reach; i < reach; ++i) {
@@ -71,7 +81,8 @@ void Jet::build(const Scene& scene, State& s) {
 
 std::vector<std::unique_ptr<Effect>> Jet::own_effects(const Scene&, const State& s) {
   std::vector<std::unique_ptr<Effect>> out;
-  out.push_back(std::make_unique<NozzleInflow>(R_, s.d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_));
+  out.push_back(std::make_unique<NozzleInflow>(R_, s.d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_,
+                                               inflow_profile_, release_z_));
   return out;
 }
 

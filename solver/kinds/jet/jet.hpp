@@ -1,6 +1,6 @@
 // Kind "jet" (paper §3): a cylindrical nozzle of wall particles along z, inner diameter d, length
 // nozzle_length, exit plane at z = 0, the jet pointing down (-z). The nozzle starts full of liquid
-// moving with the Poiseuille profile; the inflow (nozzle_inflow.hpp) keeps it so, with the mean
+// moving with the Poiseuille profile (or uniformly: jet.inflow_profile); the inflow (nozzle_inflow.hpp) keeps it so, with the mean
 // velocity ubar(t) = mean_velocity + pulsation_amplitude sin(2 pi t / pulsation_period) (eq. 4).
 // A detached piece is removed once it is drop_removal_distance below the attached column's end,
 // and any liquid farther than domain_length below the exit. Gravity, viscosity and surface
@@ -50,6 +50,8 @@ class Jet final : public Kind {
 
  private:
   double R_ = 0, length_ = 0, domain_ = 0, drop_removal_ = 0, nu_ = 0, gamma_ = 0, rho_ = 0, inlet_z_ = 0;
+  InflowProfile inflow_profile_ = InflowProfile::poiseuille;
+  double release_z_ = 0;  // jet.release_depth
   Pulsation pulsation_;
   std::vector<Eigen::Vector2d> columns_;
   PinchOffObserver observer_{0.0};

@@ -17,18 +17,23 @@ double Pulsation::integral(double t0, double t1) const {
 }
 
 NozzleInflow::NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,
-                           double drop_removal_distance, std::vector<Eigen::Vector2d> columns)
+                           double drop_removal_distance, std::vector<Eigen::Vector2d> columns,
+                           InflowProfile profile, double release_z)
     : R_(radius), d0_(d0), inlet_z_(inlet_z), domain_length_(domain_length),
-      drop_removal_distance_(drop_removal_distance), pulsation_(pulsation), columns_(std::move(columns)) {
+      drop_removal_distance_(drop_removal_distance), profile_(profile), release_z_(release_z),
+      pulsation_(pulsation), columns_(std::move(columns)) {
   double sum = 0;
-  for (const auto& c : columns_) sum += 2 * (1 - c.squaredNorm() / (R_ * R_));
+  for (const auto& c : columns_) sum += profile_shape(c.norm());
   scale_ = std::numbers::pi * R_ * R_ / (d0_ * d0_ * sum);
   top_z_.assign(columns_.size(), inlet_z_);
 }
 
-double NozzleInflow::axial_speed(double r, double t) const {
-  return scale_ * 2 * pulsation_.at(t) * std::max(0.0, 1 - r * r / (R_ * R_));
+double NozzleInflow::profile_shape(double r) const {
+  if (profile_ == InflowProfile::uniform) return r < R_ ? 1.0 : 0.0;
+  return 2 * std::max(0.0, 1 - r * r / (R_ * R_));
 }
+
+double NozzleInflow::axial_speed(double r, double t) const { return scale_ * pulsation_.at(t) * profile_shape(r); }
 
 void NozzleInflow::emit(State& s) {
   auto& f = s.fluid;
@@ -40,9 +45,9 @@ void NozzleInflow::emit(State& s) {
     expected_volume_ += dt * pulsation_.at(t_last_) * std::numbers::pi * R_ * R_;
     t_last_ = t_new;
   }
-  // Free the particles that left the nozzle; spawn where a column's top has moved a diameter down.
+  // Free the particles that crossed the release plane; spawn where a column's top has moved a diameter down.
   for (std::size_t i = 0; i < f.size(); ++i)
-    if (f.driven[i] && f.x[i].z() < 0) f.driven[i] = 0;
+    if (f.driven[i] && f.x[i].z() < release_z_) f.driven[i] = 0;
   // A column spawns once its top has moved half a diameter: it then holds round(displacement / d0)
   // particles rather than floor(...), so the injected volume has no lag of half a particle per
   // column on average (the new particle sits d0 above the old top, at most d0/2 above the inlet).

@@ -1,12 +1,15 @@
-// Inflow through the jet's nozzle (paper §3, eq. 4): inside the nozzle (0 < z) the liquid moves
-// with the Poiseuille profile
+// Inflow through the jet's nozzle (paper §3, eq. 4): inside the nozzle (release_z < z) the liquid
+// moves with the Poiseuille profile
 //   u(r, t) = 2 ubar(t) (1 - r^2 / R^2) (downwards, -z),  ubar(t) = U + A sin(2 pi t / T),
+// or, with jet.inflow_profile = "uniform" (the plug inflow of many VOF jet studies), u = ubar(t),
 // prescribed: these particles are `driven` (state.hpp). The cross-section is the set of lattice
-// columns inside r < R; their speeds are scaled by s = pi R^2 / (d0^2 sum_c 2 (1 - r_c^2/R^2)) so
-// that the discrete flux sum_c u_c d0^2 is exactly ubar pi R^2. Each column spawns a particle one
+// columns inside r < R; their speeds are scaled by s = pi R^2 / (d0^2 sum_c f(r_c)), f the profile
+// (2 (1 - r^2/R^2) or 1), so that the discrete flux sum_c u_c d0^2 is exactly ubar pi R^2. Each column spawns a particle one
 // diameter above its top particle whenever that has moved half a diameter below the inlet layer, so
 // the injected volume follows integral ubar pi R^2 dt to within half a particle per column. A
-// particle that crosses the exit plane z = 0 becomes free and keeps its velocity; from there on the
+// particle that crosses the release plane z = release_z becomes free and keeps its velocity (the
+// exit plane z = 0 by default; jet.release_depth > 0 frees it inside the nozzle, where the wall
+// holds the free liquid until the exit); from there on the
 // forces act on it (gravity acts only outside the nozzle because driven particles ignore forces).
 // Removal: a detached piece (a connected set without driven particles, link 1.5 d0) goes as a whole
 // once it has fallen drop_removal_distance below the attached column's lower end (it was counted as
@@ -19,6 +22,8 @@
 
 namespace jetsph {
 
+enum class InflowProfile { poiseuille, uniform };
+
 struct Pulsation {
   double mean = 0, amplitude = 0, period = 1;
   double at(double t) const;                    // ubar(t)
@@ -29,7 +34,8 @@ class NozzleInflow final : public Effect {
  public:
   // columns: lattice (x, y) of the cross-section; inlet_z: the centre of the top lattice layer.
   NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,
-               double drop_removal_distance, std::vector<Eigen::Vector2d> columns);
+               double drop_removal_distance, std::vector<Eigen::Vector2d> columns,
+               InflowProfile profile = InflowProfile::poiseuille, double release_z = 0.0);
   std::string name() const override { return "nozzle_inflow"; }
   unsigned stages() const override { return kEmit | kRemove; }
   void emit(State& s) override;
@@ -46,7 +52,10 @@ class NozzleInflow final : public Effect {
   std::int64_t removed() const { return removed_; }  // particles removed past domain_length
 
  private:
+  double profile_shape(double r) const;  // f(r): 2 (1 - r^2/R^2) or 1
   double R_, d0_, inlet_z_, domain_length_, drop_removal_distance_, scale_ = 1;
+  InflowProfile profile_;
+  double release_z_;
   double column_bottom_ = 0;   // z of the attached column's lower end when the sets were last found
   Pulsation pulsation_;
   std::vector<Eigen::Vector2d> columns_;
