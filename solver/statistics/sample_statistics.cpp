@@ -103,12 +103,18 @@ double kolmogorov_q(double lambda) {
   return std::clamp(2 * sum, 0.0, 1.0);
 }
 
-TwoSampleTest kolmogorov_smirnov(std::vector<double> a, std::vector<double> b) {
+double effective_size(std::size_t n, double r1) {
+  const double size = static_cast<double>(n);
+  return r1 > 0 && r1 < 1 ? size * (1 - r1) / (1 + r1) : size;
+}
+
+TwoSampleTest kolmogorov_smirnov(std::vector<double> a, std::vector<double> b, double effective_a, double effective_b) {
   TwoSampleTest out;
   if (a.empty() || b.empty()) return out;
   std::sort(a.begin(), a.end());
   std::sort(b.begin(), b.end());
   const double na = static_cast<double>(a.size()), nb = static_cast<double>(b.size());
+  const double ea = effective_a > 0 ? effective_a : na, eb = effective_b > 0 ? effective_b : nb;
   std::size_t i = 0, j = 0;
   while (i < a.size() && j < b.size()) {  // the empirical distribution functions after each distinct value
     const double x = std::min(a[i], b[j]);
@@ -116,7 +122,7 @@ TwoSampleTest kolmogorov_smirnov(std::vector<double> a, std::vector<double> b) {
     while (j < b.size() && b[j] == x) ++j;
     out.statistic = std::max(out.statistic, std::abs(static_cast<double>(i) / na - static_cast<double>(j) / nb));
   }
-  const double ne = na * nb / (na + nb);
+  const double ne = ea * eb / (ea + eb);
   out.p_value = kolmogorov_q((std::sqrt(ne) + 0.12 + 0.11 / std::sqrt(ne)) * out.statistic);
   return out;
 }

@@ -13,7 +13,10 @@
 // Two samples from one distribution? The Kolmogorov-Smirnov statistic D = sup |F_a - F_b| of the
 // empirical distribution functions, and its p-value from Kolmogorov's limit distribution
 // Q(l) = 2 sum_k>=1 (-1)^(k-1) exp(-2 k^2 l^2) at l = (sqrt(ne) + 0.12 + 0.11 / sqrt(ne)) D,
-// ne = n m / (n + m) (Stephens 1970's small-sample form).
+// ne = n m / (n + m) (Stephens 1970's small-sample form). For correlated events n and m are their
+// effective sizes: for a series with lag-1 autocorrelation r1 > 0 (an AR(1) process), n (1 - r1) /
+// (1 + r1), the number of independent events that carry as much information about the mean
+// (Bayley & Hammersley 1946); with r1 <= 0, n itself (never more).
 #pragma once
 #include <cstddef>
 #include <vector>
@@ -37,7 +40,10 @@ SampleSummary summarise(const std::vector<double>& x);
 struct TwoSampleTest {
   double statistic = 0, p_value = 1;
 };
-TwoSampleTest kolmogorov_smirnov(std::vector<double> a, std::vector<double> b);
+// effective_a, effective_b: the samples' effective sizes (0: their sizes, independent events).
+TwoSampleTest kolmogorov_smirnov(std::vector<double> a, std::vector<double> b, double effective_a = 0,
+                                 double effective_b = 0);
+double effective_size(std::size_t n, double lag1_autocorrelation);
 double kolmogorov_q(double lambda);  // P(sqrt(n) D > lambda) as n -> infinity
 
 }  // namespace jetsph

@@ -2,10 +2,12 @@
 // statistics`): one run's pinch-off lengths are chaotic, so the same jet with one initial particle
 // moved by 1e-9 d0 gives other single events, but its lengths must come from the same
 // distribution. Reference: the two-sample Kolmogorov-Smirnov test (sample_statistics.hpp), which
-// must not tell the two runs' events apart at 5 % (p > 0.05); the 95 % intervals of the two means
-// must overlap. The jet: the quick study's (d0 = 0.5 mm) at 0.52 m/s, 1 s, about 30 events each.
-// Successive events of one jet can be correlated (their lag-1 autocorrelation is printed), which
-// makes the test reject a little more often than 5 %, not less.
+// must not tell the two runs' events apart at 5 % (p > 0.05); the 95 % batch-means intervals of the
+// two means must overlap. The jet: the quick study's (d0 = 0.5 mm) at 0.52 m/s, 1 s, 55-66 events
+// each. Successive events of one jet are correlated (r1 = 0.4-0.6), and the plain test, which
+// assumes independent events, then rejects far more often than 5 % (SampleStatistics.
+// KolmogorovSmirnovOfCorrelatedEventsNeedsTheirEffectiveSizes): the test uses the effective sizes
+// n (1 - r1) / (1 + r1); the plain p is printed too.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -31,15 +33,19 @@ TEST(Determinism, ANanoNudgeOfOneParticleChangesTheEventsNotTheirDistribution) {
   nudged.push_back("particles.perturbed_particles=1");
   const auto a = lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-a", jet));
   const auto b = lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-b", nudged));
-  ASSERT_GE(a.size(), 15u);
-  ASSERT_GE(b.size(), 15u);
+  ASSERT_GE(a.size(), 30u);
+  ASSERT_GE(b.size(), 30u);
   EXPECT_NE(a, b) << "one particle moved by 1e-9 d0 changes the single events (the jet is chaotic)";
-  const auto ks = jetsph::kolmogorov_smirnov(a, b);
   const auto sa = jetsph::summarise(a), sb = jetsph::summarise(b);
+  const auto plain = jetsph::kolmogorov_smirnov(a, b);
+  const auto ks = jetsph::kolmogorov_smirnov(a, b, jetsph::effective_size(a.size(), sa.lag1_autocorrelation),
+                                             jetsph::effective_size(b.size(), sb.lag1_autocorrelation));
   std::printf("determinism: %zu and %zu events, L = %.2f [%.2f, %.2f] and %.2f [%.2f, %.2f] mm, lag-1 autocorrelation "
-              "%.2f and %.2f; Kolmogorov-Smirnov D = %.3f, p = %.3f\n",
+              "%.2f and %.2f; Kolmogorov-Smirnov D = %.3f, p = %.3f (with the effective sizes; plain p = %.3f)\n",
               a.size(), b.size(), 1e3 * sa.mean, 1e3 * sa.ci95_low, 1e3 * sa.ci95_high, 1e3 * sb.mean, 1e3 * sb.ci95_low,
-              1e3 * sb.ci95_high, sa.lag1_autocorrelation, sb.lag1_autocorrelation, ks.statistic, ks.p_value);
+              1e3 * sb.ci95_high, sa.lag1_autocorrelation, sb.lag1_autocorrelation, ks.statistic, ks.p_value,
+              plain.p_value);
   EXPECT_GT(ks.p_value, 0.05);
-  EXPECT_LT(std::max(sa.ci95_low, sb.ci95_low), std::min(sa.ci95_high, sb.ci95_high)) << "the intervals overlap";
+  EXPECT_LT(std::max(sa.batch_ci95_low, sb.batch_ci95_low), std::min(sa.batch_ci95_high, sb.batch_ci95_high))
+      << "the batch-means intervals overlap";
 }

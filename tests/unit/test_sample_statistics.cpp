@@ -124,3 +124,33 @@ TEST(SampleStatistics, KolmogorovSmirnovTwoSamples) {
   EXPECT_LT(same_rejected, 50 + 3 * 7) << "binomial(1000, 0.05): 50 +- 7";
   EXPECT_GT(shifted_rejected, 950);
 }
+
+TEST(SampleStatistics, KolmogorovSmirnovOfCorrelatedEventsNeedsTheirEffectiveSizes) {
+  // Two independent AR(1) series of one distribution (rho = 0.6, n = m = 60, 1,000 pairs): the
+  // plain test assumes independent events and rejects far more often than 5 %; with the effective
+  // sizes n (1 - r1) / (1 + r1) (Bayley & Hammersley 1946) it rejects at most about 5 % (+ 3
+  // binomial standard errors, 0.021).
+  using jetsph::effective_size;
+  EXPECT_DOUBLE_EQ(effective_size(100, 0.6), 25.0);
+  EXPECT_DOUBLE_EQ(effective_size(100, -0.2), 100.0);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> z(0.0, 1.0);
+  auto series = [&] {
+    std::vector<double> x(60);
+    double y = z(rng) / std::sqrt(1 - 0.36);
+    for (auto& v : x) v = y, y = 0.6 * y + z(rng);
+    return x;
+  };
+  int plain = 0, corrected = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const auto a = series(), b = series();
+    const double ea = effective_size(a.size(), summarise(a).lag1_autocorrelation);
+    const double eb = effective_size(b.size(), summarise(b).lag1_autocorrelation);
+    plain += jetsph::kolmogorov_smirnov(a, b).p_value < 0.05;
+    corrected += jetsph::kolmogorov_smirnov(a, b, ea, eb).p_value < 0.05;
+  }
+  std::printf("Kolmogorov-Smirnov on AR(1) events (rho 0.6, n = m = 60) at 5 %%: plain rejects %d / 1000, with the "
+              "effective sizes %d / 1000\n", plain, corrected);
+  EXPECT_GT(plain, 100);
+  EXPECT_LT(corrected, 50 + 21);
+}
