@@ -7,7 +7,7 @@ For each study it reads DIR/STUDY/study.sqlite (and, for H(t) and the side view,
 the database names) and writes into DIR/STUDY/:
   * every study: cases.csv (one row per case: parameters, state, wall seconds, main metrics);
   * steady jets (pulsation_amplitude = 0): steady.csv and steady.png, L/d against Re with the
-    standard deviation as error bars, the experiment's regime boundaries (Re = 1200, 2600, 3200,
+    95 % confidence interval of the mean as error bars (none below two events), the experiment's regime boundaries (Re = 1200, 2600, 3200,
     Takashima et al. Fig. 4), Weber's linear theory L/d = C (sqrt(We) + 3 We/Re) for C = 12 and 14,
     and Grant & Middleman's L/d = 19.5 [sqrt(We) (1 + 3 Oh)]^0.85;
   * pulsating jets: pulsating.csv and pulsating.png, H(t) against t/T per amplitude, with the
@@ -22,6 +22,11 @@ the database names) and writes into DIR/STUDY/:
   * noise-floor studies (scenes at rest, unperturbed columns): noise-floor.csv, each noise metric
     of each case against its target (the targets of the quiet-method work, docs/validation.md),
     also printed as a table;
+  * disturbance studies (jets of one mean velocity forced at Rayleigh's fastest wavelength at three
+    or more amplitudes): disturbance.csv and disturbance.png, L against the relative amplitude A/U
+    with the 95 % intervals, the line fitted to the forced cases (those whose interval lies below
+    the unforced jet's), spatial linear theory's slope -U/omega, and the noise floor: the amplitude
+    at which the fitted line reaches the unforced L, also printed;
   * jets: profiles.csv and profiles.png, the attached column along z after the start-up: the
     varicose disturbance A(z) with its fitted exponential and the r.m.s. axis offset;
   * side.png when a case wrote frames (output.frame_interval > 0): particles at six times seen
@@ -102,17 +107,22 @@ def steady(out, jets):
         n = int(num(m.get("pinch_off_count")) or 0)
         L = num(m.get("pinch_off_length_mean")) if n > 0 else None
         s = num(m.get("pinch_off_length_std")) if n > 1 else None
+        lo, hi = num(m.get("pinch_off_length_ci95_low")), num(m.get("pinch_off_length_ci95_high"))
         rows.append([num(m.get("reynolds")), num(m.get("weber")), num(m.get("ohnesorge")), num(p.get("jet.mean_velocity")),
                      d, L / d if L else None, s / d if s else None, n, num(m.get("breakup_constant")) if n else None,
-                     num(m.get("grant_middleman_length")) / d if d else None, num(p.get("particles.diameter")), c["id"]])
+                     num(m.get("grant_middleman_length")) / d if d else None, num(p.get("particles.diameter")), c["id"],
+                     lo / d if lo is not None and n > 1 else None, hi / d if hi is not None and n > 1 else None])
     rows.sort(key=lambda r: r[0] or 0)
     write_csv(os.path.join(out, "steady.csv"),
               ["reynolds", "weber", "ohnesorge", "mean_velocity", "nozzle_diameter", "L_over_d", "L_over_d_std",
-               "pinch_off_count", "breakup_constant", "grant_middleman_L_over_d", "particles_diameter", "case"], rows)
+               "pinch_off_count", "breakup_constant", "grant_middleman_L_over_d", "particles_diameter", "case",
+               "L_over_d_ci95_low", "L_over_d_ci95_high"], rows)
     fig, ax = plt.subplots(figsize=(7, 4.5))
     pts = [r for r in rows if r[5] is not None]
-    ax.errorbar([r[0] for r in pts], [r[5] for r in pts], yerr=[r[6] or 0 for r in pts], fmt="o", capsize=3,
-                label="jetsph (mean ± std of the pinch-off events)")
+    ax.errorbar([r[0] for r in pts], [r[5] for r in pts],
+                yerr=[[r[5] - r[12] if r[12] is not None else 0 for r in pts],
+                      [r[13] - r[5] if r[13] is not None else 0 for r in pts]], fmt="o", capsize=3,
+                label="jetsph: mean of the pinch-off events, 95 % interval of the mean")
     # Theory curves along Re for the fluid and nozzle of these cases: U = Re nu / d.
     ref = next((c for c in jets if num(c["m"].get("weber"))), None)
     if ref and rows:
@@ -136,7 +146,7 @@ def steady(out, jets):
     d0 = sorted({r[10] for r in rows if r[10]})
     ax.set_title("steady jets" + (f", d0 = {', '.join(f'{x * 1e3:g}' for x in d0)} mm" if d0 else "") +
                  " (grey: the experiment's regime boundaries)", fontsize=9)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left")
     ax.grid(alpha=0.3)
     save(fig, os.path.join(out, "steady.png"))
 
@@ -225,6 +235,90 @@ def pulsating(out, jets):
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     save(fig, os.path.join(out, "pulsating.png"))
+
+
+def is_disturbance_study(jets):
+    """Jets of one mean velocity, pulsating at Rayleigh's fastest wavelength 2 pi R / 0.697 (within
+    2 %), at three or more amplitudes."""
+    forced = []
+    for c in jets:
+        U, T, A = (num(c["p"].get(k)) for k in ("jet.mean_velocity", "jet.pulsation_period", "jet.pulsation_amplitude"))
+        d = num(c["p"].get("jet.nozzle_diameter"))
+        if U and T and d and A and abs(U * T / (math.pi * d / 0.697) - 1) < 0.02:
+            forced.append(c)
+    return len({num(c["p"].get("jet.pulsation_amplitude")) for c in forced}) >= 3 and \
+        len({num(c["p"].get("jet.mean_velocity")) for c in jets}) == 1
+
+
+def disturbance(out, jets):
+    """L against ln(A/U): the fitted slope against -U/omega, and the noise floor."""
+    rows = []
+    for c in jets:
+        m, p = c["m"], c["p"]
+        n = int(num(m.get("pinch_off_count")) or 0)
+        U = num(p.get("jet.mean_velocity"))
+        A = num(p.get("jet.pulsation_amplitude")) or 0.0
+        ref = num(m.get("column_growth_rate_spatial_reference"))  # omega / U
+        rows.append({"A": A, "eps": A / U, "L": num(m.get("pinch_off_length_mean")) if n else None, "n": n,
+                     "lo": num(m.get("pinch_off_length_ci95_low")), "hi": num(m.get("pinch_off_length_ci95_high")),
+                     "slope_theory": -1 / ref if ref else None, "axis": num(m.get("axis_deviation_rms")),
+                     "delta0": num(m.get("disturbance_at_exit_relative")), "case": c["id"]})
+    rows.sort(key=lambda r: r["A"])
+    free = next((r for r in rows if r["A"] == 0 and r["L"]), None)
+    forced = [r for r in rows if r["A"] > 0 and r["L"]]
+    if free:  # forced: its interval (or, without one, its mean) below the unforced jet's interval
+        floor_L = free["lo"] if free["lo"] is not None else free["L"]
+        forced = [r for r in forced if (r["hi"] if r["hi"] is not None else r["L"]) < floor_L]
+    slope = intercept = noise_floor = None
+    if len(forced) >= 2:
+        x = [math.log(r["eps"]) for r in forced]
+        y = [r["L"] for r in forced]
+        mx, my = sum(x) / len(x), sum(y) / len(y)
+        sxx = sum((a - mx) ** 2 for a in x)
+        slope = sum((a - mx) * (b - my) for a, b in zip(x, y)) / sxx if sxx > 0 else None
+        intercept = my - slope * mx if slope is not None else None
+        if free and slope:
+            noise_floor = math.exp((free["L"] - intercept) / slope)
+    theory = next((r["slope_theory"] for r in rows if r["slope_theory"]), None)
+    write_csv(os.path.join(out, "disturbance.csv"),
+              ["pulsation_amplitude", "relative_amplitude", "pinch_off_count", "pinch_off_length_mean",
+               "pinch_off_length_ci95_low", "pinch_off_length_ci95_high", "forced", "axis_deviation_rms",
+               "disturbance_at_exit_relative", "case"],
+              [[r["A"], r["eps"], r["n"], r["L"], r["lo"], r["hi"], r in forced, r["axis"], r["delta0"], r["case"]]
+               for r in rows])
+    fmt_mm = lambda v: f"{1e3 * v:.1f} mm" if v is not None else "-"  # noqa: E731
+    print(f"disturbance: slope of L against ln(A/U) over {len(forced)} forced cases: "
+          f"{fmt_mm(slope)} (spatial linear theory -U/omega: {fmt_mm(theory)}"
+          + (f", ratio {slope / theory:.2f}" if slope and theory else "") + "); noise floor: "
+          + (f"A/U = {noise_floor:.3g}" if noise_floor else "not found (needs the unforced jet and two forced cases)"))
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    pts = [r for r in rows if r["A"] > 0 and r["L"]]
+    ax.errorbar([r["eps"] for r in pts], [1e3 * r["L"] for r in pts],
+                yerr=[[1e3 * (r["L"] - r["lo"]) if r["lo"] is not None else 0 for r in pts],
+                      [1e3 * (r["hi"] - r["L"]) if r["hi"] is not None else 0 for r in pts]],
+                fmt="o", capsize=3, label="forced jets: L, 95 % interval of the mean")
+    if free:
+        ax.axhspan(1e3 * (free["lo"] or free["L"]), 1e3 * (free["hi"] or free["L"]), color="0.85",
+                   label=f"unforced jet: L = {1e3 * free['L']:.1f} mm")
+    if pts:
+        grid = [min(r["eps"] for r in pts) * (max(r["eps"] for r in pts) / min(r["eps"] for r in pts)) ** (k / 50)
+                for k in range(51)]
+        if slope is not None:
+            ax.plot(grid, [1e3 * (slope * math.log(e) + intercept) for e in grid], "b-",
+                    label=f"fit to the forced jets: {1e3 * slope:.1f} mm per e-fold")
+        if theory and forced:
+            top = max(forced, key=lambda r: r["eps"])
+            ax.plot(grid, [1e3 * (top["L"] + theory * math.log(e / top["eps"])) for e in grid], "k--",
+                    label=f"linear theory: -U/omega = {1e3 * theory:.1f} mm per e-fold")
+    if noise_floor:
+        ax.axvline(noise_floor, color="r", lw=0.8, label=f"noise floor A/U = {noise_floor:.2g}")
+    ax.set_xscale("log")
+    ax.set_xlabel("modulation amplitude A / U (fastest wavelength)")
+    ax.set_ylabel("pinch-off length L [mm]")
+    ax.set_title("controlled disturbance: pinch-off length against the forcing", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    save(fig, os.path.join(out, "disturbance.png"))
 
 
 NUMERICS = ("incompressibility.tolerance", "time.cfl", "effects.surface_tension.capillary_factor")
@@ -471,9 +565,11 @@ def main():
             steady_jets = [c for c in jets if not num(c["p"].get("jet.pulsation_amplitude"))]
             pulsing = [c for c in jets if num(c["p"].get("jet.pulsation_amplitude"))]
             profiles(out, jets)
-            if steady_jets:
+            if is_disturbance_study(jets):
+                disturbance(out, jets)
+            elif steady_jets:
                 steady(out, steady_jets)
-            if pulsing:
+            if pulsing and not is_disturbance_study(jets):
                 pulsating(out, pulsing)
         side_view(out, done)
         print(f"report: study {study}: {len(done)} of {len(cs)} cases done")
