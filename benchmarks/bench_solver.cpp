@@ -22,7 +22,7 @@
 #include <string>
 
 #include "benchmarks/built_scene.hpp"
-#include "solver/incompressibility/homogenise.hpp"
+#include "solver/incompressibility/position_correction.hpp"
 
 namespace {
 
@@ -80,7 +80,7 @@ void BM_Homogenise(benchmark::State& state) {
   std::uniform_real_distribution<double> u(-0.05, 0.05);
   for (auto& x : x0) x += s.d0 * Vec3(u(rng), u(rng), u(rng));
   jetsph::Neighbours nb(s, jetsph::kSkinRatio * s.d0);
-  jetsph::Homogeniser h(0.01, 1);  // one correction per call, to the solver's default 1 %
+  jetsph::PositionCorrection h(0.01, 1);  // one correction per call, to the solver's default 1 %
   for (auto _ : state) {
     state.PauseTiming();
     s.fluid.x = x0;

@@ -6,6 +6,8 @@
 
 #include "solver/app/fault.hpp"
 #include "solver/core/surface.hpp"
+#include "solver/incompressibility/density.hpp"
+#include "solver/incompressibility/registry.hpp"
 
 namespace jetsph {
 
@@ -57,21 +59,20 @@ void perturb_initial_positions(const Scene& scene, State& s) {
 Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effect>> effects)
     : s_(std::move(state)),
       effects_(std::move(effects)),
+      method_(make_method(scene, s_)),
       nb_(s_, kSkinRatio * s_.d0),
-      homogeniser_(scene.real("incompressibility.tolerance"),
-                   static_cast<int>(scene.integer("incompressibility.max_iterations"))),
       cfl_(scene.real("time.cfl")),
       max_travel_(scene.real("time.max_travel")),
-      max_dt_(scene.real("time.max_dt")),
-      project_velocity_(scene.boolean("incompressibility.project_velocity")),
-      velocity_from_displacement_(scene.string("incompressibility.velocity_update") == "displacement") {
-  if (!velocity_from_displacement_ && !project_velocity_)
-    scene.fail("incompressibility.velocity_update",
-               "\"predicted\" needs incompressibility.project_velocity = true (nothing else would keep v divergence-free)");
+      max_dt_(scene.real("time.max_dt")) {
   if (const auto f = test_fault("dt-times")) dt_fault_ = *f;
+  if (method_->needs_wall_fluid_lists()) nb_.request_wall_fluid();
   for (const auto& e : effects_) {
     if (e->needs_wall_fluid_lists()) nb_.request_wall_fluid();
     if (e->stages() & kRemove) has_remove_ = true;
+    if (method_->imposes_surface_pressure() && e->surface_pressure()) {
+      e->impose_surface_pressure();
+      surface_pressure_ = e->surface_pressure();
+    }
   }
   t_emit_ = timer_.slot("emit");
   t_neighbours_ = timer_.slot("neighbours");
@@ -80,10 +81,7 @@ Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effe
   t_accelerate_ = timer_.slot("accelerate");
   for (const auto& e : effects_) effect_slot_.push_back(timer_.slot(e->name()));
   t_timestep_ = timer_.slot("timestep");
-  t_predict_ = timer_.slot("predict");
-  t_homogenise_ = timer_.slot("homogenise");
-  t_correct_ = timer_.slot("correct");
-  t_project_ = timer_.slot("project_velocity");
+  method_->attach(timer_);
   t_finish_ = timer_.slot("finish_velocity");
   t_remove_ = timer_.slot("remove");
 }
@@ -136,7 +134,7 @@ void Solver::run_stage(std::size_t slot, unsigned stage) {
 StepReport Solver::step(double t_stop) {
   StepReport report;
   auto& f = s_.fluid;
-  timer_.time(t_neighbours_, [&] {  // built after the last move (homogenise): current unless resumed
+  timer_.time(t_neighbours_, [&] {  // built after the last move: current unless resumed
     if (nb_.support().rows() != f.size()) nb_.refresh(s_);
   });
   timer_.time(t_surface_, [&] { report.surface_particles = detect_surface(s_, nb_); });
@@ -145,13 +143,11 @@ StepReport Solver::step(double t_stop) {
   run_stage(t_accelerate_, kAccelerate);
   timer_.time(t_timestep_, [&] { s_.dt = choose_dt(t_stop); });
   const double dt = s_.dt;
-  timer_.time(t_predict_, [&] { predict(dt); });
-  run_stage(t_emit_, kEmit);  // at the predicted positions: the one neighbour build below includes the new rows
+  method_->advance(s_, nb_, dt, surface_pressure_);
+  run_stage(t_emit_, kEmit);  // at the new positions: the one neighbour build below includes the new rows
   timer_.time(t_neighbours_, [&] { nb_.refresh(s_); });
-  timer_.time(t_homogenise_, [&] { report.homogenise = homogeniser_.run(s_, nb_); });
-  if (velocity_from_displacement_) timer_.time(t_correct_, [&] { correct(dt); });
-  if (project_velocity_)  // the homogenisation left the lists and support pairs of these positions
-    timer_.time(t_project_, [&] { report.projection_products = homogeniser_.project_velocity(s_, nb_, dt); });
+  method_->correct(s_, nb_, dt);
+  report.method = method_->report();
   run_stage(t_finish_, kFinishVelocity);
   if (has_remove_) {
     keep_.assign(f.size(), 1);
@@ -159,34 +155,12 @@ StepReport Solver::step(double t_stop) {
     if (std::find(keep_.begin(), keep_.end(), 0) != keep_.end()) {
       f.compact(keep_);
       nb_.compact(keep_);  // the lists without the removed particles: still valid, no rebuild
+      method_->compact(keep_);
     }
   }
   s_.t += dt;
   ++s_.step;
   return report;
-}
-
-// v* = v + dt a, x* = x + dt v*; driven particles move with the velocity their owner set.
-void Solver::predict(double dt) {
-  auto& f = s_.fluid;
-  x_old_.resize(f.size());
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    x_old_[i] = f.x[i];
-    if (!f.driven[i]) f.v[i] += dt * f.a[i];
-    f.x[i] += dt * f.v[i];
-  }
-}
-
-// v = (x - x_old) / dt of every free particle that was there at predict(); driven ones keep the
-// velocity their owner set (emitted ones included).
-void Solver::correct(double dt) {
-  auto& f = s_.fluid;
-  const double inv_dt = 1.0 / dt;
-  const std::size_t moved = std::min(x_old_.size(), f.size());
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < moved; ++i)
-    if (!f.driven[i]) f.v[i] = inv_dt * s_.box.minimum_image(f.x[i] - x_old_[i]);
 }
 
 void Solver::save(Archive& ar) const {
@@ -210,6 +184,7 @@ void Solver::save(Archive& ar) const {
   ar.put_vec3s("solver/neighbours/reference_positions", nb_.reference_positions());
   ar.put_int("solver/neighbours/builds", nb_.builds());
   ar.put_reals("solver/stage_seconds", timer_.seconds());
+  method_->save(ar, "method/" + method_->name() + "/");
   for (const auto& e : effects_) e->save(ar, "effects/" + e->name() + "/");
 }
 
@@ -243,6 +218,7 @@ void Solver::load(const Archive& ar) {
   nb_.restore(s_, ar.vec3s("solver/neighbours/reference_positions"), ar.integer("solver/neighbours/builds"));
   nb_.update_support(s_);
   timer_.restore(ar.reals("solver/stage_seconds"));
+  method_->load(ar, "method/" + method_->name() + "/");
   for (auto& e : effects_) e->load(ar, "effects/" + e->name() + "/");
 }
 

@@ -1,21 +1,20 @@
-// The incompressible SPH step of the paper, as named stages:
-//   surface -> prepare -> accelerate -> timestep -> predict -> emit -> neighbours -> homogenise
-//   -> correct -> project_velocity -> finish_velocity -> remove
-// predict: v* = v + dt a, x* = x + dt v*;  homogenise: positions corrected until every
-// non-surface density is within the tolerance (paper §2.1);  correct: v = (x - x_old) / dt
-// (incompressibility.velocity_update = "displacement", the paper; "predicted" skips it: the
-// correction then only shifts the particles, and v is v* made divergence-free by project_velocity).
+// One time step as named stages (docs/method.md):
+//   surface -> prepare -> accelerate -> timestep -> [method: advance] -> emit -> neighbours
+//   -> [method: correct] -> finish_velocity -> remove
+// The pressure method (incompressibility.method, incompressibility/registry.hpp) moves the particles
+// to t + dt and makes the liquid incompressible; its own stages ("predict", "homogenise", ... or
+// "predict", "pressure_solve", ...) are entries of the timing report like the solver's.
 // The neighbour lists are built once per step, after the particles moved and the inflow added its
-// new ones; the homogenisation's corrections stay within their skin, so the same lists serve the
-// rest of the step and the next step's surface, prepare and accelerate (a rebuild happens only if
-// a correction moved a particle farther). Removal compacts the lists with the particles.
+// new ones; the corrections stay within their skin, so the same lists serve the rest of the step and
+// the next step's surface, prepare and accelerate (a rebuild happens only if a correction moved a
+// particle farther). Removal compacts the lists with the particles.
 #pragma once
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "solver/effects/effect.hpp"
-#include "solver/incompressibility/homogenise.hpp"
+#include "solver/incompressibility/pressure_method.hpp"
 #include "solver/core/neighbours.hpp"
 #include "solver/io/scene.hpp"
 #include "solver/stage_timer.hpp"
@@ -25,8 +24,7 @@
 namespace jetsph {
 
 struct StepReport {
-  HomogeniseResult homogenise;  // the position correction
-  int projection_products = 0;  // CG products of the velocity projection
+  MethodReport method;  // what the pressure method did
   std::size_t surface_particles = 0;
 };
 
@@ -41,6 +39,7 @@ class Solver {
   State& state() { return s_; }
   const State& state() const { return s_; }
   const std::vector<std::unique_ptr<Effect>>& effects() const { return effects_; }
+  const PressureMethod& method() const { return *method_; }
   const Neighbours& neighbours() const { return nb_; }
   const StageTimer& timer() const { return timer_; }
   TimeStepLimits limits() const;  // at the current state
@@ -65,26 +64,21 @@ class Solver {
 
  private:
   double choose_dt(double t_stop);
-  void predict(double dt);
-  void correct(double dt);
   void run_stage(std::size_t slot, unsigned stage);
 
   State s_;
   std::vector<std::unique_ptr<Effect>> effects_;
+  std::unique_ptr<PressureMethod> method_;
+  const std::vector<double>* surface_pressure_ = nullptr;  // an effect's, when the method imposes it
   Neighbours nb_;
-  Homogeniser homogeniser_;
   StageTimer timer_;
   double cfl_, max_travel_, max_dt_;
   double dt_fault_ = 1.0;  // JETSPH_FAULT=dt-times:F (fault.hpp), 1 in every normal run
-  bool project_velocity_;
-  bool velocity_from_displacement_;  // incompressibility.velocity_update = "displacement"
   bool has_remove_ = false;  // an effect deletes particles (it reads the connected sets)
   std::string binding_;
-  std::vector<Vec3> x_old_;
   std::vector<std::uint8_t> keep_;  // the remove stage's marks: 0 = delete
   std::vector<std::size_t> effect_slot_;
-  std::size_t t_emit_, t_neighbours_, t_surface_, t_prepare_, t_accelerate_, t_timestep_, t_predict_,
-      t_homogenise_, t_correct_, t_project_, t_finish_, t_remove_;
+  std::size_t t_emit_, t_neighbours_, t_surface_, t_prepare_, t_accelerate_, t_timestep_, t_finish_, t_remove_;
 };
 
 // State from a scene: kernel, mass, viscosity; particles from the kind.

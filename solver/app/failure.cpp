@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-#include "solver/incompressibility/homogenise.hpp"
+#include "solver/incompressibility/density.hpp"
 
 namespace jetsph {
 
@@ -49,10 +49,10 @@ std::size_t fastest(const State& s) {
   return best;
 }
 
-// The worst particle by the homogeniser's own constraint: where it is, and what it is, tells the cause.
+// The worst particle by the density constraint: where it is, and what it is, tells the cause.
 RunFailure unconverged_failure(const State& s, std::int64_t steps, double density_error) {
-  nlohmann::json d = at(s, fmt::format("homogenisation did not reach the tolerance within max_iterations for {} "
-                                       "consecutive steps", steps));
+  nlohmann::json d = at(s, fmt::format("the pressure method did not reach its tolerances for {} consecutive steps "
+                                       "(incompressibility.max_failed_steps)", steps));
   d["density_error"] = density_error;
   const auto& f = s.fluid;
   if (f.size() == 0) return {d};

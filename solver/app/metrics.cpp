@@ -41,9 +41,17 @@ nlohmann::json run_metrics(const Scene& scene, const Solver& solver, Kind& kind,
   nlohmann::json stages = nlohmann::json::object();
   for (const auto& [name, sec] : solver.timer().report()) stages[name] = sec;
   m["stage_seconds"] = stages;
+  m["pressure_method"] = solver.method().name();
   m["density_error_max"] = p.density_error_max;
+  m["divergence_error_max"] = p.divergence_error_max;
   const double steps = s.step > 0 ? static_cast<double>(s.step) : 1.0;
-  m["homogenise_iterations_mean"] = static_cast<double>(p.iterations) / steps;
+  m["pressure_iterations_mean"] = static_cast<double>(p.iterations) / steps;
+  m["pressure_products_mean"] = static_cast<double>(p.linear_iterations + p.projection_products) / steps;
+  m["position_corrections_mean"] = static_cast<double>(p.corrections) / steps;
+  m["pressure_unconverged_steps"] = p.unconverged_steps;
+  // The names of 0.12.0, kept for one version (docs/jetsph.md): the position corrections and their
+  // products, the other products, the unconverged steps.
+  m["homogenise_iterations_mean"] = static_cast<double>(p.corrections) / steps;
   m["homogenise_linear_iterations_mean"] = static_cast<double>(p.linear_iterations) / steps;
   m["projection_products_mean"] = static_cast<double>(p.projection_products) / steps;
   m["homogenise_unconverged_steps"] = p.unconverged_steps;

@@ -18,6 +18,8 @@ void Progress::save(Archive& ar) const {
                                static_cast<std::int64_t>(series_bytes)});
   ar.put_reals("run/reals", {density_error_max, wall_seconds, max_speed, ke_max});
   ar.put_int("run/projection_products", projection_products);
+  ar.put_int("run/corrections", corrections);
+  ar.put_real("run/divergence_error_max", divergence_error_max);
   ar.put_real("run/cpu_seconds", cpu_seconds);
   std::string names;
   std::vector<std::int64_t> counts;
@@ -40,6 +42,9 @@ void Progress::load(const Archive& ar) {
   max_speed = r.size() > 2 ? r[2] : 0.0;
   ke_max = r.size() > 3 ? r[3] : 0.0;
   projection_products = ar.has("run/projection_products") ? ar.integer("run/projection_products") : 0;
+  // Checkpoints of 0.12.0 and before: the position method, whose corrections are its iterations.
+  corrections = ar.has("run/corrections") ? ar.integer("run/corrections") : iterations;
+  divergence_error_max = ar.has("run/divergence_error_max") ? ar.real("run/divergence_error_max") : 0.0;
   cpu_seconds = ar.has("run/cpu_seconds") ? ar.real("run/cpu_seconds") : 0.0;
   binding.clear();
   if (!ar.has("run/dt_binding")) return;

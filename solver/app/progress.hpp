@@ -12,9 +12,11 @@ namespace jetsph {
 struct Progress {
   std::int64_t particle_steps = 0;
   double density_error_max = 0;
-  std::int64_t iterations = 0;
-  std::int64_t linear_iterations = 0;
-  std::int64_t projection_products = 0;  // CG products of the velocity projection
+  std::int64_t iterations = 0;           // the pressure method's iterations (MethodReport)
+  std::int64_t linear_iterations = 0;    // products of its position corrections
+  std::int64_t projection_products = 0;  // its other products (the rate projection, the pressure solve)
+  std::int64_t corrections = 0;          // position corrections
+  double divergence_error_max = 0;       // the pressure solve's largest residual, over the steps
   std::int64_t unconverged_steps = 0;
   std::int64_t consecutive_unconverged = 0;
   std::int64_t particles_max = 0;

@@ -130,7 +130,7 @@ class RunLoop {
         s_(u.solver->state()), threads_(threads), when_(u.scene, *u.kind) {
     p_.particles_max = p_.fluid_initial = static_cast<std::int64_t>(s_.fluid.size());
     if (when_.frame_interval > 0) frames_.emplace(o.out);
-    last_.homogenise.max_error = std::nan("");
+    last_.method.max_error = std::nan("");
   }
 
   int run();
@@ -177,8 +177,9 @@ class RunLoop {
 };
 
 int RunLoop::run() {
-  log_.line(fmt::format("jetsph {} | scene {} (kind {}, hash {}) | {} threads | {}", JETSPH_VERSION, o_.scene,
-                        scene_.kind(), scene_.hash(), threads_, instruction_set()));
+  log_.line(fmt::format("jetsph {} | scene {} (kind {}, hash {}) | {} threads | {} | pressure method {}",
+                        JETSPH_VERSION, o_.scene, scene_.kind(), scene_.hash(), threads_, instruction_set(),
+                        scene_.method()));
   log_.quiet("resolved scene:\n" + scene_.resolved_text());
   if (o_.resume && !resume()) return kBadInput;
   std::string effect_list;
@@ -305,7 +306,7 @@ int RunLoop::step_until_stopped() {
       s_.fluid.v[0] += Vec3(1000.0, 0.0, 0.0);  // JETSPH_FAULT=kick-after:K (fault.hpp)
     ++p_.binding[solver_.binding_limit()];
     const Health h = check_health(s_, when_.speed_limit, p_.consecutive_unconverged, when_.max_failed,
-                                  last_.homogenise.max_error);
+                                  last_.method.max_error);
     p_.max_speed = std::max(p_.max_speed, h.max_speed);
     double ke = 0;  // serial: the same sum for any thread count
     for (const auto& v : s_.fluid.v) ke += 0.5 * s_.m * v.squaredNorm();
@@ -326,18 +327,22 @@ int RunLoop::step_until_stopped() {
 void RunLoop::account(const StepReport& r) {
   p_.particle_steps += static_cast<std::int64_t>(s_.fluid.size());
   p_.particles_max = std::max<std::int64_t>(p_.particles_max, static_cast<std::int64_t>(s_.fluid.size()));
-  p_.iterations += r.homogenise.iterations;
-  p_.linear_iterations += r.homogenise.linear_iterations;
-  p_.projection_products += r.projection_products;
-  if (r.homogenise.converged) {
+  const MethodReport& m = r.method;
+  p_.iterations += m.iterations;
+  p_.linear_iterations += m.correction_products;
+  p_.projection_products += m.products - m.correction_products;
+  p_.corrections += m.corrections;
+  p_.divergence_error_max = std::max(p_.divergence_error_max, m.max_divergence);
+  if (m.converged) {
     p_.consecutive_unconverged = 0;
-    p_.density_error_max = std::max(p_.density_error_max, r.homogenise.max_error);
+    p_.density_error_max = std::max(p_.density_error_max, m.max_error);
     return;
   }
   ++p_.unconverged_steps;
   ++p_.consecutive_unconverged;
-  log_.quiet(fmt::format("warning: step {} t = {:.6g} s: homogenisation stopped at {} iterations with density error "
-                         "{:.3g} > tolerance", s_.step, s_.t, r.homogenise.iterations, r.homogenise.max_error));
+  log_.quiet(fmt::format("warning: step {} t = {:.6g} s: the {} method did not reach its tolerances: {} iterations, "
+                         "{} position corrections, density error {:.3g}, divergence {:.3g}", s_.step, s_.t,
+                         solver_.method().name(), m.iterations, m.corrections, m.max_error, m.max_divergence));
 }
 
 // One row of series.csv: the run's columns, then the kind's. Returns the largest speed.
@@ -347,8 +352,8 @@ double RunLoop::observe() {
     ke += 0.5 * s_.m * v.squaredNorm();
     vmax = std::max(vmax, v.norm());
   }
-  std::vector<double> row = {s_.t, static_cast<double>(s_.step), s_.dt, ke, vmax, last_.homogenise.max_error,
-                             static_cast<double>(last_.homogenise.iterations), static_cast<double>(s_.fluid.size()),
+  std::vector<double> row = {s_.t, static_cast<double>(s_.step), s_.dt, ke, vmax, last_.method.max_error,
+                             static_cast<double>(last_.method.iterations), static_cast<double>(s_.fluid.size()),
                              static_cast<double>(last_.surface_particles)};
   for (double x : kind_.observe(s_, solver_.effects(), solver_.neighbours())) row.push_back(x);
   series_->row(row);
@@ -357,8 +362,8 @@ double RunLoop::observe() {
 
 void RunLoop::report_progress(double vmax) {
   log_.quiet(fmt::format("t = {:.6g} s step {} dt = {:.3g} s ({}) iterations {} density error {:.3g} max speed {:.3g}",
-                         s_.t, s_.step, s_.dt, solver_.binding_limit(), last_.homogenise.iterations,
-                         last_.homogenise.max_error, vmax));
+                         s_.t, s_.step, s_.dt, solver_.binding_limit(), last_.method.iterations,
+                         last_.method.max_error, vmax));
   const auto now = std::chrono::steady_clock::now();
   if (!o_.echo || std::chrono::duration<double>(now - last_print_).count() <= 2.0) return;
   std::cout << fmt::format("  t = {:.4g} / {:.4g} s, step {}, dt {:.3g} s, {} particles, {:.0f} s wall\n", s_.t,
@@ -456,7 +461,7 @@ int RunLoop::finish(int exit_code) {
   log_.line(fmt::format("{} after {} steps, t = {:.6g} s, {:.2f} s wall, {:.3g} CPU s per simulated s, {:.3g} "
                         "particle-steps/s, mean iterations {:.2f}",
                         outcome, s_.step, s_.t, wall, m["cpu_seconds_per_simulated_second"].get<double>(),
-                        m["particle_steps_per_second"].get<double>(), m["homogenise_iterations_mean"].get<double>()));
+                        m["particle_steps_per_second"].get<double>(), m["pressure_iterations_mean"].get<double>()));
   log_.line("time per stage:" + report);
   if (failure_) {
     log_.line("failure: " + failure_->detail.dump());

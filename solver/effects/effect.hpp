@@ -49,6 +49,13 @@ class Effect {
   // keep has one entry per fluid particle, all 1: set 0 for those to delete.
   virtual void remove(const State&, const Neighbours&, std::vector<std::uint8_t>& /*keep*/) {}
 
+  // The pressure this effect gives the free surface (one value per fluid particle, this step's;
+  // the surface tension's Laplace pressure), or nullptr. A pressure method that imposes it as its
+  // boundary value calls impose_surface_pressure() at set-up: the effect must then not apply it as a
+  // force of its own.
+  virtual const std::vector<double>* surface_pressure() const { return nullptr; }
+  virtual void impose_surface_pressure() {}
+
   // True if the effect reads Neighbours::wall_fluid() (wall particles' fluid neighbours).
   virtual bool needs_wall_fluid_lists() const { return false; }
 

@@ -177,6 +177,7 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
     PL_[i] = gamma_ * sum / sumW;
     J_surface_[i] = std::min(sumJ / sumW, kMaxAreaRatio);
   }
+  if (imposed_) bodies_.find(s, nb);  // the filter's bodies (accelerate() finds them otherwise)
 }
 
 void SurfaceTension::accelerate(State& s, const Neighbours& nb) {

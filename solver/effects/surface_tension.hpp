@@ -28,7 +28,8 @@
 //     P_L,i = gamma (1/R1 + 1/R2)  (eq. 3), then averaged over neighbouring surface particles
 //     with weights W_ij, and so is the area ratio J = (1 + kappa_1 d0/2)(1 + kappa_2 d0/2) of the
 //     liquid surface to the centre surface (at most 2).
-//  4. Force: P_L is the pressure just inside the surface. psi (P_L averaged over the surface
+//  4. Force (incompressibility.method = "position"; the pressure method imposes P_L as its boundary
+//     value instead, surface_pressure()): P_L is the pressure just inside the surface. psi (P_L averaged over the surface
 //     particles in reach) extends it into the surface band and a = -J grad psi / rho0 (J averaged
 //     the same way); with the homogenisation holding pressure 0 on surface particles the total
 //     pressure takes the value P_L at the surface (see accelerate() for what else was measured and
@@ -61,7 +62,12 @@ class SurfaceTension final : public Effect {
   static std::vector<KeySpec> schema();
   static std::unique_ptr<Effect> make(const Scene& scene, const State& s);
   std::string name() const override { return "surface_tension"; }
-  unsigned stages() const override { return kPrepare | kAccelerate | (velocity_filter_.on() ? kFinishVelocity : 0u); }
+  unsigned stages() const override {
+    return kPrepare | (imposed_ ? 0u : kAccelerate) | (velocity_filter_.on() ? kFinishVelocity : 0u);
+  }
+  const std::vector<double>* surface_pressure() const override { return &PL_; }
+  // The method imposes P_L as the free surface's pressure (pressure_projection.hpp): no force here.
+  void impose_surface_pressure() override { imposed_ = true; }
   void prepare(State& s, const Neighbours& nb) override;
   void accelerate(State& s, const Neighbours& nb) override;
   void finish_velocity(State& s, const Neighbours& nb) override;
@@ -85,6 +91,7 @@ class SurfaceTension final : public Effect {
   std::vector<double> kappa_, area_ratio_, PL_, J_surface_, psi_, J_band_;
   std::vector<Vec3> a_capillary_;  // this step's capillary acceleration; then the filter's velocity change
   LiquidBodies bodies_;
+  bool imposed_ = false;
 
 };
 

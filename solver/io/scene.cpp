@@ -12,6 +12,7 @@
 
 #include "solver/effects/registry.hpp"
 #include "solver/errors.hpp"
+#include "solver/incompressibility/registry.hpp"
 #include "solver/kinds/registry.hpp"
 
 namespace jetsph {
@@ -181,18 +182,16 @@ const std::vector<KeySpec>& common_schema() {
       {"particles.perturbed_particles", Type::Integer, Value{std::int64_t{0}}, in_range(0, 2147483647),
        "with particles.perturbation_seed: how many initial fluid particles are displaced (drawn from the seed); "
        "0: every one"},
+      {"incompressibility.method", Type::String, Value{default_method()}, one_of(method_names()),
+       "how the liquid is kept incompressible: position (the paper's position correction, v from the corrected "
+       "displacement) or pressure (velocity from a pressure solve, drift corrected by a shift); each has keys of "
+       "its own (below)"},
       {"incompressibility.tolerance", Type::Real, Value{0.01}, in_range(0.0, 0.2, true),
        "largest allowed |rho - rho0|/rho0 of every non-surface particle (paper: 1 %)"},
       {"incompressibility.max_iterations", Type::Integer, Value{std::int64_t{100}},
        in_range(1, 100000), "position corrections per step before the step counts as unconverged"},
       {"incompressibility.max_failed_steps", Type::Integer, Value{std::int64_t{3}},
        in_range(1, 1000000), "consecutive unconverged steps that end the run (exit 3)"},
-      {"incompressibility.project_velocity", Type::Boolean, Value{true}, Check{},
-       "after the position correction, also remove the velocity's density rate (DFSPH)"},
-      {"incompressibility.velocity_update", Type::String, Value{std::string("displacement")},
-       one_of({"displacement", "predicted"}),
-       "displacement: v = (x_corrected - x_old) / dt (the paper); predicted: v keeps v + dt a and the position "
-       "correction only shifts particles (needs project_velocity, which then makes v divergence-free)"},
       {"time.cfl", Type::Real, Value{0.2}, in_range(0.0, 1.0, true),
        "dt <= cfl max(r_ij, d0) / |v_i - v_j| over neighbour pairs (and cfl sqrt(d0 / |a_i - a_j|))"},
       {"time.max_travel", Type::Real, Value{1.0}, in_range(0.0, 1.0, true),
@@ -248,6 +247,19 @@ Scene Scene::parse(const std::string& text, const std::string& name,
                                  name, kind, join_keys(kind_names())));
   s.kind_ = kind;
   for (const auto& spec : kind_schema(kind)) schema.push_back(spec);
+  // The pressure method decides which of the incompressibility keys exist.
+  s.method_ = default_method();
+  if (const auto* m = root.at_path("incompressibility.method").node()) {
+    const auto text = m->as_string();
+    if (!text)
+      throw InputError(fmt::format("{}: key 'incompressibility.method' = {}: must be a string, one of: {}", name,
+                                   node_text(*m), join_keys(method_names())));
+    s.method_ = text->get();
+    if (!is_known_method(s.method_))
+      throw InputError(fmt::format("{}: key 'incompressibility.method' = \"{}\": unknown pressure method; allowed: "
+                                   "one of: {}", name, s.method_, join_keys(method_names())));
+  }
+  for (const auto& spec : method_schema(s.method_)) schema.push_back(spec);
 
   // Effects: [effects.NAME] tables, each with its own keys.
   if (auto* eff = root.get("effects")) {
@@ -292,6 +304,12 @@ Scene Scene::parse(const std::string& text, const std::string& name,
       if (it == by_key.end()) {
         const std::string table = prefix;
         const auto& list = known[table];
+        for (const auto& other : method_names())
+          for (const auto& spec : method_schema(other))
+            if (spec.key == key && other != s.method_)
+              throw InputError(fmt::format("{}: key '{}' belongs to incompressibility.method = \"{}\"; this scene's "
+                                           "method is \"{}\"; known keys in [{}]: {}", name, key, other, s.method_,
+                                           table, join_keys(list)));
         throw InputError(fmt::format("{}: unknown key '{}' in [{}]; known keys: {}", name, key, table,
                                      list.empty() ? std::string("(none)") : join_keys(list)));
       }
@@ -309,8 +327,15 @@ Scene Scene::parse(const std::string& text, const std::string& name,
     }
   };
   walk(root, "");
+  const auto method_fallbacks = method_defaults(s.method_);
   for (const auto& spec : schema) {
     if (s.values_.count(spec.key)) continue;
+    const auto changed = std::find_if(method_fallbacks.begin(), method_fallbacks.end(),
+                                      [&](const auto& d) { return d.first == spec.key; });
+    if (changed != method_fallbacks.end()) {
+      s.values_[spec.key] = changed->second;
+      continue;
+    }
     if (!spec.fallback)
       throw InputError(fmt::format("{}: required key '{}' is missing ({}; {})", name, spec.key, spec.help,
                                    spec.check ? spec.check.allowed : type_name(spec.type)));

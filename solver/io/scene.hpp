@@ -53,6 +53,7 @@ class Scene {
 
   const std::string& file() const { return file_; }
   const std::string& kind() const { return kind_; }
+  const std::string& method() const { return method_; }  // incompressibility.method
   const std::vector<std::string>& effects() const { return effects_; }  // in the fixed build order
   bool has_effect(const std::string& name) const;
 
@@ -81,12 +82,14 @@ class Scene {
  private:
   std::string file_;
   std::string kind_;
+  std::string method_;
   std::vector<std::string> effects_;
   std::map<std::string, Value> values_;
   const Value& at(const std::string& key) const;
 };
 
-// The schema, table by table: the common tables, one table per kind, one per effect.
+// The schema, table by table: the common tables, one table per kind, one per pressure method, one
+// per effect.
 const std::vector<KeySpec>& common_schema();
 
 }  // namespace jetsph

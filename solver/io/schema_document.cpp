@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "solver/effects/registry.hpp"
+#include "solver/incompressibility/registry.hpp"
 #include "solver/kinds/registry.hpp"
 #include "solver/io/scene.hpp"
 
@@ -21,6 +22,15 @@ std::vector<Section> sections() {
   for (const auto& kind : kind_names())
     out.push_back({fmt::format("Kind `{}`", kind),
                    fmt::format("With `scene.kind = \"{}\"`; the `[{}]` table.", kind, kind), kind_schema(kind)});
+  for (const auto& method : method_names()) {
+    std::string intro = fmt::format("With `incompressibility.method = \"{}\"`{}", method,
+                                    method == default_method() ? " (the default)" : "");
+    const auto changed = method_defaults(method);
+    for (std::size_t k = 0; k < changed.size(); ++k)
+      intro += fmt::format("{} `{}` defaults to {}", k == 0 ? "; with it" : ",", changed[k].first,
+                           format_value(changed[k].second));
+    out.push_back({fmt::format("Pressure method `{}`", method), intro + ".", method_schema(method)});
+  }
   for (const auto& effect : effect_names()) {
     auto keys = effect_schema(effect);
     out.push_back({fmt::format("Effect `{}`", effect),

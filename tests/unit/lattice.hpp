@@ -2,7 +2,7 @@
 #pragma once
 #include <random>
 
-#include "solver/incompressibility/homogenise.hpp"
+#include "solver/incompressibility/density.hpp"
 #include "solver/core/state.hpp"
 
 namespace jetsph::test {

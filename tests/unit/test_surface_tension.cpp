@@ -9,7 +9,7 @@
 
 #include "solver/effects/surface_tension.hpp"
 #include "solver/effects/surface_velocity_filter.hpp"
-#include "solver/incompressibility/homogenise.hpp"
+#include "solver/incompressibility/density.hpp"
 #include "solver/kinds/column.hpp"
 #include "tests/unit/lattice.hpp"
 #include "solver/core/surface.hpp"

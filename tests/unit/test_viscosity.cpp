@@ -5,7 +5,7 @@
 #include <random>
 
 #include "solver/effects/viscosity.hpp"
-#include "solver/incompressibility/homogenise.hpp"
+#include "solver/incompressibility/density.hpp"
 #include "tests/unit/lattice.hpp"
 #include "solver/core/surface.hpp"
 

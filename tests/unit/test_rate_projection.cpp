@@ -1,4 +1,4 @@
-// The velocity projection (Homogeniser::project_velocity, DFSPH's divergence solve, Bender &
+// The rate projection of the position method (rate_projection.hpp, DFSPH's divergence solve, Bender &
 // Koschier 2015): it removes the compressive part of a velocity field and leaves a divergence-free
 // one alone. References: the solver's stopping rule dt max|D_i| <= tolerance / 10, with D_i the
 // kernel-corrected rate row; a rigid rotation (div v = 0, every row exactly zero) is kept; the
@@ -9,7 +9,7 @@
 
 #include "solver/core/kernel_correction.hpp"
 #include "solver/core/surface.hpp"
-#include "solver/incompressibility/homogenise.hpp"
+#include "solver/incompressibility/rate_projection.hpp"
 #include "tests/unit/lattice.hpp"
 
 using namespace jetsph;
@@ -54,7 +54,7 @@ Eigen::Matrix3d interior_velocity_gradient(const State& s, const Vec3& c) {
 
 }  // namespace
 
-TEST(VelocityProjection, RemovesACompressionAndKeepsARotation) {
+TEST(RateProjection, RemovesACompressionAndKeepsARotation) {
   State s = test::lattice(16, false);  // a free block: surface rows included
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
@@ -68,8 +68,8 @@ TEST(VelocityProjection, RemovesACompressionAndKeepsARotation) {
   }
   const double tolerance = 0.01, dt = 1e-3;
   ASSERT_GT(dt * max_rate(s, nb), tolerance);  // there is something to remove
-  Homogeniser h(tolerance, 100);
-  EXPECT_GT(h.project_velocity(s, nb, dt), 0);
+  RateProjection h(tolerance);
+  EXPECT_GT(h.run(s, nb, dt), 0);
   EXPECT_LE(dt * max_rate(s, nb), 0.1 * tolerance * (1 + 1e-6));  // the stopping rule, measured afresh
   // Inside, the expansion falls by an order of magnitude at least (the rows by 15 x: 15 1/s to
   // the rule's 1 1/s). The outer layer keeps about a quarter of its outward speed
@@ -80,7 +80,7 @@ TEST(VelocityProjection, RemovesACompressionAndKeepsARotation) {
   EXPECT_NEAR(spin(1, 0), omega.z(), 0.02 * omega.z()) << "the rotation is kept";
 }
 
-TEST(VelocityProjection, LeavesADivergenceFreeFieldUnchanged) {
+TEST(RateProjection, LeavesADivergenceFreeFieldUnchanged) {
   State s = test::lattice(10, false);
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
@@ -88,7 +88,7 @@ TEST(VelocityProjection, LeavesADivergenceFreeFieldUnchanged) {
   const Vec3 c = centroid(s), omega(1.0, -2.0, 3.0);
   for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.v[i] = Vec3(0.1, 0, 0) + omega.cross(s.fluid.x[i] - c);
   const auto before = s.fluid.v;
-  Homogeniser h(0.01, 100);
-  EXPECT_EQ(h.project_velocity(s, nb, 1e-3), 0) << "every corrected row of a rigid motion is zero";
+  RateProjection h(0.01);
+  EXPECT_EQ(h.run(s, nb, 1e-3), 0) << "every corrected row of a rigid motion is zero";
   for (std::size_t i = 0; i < s.fluid.size(); ++i) EXPECT_EQ(s.fluid.v[i], before[i]);
 }

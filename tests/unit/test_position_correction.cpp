@@ -1,8 +1,9 @@
-// Density homogenisation (paper §2.1): a perturbed lattice is driven inside the tolerance; a free
+// The position correction of the density homogenisation (paper §2.1, position_correction.hpp): a perturbed lattice is driven inside the tolerance; a free
 // block of liquid keeps its volume within 1 %; an unperturbed lattice is left untouched.
 #include <gtest/gtest.h>
 
-#include "solver/incompressibility/homogenise.hpp"
+#include "solver/incompressibility/density.hpp"
+#include "solver/incompressibility/position_correction.hpp"
 #include "tests/unit/lattice.hpp"
 #include "solver/core/surface.hpp"
 
@@ -20,7 +21,7 @@ double second_moment(const State& s) {
 }
 }  // namespace
 
-TEST(Homogenise, LatticeIsCalibratedToTheReferenceDensity) {
+TEST(PositionCorrection, LatticeIsCalibratedToTheReferenceDensity) {
   // The mass: a particle inside a full lattice has rho0, to double precision (the kernel sum taken
   // here in double from the distances). compute_density sums the support pairs' kernel values,
   // which are stored in single precision: it agrees to 1e-6 (60 terms of relative rounding 6e-8).
@@ -36,7 +37,7 @@ TEST(Homogenise, LatticeIsCalibratedToTheReferenceDensity) {
   EXPECT_LT(compute_density(s, nb), 1e-6);
 }
 
-TEST(Homogenise, PerturbedPeriodicLatticeReachesTheTolerance) {
+TEST(PositionCorrection, PerturbedPeriodicLatticeReachesTheTolerance) {
   for (double tolerance : {0.01, 0.001}) {
     State s = test::lattice(10, true, 0.1);
     Neighbours nb(s, kSkinRatio * s.d0);
@@ -44,7 +45,7 @@ TEST(Homogenise, PerturbedPeriodicLatticeReachesTheTolerance) {
     detect_surface(s, nb);
     const double before = compute_density(s, nb);
     ASSERT_GT(before, 0.05);  // the perturbation is real
-    Homogeniser h(tolerance, 200);
+    PositionCorrection h(tolerance, 200);
     const auto r = h.run(s, nb);
     EXPECT_TRUE(r.converged) << "tolerance " << tolerance << ": error " << r.max_error;
     EXPECT_LE(r.max_error, tolerance);
@@ -52,21 +53,21 @@ TEST(Homogenise, PerturbedPeriodicLatticeReachesTheTolerance) {
   }
 }
 
-TEST(Homogenise, FreeBlockKeepsItsVolume) {
+TEST(PositionCorrection, FreeBlockKeepsItsVolume) {
   State s = test::lattice(12, false);
   const double I0 = second_moment(s);
   State p = test::lattice(12, false, 0.15, 11);
   Neighbours nb(p, kSkinRatio * p.d0);
   nb.build(p);
   detect_surface(p, nb);
-  Homogeniser h(0.01, 200);
+  PositionCorrection h(0.01, 200);
   const auto r = h.run(p, nb);
   EXPECT_TRUE(r.converged) << r.max_error;
   const double volume_change = std::pow(second_moment(p) / I0, 1.5) - 1.0;
   EXPECT_LT(std::abs(volume_change), 0.01) << "relative volume change " << volume_change;
 }
 
-TEST(Homogenise, UnreachableToleranceIsReportedNotPassed) {
+TEST(PositionCorrection, UnreachableToleranceIsReportedNotPassed) {
   // Squeeze a periodic lattice and its box by 3 % along z: no rearrangement can restore the
   // density, so the solver must say it did not converge after the cap, not claim success.
   State s = test::lattice(10, true);
@@ -75,9 +76,9 @@ TEST(Homogenise, UnreachableToleranceIsReportedNotPassed) {
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
   detect_surface(s, nb);
-  Homogeniser h(0.01, 30);
+  PositionCorrection h(0.01, 30);
   const auto r = h.run(s, nb);
   EXPECT_FALSE(r.converged);
-  EXPECT_EQ(r.iterations, 30);
+  EXPECT_EQ(r.corrections, 30);
   EXPECT_GT(r.max_error, 0.01);
 }

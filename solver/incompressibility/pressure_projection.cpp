@@ -1,0 +1,147 @@
+#include "solver/incompressibility/pressure_projection.hpp"
+
+#include "solver/errors.hpp"
+#include "solver/incompressibility/surface_pressure.hpp"
+#include "solver/incompressibility/taylor_shift.hpp"
+
+namespace jetsph {
+
+PressureProjection::PressureProjection(const Settings& settings)
+    : settings_(settings), correction_(settings.density_tolerance, settings.max_corrections, true) {}
+
+std::vector<KeySpec> PressureProjection::schema() {
+  return {{"incompressibility.divergence_tolerance", Type::Real, Value{1e-4}, in_range(0.0, 0.1, true),
+           "largest |dt div v| the pressure solve leaves (a volume change per step, relative)"},
+          {"incompressibility.max_solver_iterations", Type::Integer, Value{std::int64_t{500}}, in_range(1, 100000),
+           "BiCGSTAB iterations per step before the step counts as unconverged"},
+          {"incompressibility.stabilisation", Type::Real, Value{1.0}, in_range(0.0, 100.0, true),
+           "alpha of the stabiliser that holds the pressure's particle-scale modes (Rhie & Chow)"},
+          {"incompressibility.surface_pressure_passes", Type::Integer, Value{std::int64_t{2}}, in_range(0, 8),
+           "averages of the free surface's boundary value over neighbouring surface particles"}};
+}
+
+// One principal plane pair: with two pairs, whose 45-degree planes read 65 % of a column's varicose
+// response, the coarse Rayleigh-Plateau column stalls in this method (R = 5 d0: -92 % against +6 % with
+// one pair, measured).
+std::vector<std::pair<std::string, Value>> PressureProjection::effect_defaults() {
+  return {{"effects.surface_tension.plane_pairs", Value{std::int64_t{1}}}};
+}
+
+std::unique_ptr<PressureMethod> PressureProjection::make(const Scene& scene, const State&) {
+  Settings c;
+  c.divergence_tolerance = scene.real("incompressibility.divergence_tolerance");
+  c.max_solver_iterations = static_cast<int>(scene.integer("incompressibility.max_solver_iterations"));
+  c.stabilisation = scene.real("incompressibility.stabilisation");
+  c.surface_pressure_passes = static_cast<int>(scene.integer("incompressibility.surface_pressure_passes"));
+  c.density_tolerance = scene.real("incompressibility.tolerance");
+  c.max_corrections = static_cast<int>(scene.integer("incompressibility.max_iterations"));
+  return std::make_unique<PressureProjection>(c);
+}
+
+void PressureProjection::attach(StageTimer& timer) {
+  timer_ = &timer;
+  t_predict_ = timer.slot("predict");
+  t_solve_ = timer.slot("pressure_solve");
+  t_project_ = timer.slot("project");
+  t_advect_ = timer.slot("advect");
+  t_drift_ = timer.slot("drift_correction");
+}
+
+void PressureProjection::advance(State& s, Neighbours& nb, double dt, const std::vector<double>* surface_pressure) {
+  auto& f = s.fluid;
+  const std::size_t n = f.size();
+  report_ = {};
+  timer_->time(t_predict_, [&] {
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i)
+      if (!f.driven[i]) f.v[i] += dt * f.a[i];
+  });
+  timer_->time(t_solve_, [&] { solve(s, nb, dt, surface_pressure); });
+  timer_->time(t_project_, [&] {
+    ops_.extrapolate(s, nb, psi_, psi_w_, true);
+    ops_.gradient(s, nb, psi_, psi_w_, g_);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i)
+      if (!f.driven[i]) f.v[i] -= g_[i];
+    surface_velocity_.extend(s, nb, ops_.correction());
+  });
+  timer_->time(t_advect_, [&] {
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) f.x[i] += dt * f.v[i];
+  });
+}
+
+// psi = psi_fixed (boundary values, extrapolation constants) + x (the rows' unknowns): the rows
+// solve A x = b, b = dt [D u0 - alpha S psi_fixed], u0 = v* - G psi_fixed.
+void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const std::vector<double>* surface_pressure) {
+  const auto& f = s.fluid;
+  const std::size_t n = f.size();
+  const double c = dt / s.rho0;
+  ops_.prepare(s, nb, dt, settings_.stabilisation);
+  p_.resize(n, 0.0);  // particles emitted since the last solve start from 0
+  surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes, boundary_,
+                            scratch_);
+  psi_.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) psi_[i] = c * boundary_[i];
+  ops_.extrapolate(s, nb, psi_, psi_w_, true);
+  ops_.gradient(s, nb, psi_, psi_w_, g_);
+  u_.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) u_[i] = f.driven[i] ? f.v[i] : Vec3(f.v[i] - g_[i]);
+  ops_.constraint(s, nb, u_, true, &psi_, &g_, &psi_w_, r_);
+  x_.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    r_[i] *= dt;                                 // b
+    x_[i] = ops_.row(i) ? c * p_[i] : 0.0;       // warm start: the last step's pressure
+  }
+  const LinearOperator A = [&](const std::vector<double>& x, std::vector<double>& y) { ops_.apply(s, nb, x, y); };
+  A(x_, scratch_);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) r_[i] -= scratch_[i];  // r = b - A x0
+  const KrylovResult k = krylov_.bicgstab(A, ops_.diagonal(), x_, r_, settings_.divergence_tolerance,
+                                          settings_.max_solver_iterations);
+  report_.iterations = k.iterations;
+  report_.products = k.products + 1;
+  report_.max_divergence = k.residual;
+  report_.converged = k.converged;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    psi_[i] += ops_.row(i) ? x_[i] : 0.0;
+    p_[i] = psi_[i] / c;
+  }
+}
+
+void PressureProjection::correct(State& s, Neighbours& nb, double) {
+  auto& f = s.fluid;
+  timer_->time(t_drift_, [&] {
+    x_before_ = f.x;
+    const PositionCorrectionResult r = correction_.run(s, nb);
+    report_.corrections = r.corrections;
+    report_.correction_products = r.products;
+    report_.products += r.products;
+    report_.max_error = r.max_error;
+    report_.converged = report_.converged && r.converged;
+    if (r.corrections == 0) return;
+    dx_.resize(f.size());
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < f.size(); ++i) dx_[i] = s.box.minimum_image(f.x[i] - x_before_[i]);
+    carry_velocity(s, nb, dx_, dv_);
+  });
+}
+
+void PressureProjection::compact(const std::vector<std::uint8_t>& keep) {
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < p_.size() && i < keep.size(); ++i)
+    if (keep[i]) p_[out++] = p_[i];
+  p_.resize(out);
+}
+
+void PressureProjection::save(Archive& ar, const std::string& prefix) const { ar.put_reals(prefix + "pressure", p_); }
+
+void PressureProjection::load(const Archive& ar, const std::string& prefix) {
+  p_ = ar.reals(prefix + "pressure");
+}
+
+}  // namespace jetsph

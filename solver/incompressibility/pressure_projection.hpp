@@ -1,0 +1,70 @@
+// incompressibility.method = "pressure": a projection method (Chorin 1968; in SPH Cummins & Rudman
+// 1999, Shao & Lo 2003) whose velocity comes from a converged pressure solve, and whose drift is
+// corrected by a shift that never becomes velocity.
+//   predict          v* = v + dt a                      (gravity, viscosity: the effects' accelerations)
+//   pressure_solve   D (v* - G psi) - alpha S psi = 0 on the free, non-surface particles, psi = dt p / rho0,
+//                    p = the free surface's boundary value on surface particles (surface_pressure.hpp:
+//                    the Laplace pressure, paper eq. 3; Fuerstenau et al. 2020, Nair & Poeschel 2018),
+//                    walls and driven particles by extrapolation (pressure_operators.hpp);
+//                    BiCGSTAB warm-started from the last step's pressure, to max |dt D v| <= divergence_tolerance
+//   project          v = v* - G psi; surface particles take the liquid beneath them (surface_velocity.hpp)
+//   advect           x += dt v
+//   (emit, neighbours)
+//   drift_correction the paper's position correction where a density passed the tolerance
+//                    (position_correction.hpp), along the free surface only (Lind et al. 2012), and the
+//                    velocity carried to the shifted positions (taylor_shift.hpp): zero for liquid at
+//                    rest on a relaxed lattice.
+// The velocity changes only by accelerations and the pressure gradient; no artificial sound speed, so
+// the time step is that of the flow (time_step.hpp) and of the effects.
+#pragma once
+#include <memory>
+
+#include "solver/incompressibility/krylov.hpp"
+#include "solver/incompressibility/position_correction.hpp"
+#include "solver/incompressibility/pressure_method.hpp"
+#include "solver/incompressibility/pressure_operators.hpp"
+#include "solver/incompressibility/surface_velocity.hpp"
+#include "solver/io/scene.hpp"
+
+namespace jetsph {
+
+class PressureProjection final : public PressureMethod {
+ public:
+  struct Settings {
+    double divergence_tolerance = 1e-4;  // max |dt D v| after the solve
+    int max_solver_iterations = 500;
+    double stabilisation = 1.0;          // alpha
+    int surface_pressure_passes = 2;
+    double density_tolerance = 0.01;     // of the drift correction
+    int max_corrections = 100;
+  };
+  explicit PressureProjection(const Settings& settings);
+  static std::vector<KeySpec> schema();
+  static std::vector<std::pair<std::string, Value>> effect_defaults();
+  static std::unique_ptr<PressureMethod> make(const Scene& scene, const State& s);
+  std::string name() const override { return "pressure"; }
+  void attach(StageTimer& timer) override;
+  void advance(State& s, Neighbours& nb, double dt, const std::vector<double>* surface_pressure) override;
+  void correct(State& s, Neighbours& nb, double dt) override;
+  bool imposes_surface_pressure() const override { return true; }
+  bool needs_wall_fluid_lists() const override { return true; }
+  void compact(const std::vector<std::uint8_t>& keep) override;
+  void save(Archive& ar, const std::string& prefix) const override;
+  void load(const Archive& ar, const std::string& prefix) override;
+  // The pressure of the last solve [Pa], per fluid particle (zero on particles emitted since).
+  const std::vector<double>& pressure() const { return p_; }
+
+ private:
+  void solve(State& s, const Neighbours& nb, double dt, const std::vector<double>* surface_pressure);
+  Settings settings_;
+  PressureOperators ops_;
+  Krylov krylov_;
+  SurfaceVelocity surface_velocity_;
+  PositionCorrection correction_;
+  std::vector<double> p_, boundary_, psi_, psi_w_, r_, x_, scratch_;
+  std::vector<Vec3> g_, u_, dx_, dv_, x_before_;
+  StageTimer* timer_ = nullptr;
+  std::size_t t_predict_ = 0, t_solve_ = 0, t_project_ = 0, t_advect_ = 0, t_drift_ = 0;
+};
+
+}  // namespace jetsph
