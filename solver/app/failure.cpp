@@ -50,9 +50,9 @@ std::size_t fastest(const State& s) {
 }
 
 // The worst particle by the density constraint: where it is, and what it is, tells the cause.
-RunFailure unconverged_failure(const State& s, std::int64_t steps, double density_error) {
-  nlohmann::json d = at(s, fmt::format("the pressure method did not reach its tolerances for {} consecutive steps "
-                                       "(incompressibility.max_failed_steps)", steps));
+RunFailure unconverged_failure(const State& s, std::int64_t steps, double density_error, const std::string& method) {
+  nlohmann::json d = at(s, fmt::format("the pressure method \"{}\" did not reach its tolerances for {} consecutive "
+                                       "steps (incompressibility.max_failed_steps)", method, steps));
   d["density_error"] = density_error;
   const auto& f = s.fluid;
   if (f.size() == 0) return {d};
@@ -74,7 +74,7 @@ RunFailure unconverged_failure(const State& s, std::int64_t steps, double densit
 RunFailure solver_failure(const State& s, const std::string& reason) { return {at(s, reason)}; }
 
 Health check_health(const State& s, double speed_limit, std::int64_t consecutive_unconverged, std::int64_t max_failed,
-                    double density_error) {
+                    double density_error, const std::string& method) {
   const Scan sc = scan(s);
   Health h{sc.vmax, std::nullopt};
   if (sc.non_finite < 0 && speed_limit > 0 && sc.vmax > speed_limit)
@@ -83,7 +83,7 @@ Health check_health(const State& s, double speed_limit, std::int64_t consecutive
   else if (sc.non_finite >= 0)
     h.failure = particle_failure(s, static_cast<std::size_t>(sc.non_finite), "non-finite position or velocity");
   else if (consecutive_unconverged >= max_failed)
-    h.failure = unconverged_failure(s, consecutive_unconverged, density_error);
+    h.failure = unconverged_failure(s, consecutive_unconverged, density_error, method);
   return h;
 }
 

@@ -19,12 +19,12 @@ RunFailure solver_failure(const State& s, const std::string& reason);
 
 // After a step: its largest speed, and a failure if a position or velocity is not finite, a
 // particle is beyond the speed limit, or `consecutive_unconverged` >= `max_failed` steps missed
-// the density tolerance.
+// the tolerances of the pressure method `method`.
 struct Health {
   double max_speed = 0;
   std::optional<RunFailure> failure;
 };
 Health check_health(const State& s, double speed_limit, std::int64_t consecutive_unconverged,
-                                       std::int64_t max_failed, double density_error);
+                    std::int64_t max_failed, double density_error, const std::string& method);
 
 }  // namespace jetsph

@@ -306,7 +306,7 @@ int RunLoop::step_until_stopped() {
       s_.fluid.v[0] += Vec3(1000.0, 0.0, 0.0);  // JETSPH_FAULT=kick-after:K (fault.hpp)
     ++p_.binding[solver_.binding_limit()];
     const Health h = check_health(s_, when_.speed_limit, p_.consecutive_unconverged, when_.max_failed,
-                                  last_.method.max_error);
+                                  last_.method.max_error, solver_.method().name());
     p_.max_speed = std::max(p_.max_speed, h.max_speed);
     double ke = 0;  // serial: the same sum for any thread count
     for (const auto& v : s_.fluid.v) ke += 0.5 * s_.m * v.squaredNorm();

@@ -88,7 +88,7 @@ TEST(Jetsweep, KillNineOfTheRunnerMidStudyThenRunAgain) {
 TEST(Jetsweep, ACrashingCaseIsRecordedAndRetriedUpToTheLimitTheRestCompletes) {
   const fs::path dir = fresh("crash"), out = dir / "out.txt";
   const fs::path study = dir / "crash.toml";
-  // One homogenisation sweep cannot hold a falling liquid within 0.1 %: exit 3 at step 3.
+  // One position-correction sweep cannot hold a falling liquid within 0.1 %: exit 3 at step 3.
   std::ofstream(study) << "[study]\nname = \"crash\"\nscene = \"" << kScenes << "/tank.toml\"\nmax_attempts = 2\n"
                        << "[set]\n\"scene.end_time\" = 0.02\n\"incompressibility.tolerance\" = 0.001\n"
                           "[axes]\n\"incompressibility.max_iterations\" = [100, 1, 50]\n";
@@ -98,7 +98,7 @@ TEST(Jetsweep, ACrashingCaseIsRecordedAndRetriedUpToTheLimitTheRestCompletes) {
   EXPECT_EQ(sql(db, "SELECT state, failures, attempts, exit_code FROM cases ORDER BY state"),
             "done|0|1|0\ndone|0|1|0\nfailed|2|2|3\n");
   const std::string error = sql(db, "SELECT error FROM cases WHERE state = 'failed'");
-  EXPECT_NE(error.find("homogenisation did not reach the tolerance"), std::string::npos) << error;
+  EXPECT_NE(error.find("the pressure method \"position\" did not reach its tolerances"), std::string::npos) << error;
   // No failures left to use: the next run runs nothing.
   EXPECT_EQ(sweep("run " + study.string() + results, out), 1);
   EXPECT_NE(slurp(out).find("0 to run"), std::string::npos) << slurp(out);
