@@ -6,7 +6,7 @@ add_library(jetsph_core STATIC
   incompressibility/density.cpp incompressibility/krylov.cpp incompressibility/constraint_jacobian.cpp
   incompressibility/position_correction.cpp incompressibility/rate_projection.cpp incompressibility/position_method.cpp
   incompressibility/pressure_operators.cpp incompressibility/surface_pressure.cpp incompressibility/surface_velocity.cpp
-  incompressibility/taylor_shift.cpp incompressibility/pressure_projection.cpp incompressibility/registry.cpp
+  incompressibility/taylor_shift.cpp incompressibility/particle_shifting.cpp incompressibility/pressure_projection.cpp incompressibility/registry.cpp
   solver.cpp time_step.cpp
   effects/registry.cpp effects/viscosity.cpp effects/surface_tension.cpp effects/surface_velocity_filter.cpp
   kinds/kind.cpp kinds/registry.cpp kinds/tank.cpp kinds/channel.cpp kinds/drop.cpp kinds/column.cpp

@@ -12,7 +12,7 @@ add_executable(unit_tests
   unit/test_kernel.cpp unit/test_neighbours.cpp unit/test_viscosity.cpp unit/test_position_correction.cpp
   unit/test_scene.cpp unit/test_surface_tension.cpp unit/test_column.cpp unit/test_jet.cpp
   unit/test_liquid_bodies.cpp unit/test_time_step.cpp unit/test_kernel_correction.cpp
-  unit/test_rate_projection.cpp unit/test_noise_floor.cpp unit/test_column_profile.cpp unit/test_sample_statistics.cpp)
+  unit/test_rate_projection.cpp unit/test_pressure_projection.cpp unit/test_noise_floor.cpp unit/test_column_profile.cpp unit/test_sample_statistics.cpp)
 target_link_libraries(unit_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
 
@@ -20,7 +20,12 @@ add_executable(physics_tests physics/test_tank.cpp physics/test_channel.cpp phys
   physics/test_column.cpp physics/test_jet.cpp)
 target_link_libraries(physics_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 target_compile_definitions(physics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
-gtest_discover_tests(physics_tests PROPERTIES LABELS physics TIMEOUT 900)
+# The tests that run once per pressure method: the default run holds the position method's; the
+# pressure method's are label "pressure", `ctest -L pressure` (docs/validation.md has their results).
+gtest_discover_tests(physics_tests TEST_FILTER "-*/pressure:ColumnPressureMethod.*" TEST_LIST physics_position
+  PROPERTIES LABELS physics TIMEOUT 900)
+gtest_discover_tests(physics_tests TEST_FILTER "*/pressure:ColumnPressureMethod.*" TEST_LIST physics_pressure
+  PROPERTIES LABELS "pressure;physics-pressure" TIMEOUT 900)
 
 add_executable(cli_tests cli/test_cli.cpp cli/test_checkpoint.cpp)
 target_link_libraries(cli_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
@@ -74,7 +79,10 @@ gtest_discover_tests(statistics_tests PROPERTIES LABELS statistics TIMEOUT 1800)
 add_executable(stability_tests stability/test_stability.cpp)
 target_link_libraries(stability_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 target_compile_definitions(stability_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
-gtest_discover_tests(stability_tests PROPERTIES LABELS stability TIMEOUT 900)
+gtest_discover_tests(stability_tests TEST_FILTER "-*/pressure:ColumnPressureMethod.*" TEST_LIST stability_position
+  PROPERTIES LABELS stability TIMEOUT 900)
+gtest_discover_tests(stability_tests TEST_FILTER "*/pressure" TEST_LIST stability_pressure
+  PROPERTIES LABELS "pressure;stability-pressure" TIMEOUT 900)
 
 # jetsweep on a real single-node SLURM (label "slurm", in the default run): the fixture starts
 # slurmctld, slurmd and munge on localhost (tests/slurm/start-slurm.sh, root; it installs the

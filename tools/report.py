@@ -324,10 +324,15 @@ def disturbance(out, jets):
 NUMERICS = ("incompressibility.tolerance", "time.cfl", "effects.surface_tension.capillary_factor")
 
 
+def pressure_method(c):
+    """incompressibility.method of a case ("position" where an older version did not record it)."""
+    return str(c["p"].get("incompressibility.method", "position")).strip("'\"")
+
+
 def method(c):
     """The method's options a case was run with: "paper", or the ones that differ from it."""
     p = c["p"]
-    parts = []
+    parts = [] if pressure_method(c) == "position" else [f"{pressure_method(c)} method"]
     if str(p.get("incompressibility.velocity_update", "displacement")).strip("'\"") != "displacement":
         parts.append("predicted v")
     pairs = num(p.get("effects.surface_tension.plane_pairs"))
@@ -428,18 +433,20 @@ def noise_rows(c):
         rows.append((name, value, ("<= " if upper else ">= ") + f"{limit:g}", met))
 
     if k == "drop" and num(p.get("drop.amplitude")) == 0:
-        row("spurious_speed_late", num(m.get("spurious_speed_late")), 0.05)
-        row("spurious_speed_rms_late", num(m.get("spurious_speed_rms_late")), 0.05)
+        row("spurious_speed_late", num(m.get("spurious_speed_late")), 0.01)
+        row("spurious_speed_rms_late", num(m.get("spurious_speed_rms_late")), 0.01)
         err = num(m.get("laplace_pressure_error_end"))
-        row("|laplace_pressure_error_end|", abs(err) if err is not None else None, 0.05)
+        row("|laplace_pressure_error_end|", abs(err) if err is not None else None, 0.03)
         rows.append(("curvature_error_rms", num(m.get("curvature_error_rms")), "", None))
     elif k == "drop":
         per, ref = num(m.get("oscillation_period")), num(m.get("rayleigh_period"))
         row("|period / Rayleigh - 1|", abs(per / ref - 1) if per and ref else None, 0.03)
         dec, lamb = num(m.get("amplitude_decay_rate")), num(m.get("lamb_decay_rate"))
         row("|decay / Lamb - 1|", abs(dec / lamb - 1) if dec and lamb else None, 0.3)
-    elif k == "tank":
-        row("residual_speed_late", num(m.get("residual_speed_late")), 0.1)
+    elif k == "tank":  # with dt capped (time.max_dt), within 2 x the target
+        capped = num(p.get("time.max_dt")) not in (None, 1.0)  # 1 s: the schema's default, no cap
+        row("residual_speed_late" + (" (dt capped)" if capped else ""), num(m.get("residual_speed_late")),
+            0.2 if capped else 0.1)
         settle = num(m.get("surface_settling"))
         row("|surface_settling|", abs(settle) if settle is not None else None, 0.1)
     elif k == "column" and num(p.get("column.amplitude")) == 0:
@@ -466,16 +473,21 @@ def noise_floor(out, cs):
         d0 = num(p.get("particles.diameter"))
         size = num(p.get("drop.radius") or p.get("column.radius") or p.get("tank.height"))
         for name, value, target, met in noise_rows(c):
-            rows.append([k, round(size / d0, 2) if size and d0 else None, num(p.get("incompressibility.tolerance")),
-                         name, value, target, "" if met is None else ("yes" if met else "no"),
-                         num(c["m"].get("wall_seconds")), c["id"]])
+            rows.append([pressure_method(c), k, round(size / d0, 2) if size and d0 else None,
+                         num(p.get("incompressibility.tolerance")), name, value, target,
+                         "" if met is None else ("yes" if met else "no"), num(c["m"].get("wall_seconds")), c["id"]])
+    rows.sort(key=lambda r: (r[0] != "position", r[0]))  # stable: each method's cases in the study's order
     write_csv(os.path.join(out, "noise-floor.csv"),
-              ["scene", "size_in_d0", "tolerance", "metric", "value", "target", "met", "wall_seconds", "case"], rows)
-    print(f"{'scene':8} {'size/d0':>7} {'tol':>6}  {'metric':34} {'value':>9}  {'target':>8}  met")
+              ["method", "scene", "size_in_d0", "tolerance", "metric", "value", "target", "met", "wall_seconds",
+               "case"], rows)
+    print(f"{'method':8} {'scene':8} {'size/d0':>7} {'tol':>6}  {'metric':34} {'value':>9}  {'target':>8}  met")
     for r in rows:
-        value = f"{r[4]:.4g}" if r[4] is not None else "-"
-        print(f"{r[0]:8} {r[1] if r[1] is not None else '':>7} {r[2] if r[2] is not None else '':>6}  {r[3]:34} "
-              f"{value:>9}  {r[5]:>8}  {r[6]}")
+        value = f"{r[5]:.4g}" if r[5] is not None else "-"
+        print(f"{r[0]:8} {r[1]:8} {r[2] if r[2] is not None else '':>7} {r[3] if r[3] is not None else '':>6}  "
+              f"{r[4]:34} {value:>9}  {r[6]:>8}  {r[7]}")
+    for name in sorted({r[0] for r in rows}, key=lambda n: (n != "position", n)):
+        mine = [r for r in rows if r[0] == name and r[7]]
+        print(f"{name}: {sum(r[7] == 'yes' for r in mine)} of {len(mine)} targets met")
 
 
 def is_noise_case(c):

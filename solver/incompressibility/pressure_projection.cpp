@@ -1,6 +1,9 @@
 #include "solver/incompressibility/pressure_projection.hpp"
 
 #include "solver/errors.hpp"
+#include <Eigen/LU>
+#include "solver/core/support_pairs.hpp"
+#include "solver/incompressibility/particle_shifting.hpp"
 #include "solver/incompressibility/surface_pressure.hpp"
 #include "solver/incompressibility/taylor_shift.hpp"
 
@@ -17,14 +20,20 @@ std::vector<KeySpec> PressureProjection::schema() {
           {"incompressibility.stabilisation", Type::Real, Value{1.0}, in_range(0.0, 100.0, true),
            "alpha of the stabiliser that holds the pressure's particle-scale modes (Rhie & Chow)"},
           {"incompressibility.surface_pressure_passes", Type::Integer, Value{std::int64_t{2}}, in_range(0, 8),
-           "averages of the free surface's boundary value over neighbouring surface particles"}};
+           "averages of the free surface's boundary value over neighbouring surface particles"},
+          {"incompressibility.shifting", Type::Real, Value{1.0}, in_range(0.0, 10.0),
+           "A of the particle shift towards an even arrangement, -A h U dt sum (...) grad W (delta+-SPH; 0: off)"}};
 }
 
 // One principal plane pair: with two pairs, whose 45-degree planes read 65 % of a column's varicose
 // response, the coarse Rayleigh-Plateau column stalls in this method (R = 5 d0: -92 % against +6 % with
-// one pair, measured).
+// one pair, measured). The capillary time-step factor 0.3: the Laplace pressure is imposed explicitly,
+// so the step must resolve the particle-scale capillary wave, dt <= 0.25 sqrt(rho h^3 / (2 pi gamma))
+// (Morris 2000), 0.37 sqrt(rho d0^3 / (2 pi gamma)) at h = 1.3 d0 (the sharp cube diverges at 0.5,
+// measured; the position method's displacement update damps it).
 std::vector<std::pair<std::string, Value>> PressureProjection::effect_defaults() {
-  return {{"effects.surface_tension.plane_pairs", Value{std::int64_t{1}}}};
+  return {{"effects.surface_tension.plane_pairs", Value{std::int64_t{1}}},
+          {"effects.surface_tension.capillary_factor", Value{0.3}}};
 }
 
 std::unique_ptr<PressureMethod> PressureProjection::make(const Scene& scene, const State&) {
@@ -35,6 +44,7 @@ std::unique_ptr<PressureMethod> PressureProjection::make(const Scene& scene, con
   c.surface_pressure_passes = static_cast<int>(scene.integer("incompressibility.surface_pressure_passes"));
   c.density_tolerance = scene.real("incompressibility.tolerance");
   c.max_corrections = static_cast<int>(scene.integer("incompressibility.max_iterations"));
+  c.shifting = scene.real("incompressibility.shifting");
   return std::make_unique<PressureProjection>(c);
 }
 
@@ -63,7 +73,7 @@ void PressureProjection::advance(State& s, Neighbours& nb, double dt, const std:
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i)
       if (!f.driven[i]) f.v[i] -= g_[i];
-    surface_velocity_.extend(s, nb, ops_.correction());
+    surface_velocity_.extend(s, nb);
   });
   timer_->time(t_advect_, [&] {
 #pragma omp parallel for schedule(static)
@@ -113,9 +123,15 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   }
 }
 
-void PressureProjection::correct(State& s, Neighbours& nb, double) {
+void PressureProjection::correct(State& s, Neighbours& nb, double dt) {
   auto& f = s.fluid;
   timer_->time(t_drift_, [&] {
+    if (settings_.shifting > 0) {  // the arrangement evened out, then the densities held
+      particle_shift(s, nb, dt, settings_.shifting, dx_);
+      for (std::size_t i = 0; i < f.size(); ++i) f.x[i] += dx_[i];
+      nb.refresh(s);
+      carry_velocity(s, nb, dx_, dv_);
+    }
     x_before_ = f.x;
     const PositionCorrectionResult r = correction_.run(s, nb);
     report_.corrections = r.corrections;

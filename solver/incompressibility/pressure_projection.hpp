@@ -37,6 +37,7 @@ class PressureProjection final : public PressureMethod {
     int surface_pressure_passes = 2;
     double density_tolerance = 0.01;     // of the drift correction
     int max_corrections = 100;
+    double shifting = 0.0;               // particle_shifting.hpp's A
   };
   explicit PressureProjection(const Settings& settings);
   static std::vector<KeySpec> schema();

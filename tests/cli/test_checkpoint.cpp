@@ -72,6 +72,14 @@ TEST(Checkpoint, ResumeIsBitIdenticalForEveryKind) {
       // A relaxation before t = 0 happens once, in the first segment; the resumed one starts from the checkpoint.
       {"tank-relaxed", "tank.toml", "--set scene.relaxation_time=0.01", 20},
       {"drop-relaxed", "drop.toml", "--set scene.relaxation_time=0.001 --set drop.amplitude=0", 15},
+      // The pressure method's state (its pressure, the solve's warm start) goes through the checkpoint:
+      // every kind with it, the jet's emitted and removed particles included.
+      {"tank-pressure", "tank.toml", "--set incompressibility.method=pressure", 20},
+      {"channel-pressure", "channel.toml", "--set incompressibility.method=pressure", 20},
+      {"drop-pressure", "drop.toml", "--set incompressibility.method=pressure", 15},
+      {"column-pressure", "column.toml", "--set incompressibility.method=pressure", 10},
+      {"jet-pressure", "jet-steady-coarse.toml", "--set incompressibility.method=pressure", 60},
+      {"collision-pressure", "collision.toml", "--set incompressibility.method=pressure", 20},
   };
   for (const auto& c : cases) {
     const std::string scene = kScenes + "/" + c.scene + " --quiet --set output.observe_interval=0 " + c.set;

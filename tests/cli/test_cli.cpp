@@ -42,8 +42,19 @@ TEST(Cli, BadInputExitsTwoNamingTheKeyAndWritesOnlyTheLog) {
       {"release-beyond-the-nozzle", slurp(JETSPH_SCENES "/jet-steady-coarse.toml"), "--set jet.release_depth=0.01",
        "must leave at least two particle layers of driven liquid"},
       {"predicted-without-projection", base,
-       "--set incompressibility.velocity_update=predicted --set incompressibility.project_velocity=false",
+       "--set incompressibility.method=position --set incompressibility.velocity_update=predicted "
+       "--set incompressibility.project_velocity=false",
        "needs incompressibility.project_velocity = true"},
+      {"method-unknown", base, "--set incompressibility.method=magic",
+       "'incompressibility.method' = \"magic\": unknown pressure method; allowed: one of: position, pressure"},
+      {"position-key-with-pressure", base,
+       "--set incompressibility.method=pressure --set incompressibility.velocity_update=predicted",
+       "key 'incompressibility.velocity_update' belongs to incompressibility.method = \"position\""},
+      {"pressure-key-with-position", base,
+       "--set incompressibility.method=position --set incompressibility.divergence_tolerance=1e-5",
+       "key 'incompressibility.divergence_tolerance' belongs to incompressibility.method = \"pressure\""},
+      {"divergence-tolerance-zero", base, "--set incompressibility.method=pressure --set incompressibility.divergence_tolerance=0",
+       "'incompressibility.divergence_tolerance' = 0.0: must be a number in (0, 0.1]"},
   };
   for (const auto& c : cases) {
     const fs::path scene = write_scene(c.name, c.scene);
@@ -105,6 +116,23 @@ TEST(Cli, RerunsAreBitIdenticalAndIndependentOfThreads) {
   EXPECT_NE(ma["state_checksum"], metrics(d)["state_checksum"]);
 }
 
+// The pressure method on a drop (surface tension: boundary values, surface velocities, shifting) and on a
+// jet (walls, driven liquid, emission): the same bits twice and for 1 and 2 threads (its reductions sum
+// over fixed blocks).
+TEST(Cli, PressureMethodRerunsAreBitIdenticalAndIndependentOfThreads) {
+  for (const std::string scene : {std::string(JETSPH_SCENES "/drop.toml"), std::string(JETSPH_SCENES "/jet-steady-coarse.toml")}) {
+    const std::string args = " --quiet --max-steps 25 --set incompressibility.method=pressure";
+    const fs::path a = fresh("pdet-a"), b = fresh("pdet-b"), c = fresh("pdet-c");
+    ASSERT_EQ(run("run " + scene + " --out " + a.string() + " --threads 2" + args), 4) << scene;
+    ASSERT_EQ(run("run " + scene + " --out " + b.string() + " --threads 2" + args), 4) << scene;
+    ASSERT_EQ(run("run " + scene + " --out " + c.string() + " --threads 1" + args), 4) << scene;
+    EXPECT_EQ(metrics(a)["pressure_method"], "pressure");
+    EXPECT_EQ(metrics(a)["state_checksum"], metrics(b)["state_checksum"]) << scene;
+    EXPECT_EQ(metrics(a)["state_checksum"], metrics(c)["state_checksum"]) << scene;
+    EXPECT_EQ(slurp(a / "series.csv"), slurp(c / "series.csv")) << scene;
+  }
+}
+
 TEST(Cli, MaxStepsStopsEarlyWithACheckpointAndExitsFour) {
   const fs::path out = fresh("max-steps");
   ASSERT_EQ(run("run " + kTank + " --out " + out.string() + " --max-steps 7 --quiet"), 4);
@@ -126,4 +154,12 @@ TEST(Cli, NonConvergenceIsANumericalFailure) {
   EXPECT_EQ(m["stop_reason"], "numerical_failure");
   EXPECT_TRUE(m["failure"].contains("step"));
   EXPECT_NE(slurp(out / "log.txt").find("NUMERICAL FAILURE"), std::string::npos);
+  // The pressure method: one BiCGSTAB iteration cannot reach 1e-9 in a falling tank.
+  const fs::path p = fresh("diverge-pressure");
+  EXPECT_EQ(run("run " + kTank + " --out " + p.string() +
+                " --set incompressibility.method=pressure --set incompressibility.max_solver_iterations=1"
+                " --set incompressibility.divergence_tolerance=1e-9 --quiet"),
+            3);
+  EXPECT_EQ(metrics(p)["stop_reason"], "numerical_failure");
+  EXPECT_NE(metrics(p)["failure"]["reason"].get<std::string>().find("did not reach its tolerances"), std::string::npos);
 }

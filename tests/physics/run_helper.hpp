@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "solver/app/run.hpp"
 
 namespace jetsph::test {
@@ -46,4 +48,25 @@ inline std::map<std::string, std::vector<double>> read_series(const std::string&
   return series;
 }
 
+// Physics and stability tests run once per pressure method, with the same references and tolerances:
+// a suite derives its fixture from BothMethods, writes TEST_P, and instantiates with
+// JETSPH_FOR_BOTH_METHODS(Suite); the method is appended to the overrides and to the run's name.
+class BothMethods : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::string method() const { return GetParam(); }
+  nlohmann::json run(const std::string& scene, const std::string& name, std::vector<std::string> overrides,
+                     int* exit_code = nullptr) const {
+    overrides.push_back("incompressibility.method=" + method());
+    return run_and_read(scene, name + "-" + method(), overrides, exit_code);
+  }
+  std::map<std::string, std::vector<double>> series(const std::string& name) const {
+    return read_series(name + "-" + method());
+  }
+};
+
+inline std::string method_label(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
+
 }  // namespace jetsph::test
+
+#define JETSPH_FOR_BOTH_METHODS(Suite) \
+  INSTANTIATE_TEST_SUITE_P(Method, Suite, ::testing::Values("position", "pressure"), jetsph::test::method_label)

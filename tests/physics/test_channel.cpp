@@ -5,8 +5,11 @@
 
 #include "tests/physics/run_helper.hpp"
 
-TEST(Channel, SteadyProfileMatchesPoiseuille) {
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/channel.toml", "channel", {});
+class Channel : public jetsph::test::BothMethods {};
+JETSPH_FOR_BOTH_METHODS(Channel);
+
+TEST_P(Channel, SteadyProfileMatchesPoiseuille) {
+  const auto m = run(JETSPH_SCENES "/channel.toml", "channel", {});
   ASSERT_EQ(m["stop_reason"], "end_time");
   const double err = m["velocity_profile_error"];
   EXPECT_LT(err, 0.03) << "relative L2 error against Poiseuille";

@@ -26,9 +26,12 @@
 
 #include "tests/physics/run_helper.hpp"
 
-TEST(Column, GrowthRateAtXEqualsPoint45) {
+class Column : public jetsph::test::BothMethods {};
+JETSPH_FOR_BOTH_METHODS(Column);
+
+TEST_P(Column, GrowthRateAtXEqualsPoint45) {
   int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/column.toml", "column-045",
+  const auto m = run(JETSPH_SCENES "/column.toml", "column-045",
                                             {"column.wavenumber=0.45", "scene.end_time=0.065"}, &code);
   ASSERT_EQ(code, 0);
   const double reference = m["growth_rate_reference"].get<double>();
@@ -36,9 +39,9 @@ TEST(Column, GrowthRateAtXEqualsPoint45) {
   EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.10 * reference);
 }
 
-TEST(Column, FastestModeGrowsAndBreaksIntoDrops) {
+TEST_P(Column, FastestModeGrowsAndBreaksIntoDrops) {
   int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/column.toml", "column-0697",
+  const auto m = run(JETSPH_SCENES "/column.toml", "column-0697",
                                             {"column.amplitude=0.05", "scene.end_time=0.07"}, &code);
   ASSERT_EQ(code, 0);
   const double reference = m["growth_rate_reference"].get<double>();
@@ -48,9 +51,9 @@ TEST(Column, FastestModeGrowsAndBreaksIntoDrops) {
   EXPECT_GE(m["drop_count"].get<int>(), 2);
 }
 
-TEST(Column, SinuousModeOscillatesAtRayleighsFrequency) {
+TEST_P(Column, SinuousModeOscillatesAtRayleighsFrequency) {
   int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/column.toml", "column-sinuous",
+  const auto m = run(JETSPH_SCENES "/column.toml", "column-sinuous",
                                             {"column.azimuthal_mode=1", "column.wavenumber=1.2", "column.amplitude=0.1",
                                              "scene.end_time=0.06"},
                                             &code);
@@ -71,13 +74,30 @@ TEST(Column, SinuousModeOscillatesAtRayleighsFrequency) {
 // (50.4 1/s at the x = 0.6981 used). Tolerance: 10 % at the tolerances 0.5 % and 2 % (the
 // quiet-method target; measured 0.11.0: +3.3 % and +6.4 %; with the paper's defaults -64 % and
 // -51 %, results/noise-floor/).
-TEST(Column, CoarseColumnGrowsAtRayleighsRateWithTheQuietOptions) {
+TEST(ColumnPositionMethod, CoarseColumnGrowsAtRayleighsRateWithTheQuietOptions) {
   for (const char* tolerance : {"0.005", "0.02"}) {
     int code = -1;
     const auto m = jetsph::test::run_and_read(
         JETSPH_SCENES "/column.toml", std::string("column-coarse-") + tolerance,
         {"particles.diameter=0.3e-3", "scene.end_time=0.07", std::string("incompressibility.tolerance=") + tolerance,
-         "effects.surface_tension.plane_pairs=1", "incompressibility.velocity_update=predicted"},
+         "incompressibility.method=position", "effects.surface_tension.plane_pairs=1",
+         "incompressibility.velocity_update=predicted"},
+        &code);
+    ASSERT_EQ(code, 0);
+    const double reference = m["growth_rate_reference"].get<double>();
+    EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.10 * reference) << "tolerance " << tolerance;
+  }
+}
+
+// The same coarse column with the pressure method's defaults (pressure_projection.hpp), no option:
+// Rayleigh's rate within the same 10 % at both tolerances (measured: +6.3 % at 1 %).
+TEST(ColumnPressureMethod, CoarseColumnGrowsAtRayleighsRateWithItsDefaults) {
+  for (const char* tolerance : {"0.005", "0.02"}) {
+    int code = -1;
+    const auto m = jetsph::test::run_and_read(
+        JETSPH_SCENES "/column.toml", std::string("column-coarse-pressure-") + tolerance,
+        {"particles.diameter=0.3e-3", "scene.end_time=0.07", std::string("incompressibility.tolerance=") + tolerance,
+         "incompressibility.method=pressure"},
         &code);
     ASSERT_EQ(code, 0);
     const double reference = m["growth_rate_reference"].get<double>();

@@ -13,11 +13,14 @@
 
 #include "tests/physics/run_helper.hpp"
 
-TEST(Drop, StaticDropKeepsItsVolumeAndStaysAtRestForFiveCapillaryTimes) {
+class Drop : public jetsph::test::BothMethods {};
+JETSPH_FOR_BOTH_METHODS(Drop);
+
+TEST_P(Drop, StaticDropKeepsItsVolumeAndStaysAtRestForFiveCapillaryTimes) {
   const double gamma = 0.0728, rho = 999.4, R = 1e-3;
   const double u_c = std::sqrt(gamma / (rho * R)), t_c = std::sqrt(rho * R * R * R / gamma);
   int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/drop.toml", "static-drop",
+  const auto m = run(JETSPH_SCENES "/drop.toml", "static-drop",
                                             {"drop.amplitude=0", "scene.end_time=" + std::to_string(5 * t_c)}, &code);
   ASSERT_EQ(code, 0);
   EXPECT_LT(m["max_spurious_speed"].get<double>(), 0.25 * u_c);
@@ -35,9 +38,9 @@ TEST(Drop, StaticDropKeepsItsVolumeAndStaysAtRestForFiveCapillaryTimes) {
 // per period: see surface_velocity_filter.hpp. At 1,450 particles the extent carries a lattice
 // drift of a few per cent of the amplitude, which the three-period fit reads as decay or growth),
 // volume within 1 % (measured 0.6.0: +0.76 %).
-TEST(Drop, Mode2OscillatesAtRayleighsPeriod) {
+TEST_P(Drop, Mode2OscillatesAtRayleighsPeriod) {
   int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/drop.toml", "mode2-drop",
+  const auto m = run(JETSPH_SCENES "/drop.toml", "mode2-drop",
                                             {"particles.diameter=0.142857e-3", "scene.end_time=0.025"}, &code);
   ASSERT_EQ(code, 0);
   ASSERT_TRUE(m.contains("oscillation_period"));
@@ -61,15 +64,15 @@ TEST(Drop, Mode2OscillatesAtRayleighsPeriod) {
 // (Until 0.5.0 the end speed was bounded by 0.067 m/s instead; that bound held only because the
 // linear surface filter damped the ringing: with 0.6.0 the end speed is 0.21 m/s, the l = 4 ringing
 // that water's viscosity leaves.)
-TEST(Drop, SharpCorneredCubeRelaxesTowardsASphere) {
+TEST_P(Drop, SharpCorneredCubeRelaxesTowardsASphere) {
   int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/drop.toml", "cube-drop",
+  const auto m = run(JETSPH_SCENES "/drop.toml", "cube-drop",
                                             {"drop.shape=\"cube\"", "drop.amplitude=0", "scene.end_time=0.012"}, &code);
   ASSERT_EQ(code, 0);
   EXPECT_GT(m["reach_start"].get<double>(), 1.25);
-  const auto series = jetsph::test::read_series("cube-drop");
-  const auto& t = series.at("t");
-  const auto& reach = series.at("reach");
+  const auto rows = series("cube-drop");
+  const auto& t = rows.at("t");
+  const auto& reach = rows.at("reach");
   double early = 0, late = 0;
   for (std::size_t r = 0; r < t.size(); ++r) {
     if (t[r] >= 0.002 && t[r] <= 0.006) early = std::max(early, reach[r]);
@@ -77,7 +80,7 @@ TEST(Drop, SharpCorneredCubeRelaxesTowardsASphere) {
   }
   EXPECT_LT(late, 1.25);
   EXPECT_LT(late, early) << "the swing decays";
-  const auto& ke = series.at("kinetic_energy");
+  const auto& ke = rows.at("kinetic_energy");
   const double ke_peak = *std::max_element(ke.begin(), ke.end());
   EXPECT_LT(ke_peak, m["excess_surface_energy"].get<double>()) << "no more energy than the corners release";
   EXPECT_LT(ke.back(), 0.25 * ke_peak) << "the motion settles";

@@ -9,10 +9,13 @@
 
 #include "tests/physics/run_helper.hpp"
 
-TEST(Jet, ShortCoarseJetInjectsItsVolume) {
+class Jet : public jetsph::test::BothMethods {};
+JETSPH_FOR_BOTH_METHODS(Jet);
+
+TEST_P(Jet, ShortCoarseJetInjectsItsVolume) {
   for (const char* amplitude : {"jet.pulsation_amplitude=0", "jet.pulsation_amplitude=0.1"}) {
     int code = -1;
-    const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-short",
+    const auto m = run(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-short",
                                               {amplitude, "scene.end_time=0.05"}, &code);
     ASSERT_EQ(code, 0) << amplitude;
     EXPECT_NEAR(m["injected_volume"].get<double>() / m["injected_volume_expected"].get<double>(), 1.0, 0.01)
@@ -23,20 +26,20 @@ TEST(Jet, ShortCoarseJetInjectsItsVolume) {
   }
 }
 
-TEST(Jet, ColumnCutByTheDomainEndIsFlagged) {
+TEST_P(Jet, ColumnCutByTheDomainEndIsFlagged) {
   // domain_length = 8 mm: the column (centre speed 2 ubar = 0.76 m/s) reaches the plane after about
   // 10 ms, long before the start-up head could pinch off; metrics.json says so.
   int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-cut",
+  const auto m = run(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-cut",
                                             {"jet.domain_length=0.008", "scene.end_time=0.04"}, &code);
   ASSERT_EQ(code, 0);
   EXPECT_TRUE(m["column_reached_domain_end"].get<bool>());
 }
 
-TEST(Jet, PaperNozzleParticleCounts) {
+TEST_P(Jet, PaperNozzleParticleCounts) {
   // A 10 us run of the paper-resolution scene (d0 = 0.2 mm): the counts at t = 0.
   int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady.toml", "jet-counts",
+  const auto m = run(JETSPH_SCENES "/jet-steady.toml", "jet-counts",
                                             {"scene.end_time=1e-5"}, &code);
   ASSERT_EQ(code, 0);
   EXPECT_NEAR(m["fluid_particles_initial"].get<double>(), 3460, 0.05 * 3460);

@@ -21,9 +21,12 @@
 
 #include "tests/physics/run_helper.hpp"
 
-TEST(JetLong, CoarseSteadyJetBreaks) {
+class JetLong : public jetsph::test::BothMethods {};
+JETSPH_FOR_BOTH_METHODS(JetLong);
+
+TEST_P(JetLong, CoarseSteadyJetBreaks) {
   int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-steady-coarse", {}, &code);
+  const auto m = run(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-steady-coarse", {}, &code);
   ASSERT_EQ(code, 0);
   EXPECT_GE(m["pinch_off_count"].get<int>(), 3);
   for (const auto& e : m["pinch_off_events"]) EXPECT_GT(e[1].get<double>(), 2 * 3e-3) << "t = " << e[0];
@@ -35,19 +38,19 @@ TEST(JetLong, CoarseSteadyJetBreaks) {
   EXPECT_NEAR(predicted, L, 0.35 * L) << "k = " << k << " 1/m, delta0 / R = " << relative;
 }
 
-TEST(JetLong, CoarsePulsatingJetFollowsTheForcing) {
+TEST_P(JetLong, CoarsePulsatingJetFollowsTheForcing) {
   int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-pulsating-coarse.toml", "jet-pulsating-coarse", {}, &code);
+  const auto m = run(JETSPH_SCENES "/jet-pulsating-coarse.toml", "jet-pulsating-coarse", {}, &code);
   ASSERT_EQ(code, 0);
   EXPECT_NEAR(m["column_length_frequency"].get<double>(), 20.0, 0.05 * 20.0);
 }
 
-TEST(JetLong, ExtremesStayStable) {
+TEST_P(JetLong, ExtremesStayStable) {
   for (const auto& overrides : std::vector<std::vector<std::string>>{
            {"jet.mean_velocity=1.7", "scene.end_time=0.05"},
            {"jet.mean_velocity=0.39", "jet.pulsation_amplitude=0.2", "scene.end_time=0.05"}}) {
     int code = -1;
-    const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-extreme", overrides, &code);
+    const auto m = run(JETSPH_SCENES "/jet-steady-coarse.toml", "jet-extreme", overrides, &code);
     ASSERT_EQ(code, 0) << overrides[0];
     EXPECT_EQ(m["homogenise_unconverged_steps"].get<int>(), 0) << overrides[0];
     const double u = 2 * 1.7;  // Poiseuille peak at 1.7 m/s, plus free fall over 0.15 m

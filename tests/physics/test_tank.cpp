@@ -7,8 +7,11 @@
 
 #include "tests/physics/run_helper.hpp"
 
-TEST(Tank, StaysAtRest) {
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/tank.toml", "tank", {"scene.end_time=0.3"});
+class Tank : public jetsph::test::BothMethods {};
+JETSPH_FOR_BOTH_METHODS(Tank);
+
+TEST_P(Tank, StaysAtRest) {
+  const auto m = run(JETSPH_SCENES "/tank.toml", "tank", {"scene.end_time=0.3"});
   ASSERT_EQ(m["stop_reason"], "end_time");
   const double d0 = 0.5e-3, g = 9.8;
   const double speed_scale = std::sqrt(g * d0);  // 0.07 m/s

@@ -88,8 +88,9 @@ TEST(Report, AStudyThatWasNeverRunIsNamed) {
   EXPECT_NE(slurp(out).find("nosuch/study.sqlite: no database"), std::string::npos) << slurp(out);
 }
 
-// A noise-floor study (a static drop and a tank at rest): noise-floor.csv has each noise metric of
-// each case against its target, with the value the case recorded.
+// A noise-floor study (a static drop and a tank at rest, both pressure methods): noise-floor.csv
+// has each noise metric of each case against its target, with the value the case recorded and its
+// method; the printed table ends with each method's count of targets met.
 TEST(Report, NoiseFloorAgainstTargets) {
   const fs::path dir = fresh("report-noise"), out = dir / "out.txt";
   const std::string results = " --results " + (dir / "results").string();
@@ -97,13 +98,17 @@ TEST(Report, NoiseFloorAgainstTargets) {
   std::ofstream(study) << "[study]\nname = \"n\"\n[zip]\nscene = [\"" << kScenes << "/drop-static.toml\", \"" << kScenes
                        << "/tank-rest.toml\"]\n"
                        << "\"particles.diameter\" = [0.3e-3, 1.0e-3]\n"
-                       << "\"scene.end_time\" = [0.002, 0.01]\n";
+                       << "\"scene.end_time\" = [0.002, 0.01]\n"
+                       << "[axes]\n\"incompressibility.method\" = [\"position\", \"pressure\"]\n";
   ASSERT_EQ(sweep("run " + study.string() + results, out), 0) << slurp(out);
   ASSERT_EQ(sweep("report n" + results, out), 0) << slurp(out);
   expect_files(dir / "results" / "n", {"cases.csv", "noise-floor.csv"});
   const std::string table = slurp(dir / "results" / "n" / "noise-floor.csv");
-  for (const char* row : {"drop,4.0,0.01,spurious_speed_late,", "drop,4.0,0.01,curvature_error_rms,",
-                          "tank,7.0,0.01,residual_speed_late,", "tank,7.0,0.01,|surface_settling|,"})
-    EXPECT_NE(table.find(row), std::string::npos) << row << " in\n" << table;
+  for (const char* method : {"position", "pressure"})
+    for (const char* row : {",drop,4.0,0.01,spurious_speed_late,", ",drop,4.0,0.01,curvature_error_rms,",
+                            ",tank,7.0,0.01,residual_speed_late,", ",tank,7.0,0.01,|surface_settling|,"})
+      EXPECT_NE(table.find(method + std::string(row)), std::string::npos) << method << row << " in\n" << table;
   EXPECT_NE(slurp(out).find("residual_speed_late"), std::string::npos) << "the table is printed too";
+  EXPECT_NE(slurp(out).find("position: "), std::string::npos) << slurp(out);
+  EXPECT_NE(slurp(out).find("pressure: "), std::string::npos) << slurp(out);
 }

@@ -132,7 +132,7 @@ TEST(Study, ThePapersStudiesExpandAsDocumented) {
   const auto accuracy = jetsweep::load_study(JETSPH_STUDIES "/accuracy.toml");
   EXPECT_EQ(accuracy.cases.size(), 12u * 8u) << "three scenes at four sizes, eight numerical settings";
   const auto noise = jetsweep::load_study(JETSPH_STUDIES "/noise-floor.toml");
-  EXPECT_EQ(noise.cases.size(), 10u) << "the noise-floor study's ten scenes";
+  EXPECT_EQ(noise.cases.size(), 22u) << "the noise-floor study's eleven scenes, once per pressure method";
 }
 
 TEST(Study, AnAxisNamedSceneGivesEachCaseItsBaseScene) {

@@ -34,15 +34,19 @@ struct Outcome {
   std::map<std::string, std::vector<double>> series;
 };
 
-Outcome run(const std::string& scene, const std::string& name, const std::vector<std::string>& overrides,
-            const char* fault = nullptr) {
-  if (fault) setenv("JETSPH_FAULT", fault, 1);
-  Outcome o;
-  o.m = jetsph::test::run_and_read(kScenes + "/" + scene, "stability-" + name, overrides, &o.code);
-  if (fault) unsetenv("JETSPH_FAULT");
-  o.series = jetsph::test::read_series("stability-" + name);
-  return o;
-}
+// Every case runs once per pressure method (run_helper.hpp).
+class Stability : public jetsph::test::BothMethods {
+ protected:
+  Outcome run(const std::string& scene, const std::string& name, std::vector<std::string> overrides,
+              const char* fault = nullptr) const {
+    if (fault) setenv("JETSPH_FAULT", fault, 1);
+    Outcome o;
+    o.m = BothMethods::run(kScenes + "/" + scene, "stability-" + name, overrides, &o.code);
+    if (fault) unsetenv("JETSPH_FAULT");
+    o.series = series("stability-" + name);
+    return o;
+  }
+};
 
 void expect_stable(const Outcome& o, double tolerance, const std::string& what) {
   ASSERT_EQ(o.code, 0) << what << ": " << o.m.dump();
@@ -76,21 +80,23 @@ void expect_energy_below(const Outcome& o, double bound, const std::string& what
   EXPECT_GT(o.m["kinetic_energy_max_any_step"].get<double>(), 0.0) << what;
 }
 
+JETSPH_FOR_BOTH_METHODS(Stability);
+
 const std::string kSteady = "jet-steady-coarse.toml", kPulsating = "jet-pulsating-coarse.toml";
 
 }  // namespace
 
-TEST(Stability, FastestSteadyJet) {
+TEST_P(Stability, FastestSteadyJet) {
   const auto o = run(kSteady, "u1.7", {"jet.mean_velocity=1.7", "scene.end_time=0.015"});
   expect_stable(o, 0.01, "u = 1.7 m/s");
   EXPECT_GT(o.series.at("emitted_particles").back(), 0);
 }
 
-TEST(Stability, SlowestSteadyJetNearDripping) {
+TEST_P(Stability, SlowestSteadyJetNearDripping) {
   expect_stable(run(kSteady, "u0.2", {"jet.mean_velocity=0.2", "scene.end_time=0.06"}), 0.01, "u = 0.2 m/s");
 }
 
-TEST(Stability, StrongestPulsationDipsTo019) {
+TEST_P(Stability, StrongestPulsationDipsTo019) {
   // u(t) = 0.39 + 0.2 sin(2 pi t / 50 ms): 0.19 m/s at t = 37.5 ms; the check below only shows
   // that the run went through the dip (the column is the prescribed exit speed).
   const auto o = run(kPulsating, "a0.2", {"jet.pulsation_amplitude=0.2", "scene.end_time=0.05"});
@@ -99,26 +105,27 @@ TEST(Stability, StrongestPulsationDipsTo019) {
   EXPECT_NEAR(*std::min_element(u.begin(), u.end()), 0.19, 0.002);
 }
 
-TEST(Stability, CoarsestUsefulAndAFinerResolution) {
+TEST_P(Stability, CoarsestUsefulAndAFinerResolution) {
   expect_stable(run(kSteady, "d0.5", {"particles.diameter=0.5e-3", "scene.end_time=0.06"}), 0.01,
                 "6 particles across");
   expect_stable(run(kSteady, "d0.3", {"particles.diameter=0.3e-3", "scene.end_time=0.012"}), 0.01,
                 "10 particles across");
 }
 
-TEST(Stability, LooseAndTightHomogenisationTolerance) {
+TEST_P(Stability, LooseAndTightHomogenisationTolerance) {
   expect_stable(run(kSteady, "tol5", {"incompressibility.tolerance=0.05", "scene.end_time=0.03"}), 0.05, "5 %");
   expect_stable(run(kSteady, "tol0.1", {"incompressibility.tolerance=0.001", "scene.end_time=0.015"}), 0.001,
                 "0.1 %");
 }
 
-TEST(Stability, LargestTimeStepFactors) {
+TEST_P(Stability, LargestTimeStepFactors) {
   // time.cfl = 1 and time.max_travel = 1 (a particle moves up to its distance to a neighbour, and up
   // to d0, in one step), the largest the schema accepts, on the fastest jet, where these limits bind
-  // (travel: the head falls at up to 3.4 m/s); and effects.surface_tension.capillary_factor = 1, its
-  // largest, on the stiff drop.
+  // (travel: the head falls at up to 3.4 m/s; the capillary factor at its largest too, 1, so that no
+  // method's own smaller default binds instead); and effects.surface_tension.capillary_factor = 1 on
+  // the stiff drop.
   const auto jet = run(kSteady, "cfl1", {"jet.mean_velocity=1.7", "time.cfl=1.0", "time.max_travel=1.0",
-                                         "scene.end_time=0.015"});
+                                         "effects.surface_tension.capillary_factor=1.0", "scene.end_time=0.015"});
   expect_stable(jet, 0.01, "cfl 1");
   EXPECT_GT(jet.m["dt_binding"].value("cfl", 0) + jet.m["dt_binding"].value("travel", 0), jet.m["steps"].get<int>() / 2)
       << jet.m["dt_binding"].dump();
@@ -129,7 +136,7 @@ TEST(Stability, LargestTimeStepFactors) {
   EXPECT_GT(drop.m["dt_binding"].value("capillary", 0), drop.m["steps"].get<int>() / 2) << drop.m["dt_binding"].dump();
 }
 
-TEST(Stability, SatelliteDropletsOfOneAndSevenParticles) {
+TEST_P(Stability, SatelliteDropletsOfOneAndSevenParticles) {
   // Two single particles, then two 7-particle droplets, meeting head-on at 2 x 0.5 m/s.
   for (const char* r : {"0.12e-3", "0.21e-3"}) {
     const auto o = run("collision.toml", std::string("sat") + r,
@@ -139,7 +146,7 @@ TEST(Stability, SatelliteDropletsOfOneAndSevenParticles) {
   }
 }
 
-TEST(Stability, TwoDropsCollidingHeadOn) {
+TEST_P(Stability, TwoDropsCollidingHeadOn) {
   const auto o = run("collision.toml", "collision", {"scene.end_time=0.006"});
   expect_stable(o, 0.01, "collision at 0.5 m/s");
   expect_energy_below(o, o.m["energy_bound"].get<double>(), "collision");
@@ -150,7 +157,7 @@ TEST(Stability, TwoDropsCollidingHeadOn) {
   EXPECT_FALSE(o.m["merged"].get<bool>()) << "and separate again by 6 ms";
 }
 
-TEST(Stability, OscillatingDropAndCubeStayBelowTheirSurfaceEnergy) {
+TEST_P(Stability, OscillatingDropAndCubeStayBelowTheirSurfaceEnergy) {
   const auto drop = run("drop.toml", "mode2", {"drop.amplitude=0.2", "scene.end_time=0.006"});
   expect_stable(drop, 0.01, "mode-2 drop, amplitude 0.2");
   expect_energy_below(drop, drop.m["excess_surface_energy"].get<double>(), "mode-2 drop");
@@ -159,7 +166,7 @@ TEST(Stability, OscillatingDropAndCubeStayBelowTheirSurfaceEnergy) {
   expect_energy_below(cube, cube.m["excess_surface_energy"].get<double>(), "cube");
 }
 
-TEST(Stability, StiffSurfaceTensionTheCapillaryLimitBinds) {
+TEST_P(Stability, StiffSurfaceTensionTheCapillaryLimitBinds) {
   // gamma x 100: the capillary limit dt <= 0.5 sqrt(rho d0^3 / (2 pi gamma)) sets every step.
   const auto o = run("drop.toml", "stiff", {"fluid.surface_tension=7.28", "scene.end_time=4e-4", "output.observe_interval=4e-5"});
   expect_stable(o, 0.01, "gamma x 100");
@@ -167,14 +174,14 @@ TEST(Stability, StiffSurfaceTensionTheCapillaryLimitBinds) {
   EXPECT_GT(o.m["dt_binding"].value("capillary", 0), o.m["steps"].get<int>() / 2) << o.m["dt_binding"].dump();
 }
 
-TEST(Stability, ViscousTheViscousLimitBinds) {
+TEST_P(Stability, ViscousTheViscousLimitBinds) {
   // nu x 1000: the viscous limit binds.
   const auto o = run("drop.toml", "viscous", {"fluid.kinematic_viscosity=1e-3", "scene.end_time=1.5e-3"});
   expect_stable(o, 0.01, "nu x 1000");
   EXPECT_GT(o.m["dt_binding"].value("viscous", 0), o.m["steps"].get<int>() / 2) << o.m["dt_binding"].dump();
 }
 
-TEST(Stability, TooLargeACflIsRefused) {
+TEST_P(Stability, TooLargeACflIsRefused) {
   int code = -1;
   jetsph::RunOptions o;
   o.scene = kScenes + "/" + kSteady;
@@ -190,7 +197,7 @@ TEST(Stability, TooLargeACflIsRefused) {
   EXPECT_NE(text.str().find("time.cfl"), std::string::npos) << text.str();
 }
 
-TEST(Stability, ASchemeBrokenOnPurposeIsCaught) {
+TEST_P(Stability, ASchemeBrokenOnPurposeIsCaught) {
   // dt x 10 (fault.hpp) on the viscous drop: ten times the explicit viscous limit 0.125 d0^2 / nu,
   // where momentum diffusion amplifies instead of damps; the run must stop with exit 3 and say
   // why, not produce numbers. (The homogenisation itself survives dt x 30 on the stiff drop and
@@ -203,7 +210,7 @@ TEST(Stability, ASchemeBrokenOnPurposeIsCaught) {
   EXPECT_NE(o.m["failure"]["reason"].get<std::string>().find("beyond the bound"), std::string::npos);
 }
 
-TEST(Stability, AForcedDivergenceStopsWithADiagnosticAndKeepsTheCheckpoint) {
+TEST_P(Stability, AForcedDivergenceStopsWithADiagnosticAndKeepsTheCheckpoint) {
   const auto o = run(kSteady, "kick", {"scene.end_time=0.03", "output.checkpoint_interval=0.005"}, "kick-after:120");
   ASSERT_EQ(o.code, 3) << o.m.dump();
   const auto& f = o.m["failure"];

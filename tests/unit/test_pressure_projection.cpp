@@ -1,0 +1,290 @@
+// The pressure method's parts (incompressibility.method = "pressure"), each against an exact
+// reference:
+//  * its gradient G and divergence D are exact for linear fields, inside a jittered block and where the
+//    free surface cuts the support (reference: the field's own gradient; 1e-5 relative, the support
+//    pairs are single precision);
+//  * the stabiliser S is zero for a linear field on a jittered block and for a quadratic one on a lattice
+//    (the trapezoidal rule is exact there; 1e-6 of the compact Laplacian's size), and holds a
+//    particle-scale oscillation: -alpha S (-1)^(i+j+k) = c psi, c > 1/d0^2;
+//  * one projection of a free block's expansion plus a rotation and a translation removes the expansion
+//    inside and keeps the rest (reference: the interior's least-squares velocity gradient, as for the rate
+//    projection: divergence below a tenth of the initial, the spin within 2 %, the mean velocity within
+//    1e-9 m/s);
+//  * the surface velocity extension reproduces a linear field at the surface particles of a ball (1e-9 m/s);
+//  * the Taylor carry of one shifted particle gives a linear field's value at its new position to first
+//    order (within 1 % of the change B dx);
+//  * the boundary value: a uniform surface pressure stays uniform, and a surface particle without one
+//    takes its neighbours' (exact).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "solver/core/kernel_correction.hpp"
+#include "solver/core/surface.hpp"
+#include "solver/incompressibility/density.hpp"
+#include "solver/incompressibility/krylov.hpp"
+#include "solver/incompressibility/pressure_operators.hpp"
+#include "solver/incompressibility/surface_pressure.hpp"
+#include "solver/incompressibility/surface_velocity.hpp"
+#include "solver/incompressibility/taylor_shift.hpp"
+#include "tests/unit/lattice.hpp"
+
+using namespace jetsph;
+
+namespace {
+
+struct Block {
+  State s;
+  Neighbours nb;
+  PressureOperators ops;
+  explicit Block(State state) : s(std::move(state)), nb(s, kSkinRatio * s.d0) {
+    nb.build(s);
+    detect_surface(s, nb);
+    compute_density(s, nb);
+    ops.prepare(s, nb, 1e-4, 1.0);
+  }
+};
+
+Vec3 centroid(const State& s) {
+  Vec3 c = Vec3::Zero();
+  for (const auto& x : s.fluid.x) c += x;
+  return c / static_cast<double>(s.fluid.size());
+}
+
+bool corrected(const PressureOperators& ops, std::size_t i) {
+  return ops.correction()[i] != Eigen::Matrix3d::Identity();
+}
+
+}  // namespace
+
+TEST(PressureOperators, GradientAndDivergenceAreExactForLinearFields) {
+  Block b(test::lattice(9, false, 0.1, 5));
+  const auto& s = b.s;
+  const std::size_t n = s.fluid.size();
+  const Vec3 grad(2.0, -1.0, 0.5), c(0.1, 0.2, -0.3);
+  Eigen::Matrix3d B;
+  B << 1.0, 0.5, -0.2, 0.3, -2.0, 0.1, 0.0, 0.4, 0.7;
+  std::vector<double> psi(n), psi_w;
+  std::vector<Vec3> u(n), g;
+  for (std::size_t i = 0; i < n; ++i) {
+    psi[i] = 3.0 + grad.dot(s.fluid.x[i]);
+    u[i] = c + B * s.fluid.x[i];
+  }
+  b.ops.extrapolate(s, b.nb, psi, psi_w, false);
+  b.ops.gradient(s, b.nb, psi, psi_w, g);
+  std::vector<double> d;
+  b.ops.constraint(s, b.nb, u, false, nullptr, nullptr, nullptr, d);
+  double worst_g = 0, worst_d = 0;
+  std::size_t checked = 0, surface = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!corrected(b.ops, i)) continue;
+    worst_g = std::max(worst_g, (g[i] - grad).norm() / grad.norm());
+    surface += s.fluid.surface[i];
+    ++checked;
+    if (b.ops.row(i)) worst_d = std::max(worst_d, std::abs(d[i] - B.trace()) / B.norm());
+  }
+  EXPECT_GT(checked, n * 9 / 10);
+  EXPECT_GT(surface, 100u) << "surface particles are among those checked";
+  EXPECT_LT(worst_g, 1e-5);
+  EXPECT_LT(worst_d, 1e-5);
+}
+
+TEST(PressureOperators, StabiliserVanishesOnSmoothFieldsAndHoldsParticleScaleOnes) {
+  // Linear psi on a jittered periodic block: zero. Quadratic psi on the lattice: zero. The checkerboard
+  // (-1)^(i+j+k): the compact Laplacian, -c psi_i with c > 0 of the size of sum_j w_ij.
+  for (const double jitter : {0.1, 0.0}) {
+    Block b(test::lattice(10, true, jitter, 2));
+    const auto& s = b.s;
+    const std::size_t n = s.fluid.size();
+    std::vector<Vec3> zero(n, Vec3::Zero()), g;
+    std::vector<double> psi(n), psi_w, d;
+    const Vec3 x0 = centroid(s);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 x = s.box.minimum_image(s.fluid.x[i] - x0);
+      psi[i] = jitter > 0 ? 1.0 + x.dot(Vec3(1, 2, 3)) / s.d0 : 0.5 * (x.x() * x.x() - 2 * x.y() * x.y()) / (s.d0 * s.d0);
+    }
+    b.ops.gradient(s, b.nb, psi, psi_w, g);
+    b.ops.constraint(s, b.nb, zero, false, &psi, &g, &psi_w, d);
+    // The stabiliser of a field of size 1 varying over d0 is of order V sum_j w_ij ~ 1/d0^2.
+    const double scale = 1.0 / (s.d0 * s.d0);
+    double worst = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      // Periodic wrap breaks the smooth field at the box edge: only particles away from it.
+      const Vec3 x = s.box.minimum_image(s.fluid.x[i] - x0);
+      if (x.cwiseAbs().maxCoeff() > 1.2 * s.d0) continue;
+      worst = std::max(worst, std::abs(d[i]) / scale);
+    }
+    EXPECT_LT(worst, 1e-6) << (jitter > 0 ? "linear field, jittered" : "quadratic field, lattice");
+  }
+  Block b(test::lattice(10, true));
+  const auto& s = b.s;
+  const std::size_t n = s.fluid.size();
+  std::vector<Vec3> zero(n, Vec3::Zero()), g;
+  std::vector<double> psi(n), psi_w, d;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 k = (s.fluid.x[i] / s.d0).array().floor();
+    psi[i] = (static_cast<long>(k.sum()) % 2 == 0) ? 1.0 : -1.0;
+  }
+  b.ops.gradient(s, b.nb, psi, psi_w, g);
+  b.ops.constraint(s, b.nb, zero, false, &psi, &g, &psi_w, d);
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_LT(g[i].norm(), 1e-6 / s.d0) << "G does not see the checkerboard";
+    ASSERT_GT(d[i] * psi[i], 1.0 / (s.d0 * s.d0)) << "the stabiliser holds it: particle " << i;
+  }
+}
+
+TEST(PressureOperators, OneProjectionRemovesAnExpansionAndKeepsARotation) {
+  // The method's solve on a free block (surface psi = 0): v* = U + omega x r + e r.
+  Block b(test::lattice(14, false));
+  auto& s = b.s;
+  const std::size_t n = s.fluid.size();
+  const Vec3 c = centroid(s), U(0.01, -0.02, 0.005), omega(0, 0, 10.0);
+  const double e = 5.0, dt = 1e-4;
+  for (std::size_t i = 0; i < n; ++i) s.fluid.v[i] = U + omega.cross(s.fluid.x[i] - c) + e * (s.fluid.x[i] - c);
+  b.ops.prepare(s, b.nb, dt, 1.0);
+  std::vector<double> psi(n, 0.0), psi_w, r, x(n, 0.0), y;
+  std::vector<Vec3> g;
+  b.ops.gradient(s, b.nb, psi, psi_w, g);
+  b.ops.constraint(s, b.nb, s.fluid.v, true, &psi, &g, &psi_w, r);
+  for (auto& v : r) v *= dt;
+  Krylov krylov;
+  const LinearOperator A = [&](const std::vector<double>& xx, std::vector<double>& yy) { b.ops.apply(s, b.nb, xx, yy); };
+  const KrylovResult k = krylov.bicgstab(A, b.ops.diagonal(), x, r, 1e-8, 500);
+  ASSERT_TRUE(k.converged) << k.residual;
+  for (std::size_t i = 0; i < n; ++i) psi[i] = b.ops.row(i) ? x[i] : 0.0;
+  b.ops.gradient(s, b.nb, psi, psi_w, g);
+  Vec3 mean = Vec3::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    s.fluid.v[i] -= g[i];
+    mean += s.fluid.v[i] / static_cast<double>(n);
+  }
+  // Inside (neither surface nor near-surface particles): every row's divergence below 1 % of the 15 1/s
+  // removed (measured 0.07 1/s; the rows next to the surface keep more: the stabiliser is not exact
+  // there, docs/known-weaknesses.md), and the least-squares linear fit keeps the rotation.
+  std::vector<double> D;
+  b.ops.constraint(s, b.nb, s.fluid.v, true, nullptr, nullptr, nullptr, D);
+  std::vector<std::size_t> in;
+  double worst = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!s.fluid.surface[i] && !s.fluid.near_surface[i]) {
+      in.push_back(i);
+      worst = std::max(worst, std::abs(D[i]));
+    }
+  EXPECT_LT(worst, 0.01 * 3 * e) << "divergence left inside [1/s]";
+  Eigen::MatrixXd X(in.size(), 4), Y(in.size(), 3);
+  for (std::size_t q = 0; q < in.size(); ++q) {
+    X.row(q) << 1.0, (s.fluid.x[in[q]] - c).transpose();
+    Y.row(q) = s.fluid.v[in[q]].transpose();
+  }
+  const Eigen::Matrix3d Bfit = X.colPivHouseholderQr().solve(Y).bottomRows(3).transpose();
+  EXPECT_NEAR(0.5 * (Bfit(1, 0) - Bfit(0, 1)), omega.z(), 0.02 * omega.z()) << "the rotation is kept";
+  EXPECT_LT((mean - U).norm(), 1e-9) << "a symmetric expansion does not move the block";
+}
+
+TEST(SurfaceVelocity, ExtendsALinearFieldToTheSurface) {
+  // A jittered lattice ball, R = 6 d0: a surface without edges or corners (there a neighbour's
+  // interior support is an eighth of a sphere and carries no correction).
+  State ball = test::empty_state();
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  for (int i = -7; i <= 7; ++i)
+    for (int j = -7; j <= 7; ++j)
+      for (int k = -7; k <= 7; ++k) {
+        const Vec3 x = ball.d0 * Vec3(i + u(gen), j + u(gen), k + u(gen));
+        if (x.norm() < 6 * ball.d0) ball.fluid.add(x, Vec3::Zero(), ball.next_id++);
+      }
+  Block b(std::move(ball));
+  auto& s = b.s;
+  Eigen::Matrix3d B;
+  B << 0.0, 2.0, 1.0, -2.0, 0.5, 0.0, 0.3, 0.0, -0.5;
+  const Vec3 c(0.05, 0.0, -0.1);
+  std::size_t surface = 0;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    s.fluid.v[i] = s.fluid.surface[i] ? Vec3(9, 9, 9) : Vec3(c + B * s.fluid.x[i]);
+    surface += s.fluid.surface[i];
+  }
+  ASSERT_GT(surface, 300u);
+  SurfaceVelocity sv;
+  sv.extend(s, b.nb);
+  for (std::size_t i = 0; i < s.fluid.size(); ++i)
+    EXPECT_LT((s.fluid.v[i] - (c + B * s.fluid.x[i])).norm(), 1e-9) << i << " surface " << int(s.fluid.surface[i]);
+}
+
+TEST(TaylorShift, CarriesALinearFieldToTheShiftedPosition) {
+  Block b(test::lattice(8, false, 0.05, 9));
+  auto& s = b.s;
+  Eigen::Matrix3d B;
+  B << 1.0, -1.0, 0.0, 2.0, 0.0, 0.5, 0.0, 1.0, -1.0;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.v[i] = B * s.fluid.x[i];
+  const std::size_t i = s.fluid.size() / 2;  // an interior particle
+  std::vector<Vec3> dx(s.fluid.size(), Vec3::Zero()), scratch;
+  dx[i] = Vec3(0.05, -0.03, 0.02) * s.d0;
+  s.fluid.x[i] += dx[i];
+  b.nb.refresh(s);
+  carry_velocity(s, b.nb, dx, scratch);
+  // The carry is the first Taylor term, with the velocities of the old position and the pairs of the new
+  // one: the remainder is second order in dx (measured 0.4 % of |B dx| at |dx| = 0.06 d0).
+  EXPECT_LT((s.fluid.v[i] - B * s.fluid.x[i]).norm(), 0.01 * (B * dx[i]).norm());
+  EXPECT_EQ(s.fluid.v[0], B * s.fluid.x[0]) << "an unshifted particle is untouched";
+}
+
+TEST(SurfacePressure, UniformStaysUniformAndAMissingValueIsFilled) {
+  Block b(test::lattice(10, false));
+  const auto& s = b.s;
+  const std::size_t n = s.fluid.size();
+  std::vector<double> PL(n, 0.0), p, scratch;
+  std::size_t hole = n;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!s.fluid.surface[i]) continue;
+    if (hole == n) {
+      hole = i;  // this one has no value of its own
+      continue;
+    }
+    PL[i] = 146.0;
+  }
+  surface_boundary_pressure(s, b.nb, b.ops.rows(), &PL, 2, p, scratch);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (s.fluid.surface[i]) EXPECT_NEAR(p[i], 146.0, 1e-12) << i;
+    else if (b.ops.row(i)) EXPECT_EQ(p[i], 0.0);
+  }
+  EXPECT_NEAR(p[hole], 146.0, 1e-12);
+}
+
+TEST(Krylov, SolvesAKnownSystemAndSumsTheSameForAnyThreadCount) {
+  // A x = b for the non-symmetric tridiagonal A = tridiag(-1.2, 2.5, -0.8), n = 200, b = A x_true.
+  const std::size_t n = 200;
+  std::vector<double> xt(n), b(n), diag(n, 2.5);
+  for (std::size_t i = 0; i < n; ++i) xt[i] = std::sin(0.1 * static_cast<double>(i)) + 0.01 * static_cast<double>(i);
+  const LinearOperator A = [&](const std::vector<double>& x, std::vector<double>& y) {
+    y.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      y[i] = 2.5 * x[i] - (i > 0 ? 1.2 * x[i - 1] : 0.0) - (i + 1 < n ? 0.8 * x[i + 1] : 0.0);
+  };
+  A(xt, b);
+  std::vector<double> x(n, 0.0), r = b;
+  Krylov krylov;
+  const KrylovResult k = krylov.bicgstab(A, diag, x, r, 1e-10, 1000);
+  ASSERT_TRUE(k.converged);
+  for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(x[i], xt[i], 1e-8);
+  // The symmetric part for CG: tridiag(-1, 2.5, -1).
+  const LinearOperator S = [&](const std::vector<double>& xx, std::vector<double>& y) {
+    y.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      y[i] = 2.5 * xx[i] - (i > 0 ? xx[i - 1] : 0.0) - (i + 1 < n ? xx[i + 1] : 0.0);
+  };
+  S(xt, b);
+  std::fill(x.begin(), x.end(), 0.0);
+  r = b;
+  ASSERT_TRUE(krylov.conjugate_gradients(S, diag, x, r, 1e-10, 1000).converged);
+  for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(x[i], xt[i], 1e-8);
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> p(100003), q(100003);
+  for (std::size_t i = 0; i < p.size(); ++i) p[i] = u(gen), q[i] = u(gen);
+  omp_set_num_threads(1);
+  const double one = block_dot(p, q);
+  omp_set_num_threads(2);
+  EXPECT_EQ(block_dot(p, q), one) << "the same bits for 1 and 2 threads";
+}
