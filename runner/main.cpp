@@ -1,8 +1,8 @@
 // jetsweep: study files into cases, run on the cores, recorded in SQLite, resumed after a kill.
 //   jetsweep plan STUDY             the cases, their state and why each would run; runs nothing
-//   jetsweep run STUDY [--jobs N] [--threads-per-case N]
-//   jetsweep status [STUDY]         counts, running cases, failures, disk use
-//   jetsweep query pinch-off [--study NAME] [--format table|csv|json]
+//   jetsweep run STUDY [--jobs N] [--threads-per-case N] [--rerun-outdated] [--rerun-stale] [--rerun-stale-key K]
+//   jetsweep status [STUDY]         counts, running cases, failures, stale cases, disk use
+//   jetsweep query pinch-off|cases [--study NAME] [--format table|csv|json] [--version V]
 //   jetsweep submit STUDY [--partition P] [--time T] [--throttle N] [--cases-per-task K] [--wait]
 //   jetsweep cancel STUDY           cancel the study's SLURM jobs: its cases become interrupted
 //   jetsweep exec TASKS.json        (in a SLURM batch script) run one array task's cases
@@ -56,8 +56,9 @@ int run_report(const std::string& results, const std::vector<std::string>& studi
   return r.code == 0 ? 0 : 2;
 }
 
-// `jetsweep query pinch-off`: one study, or every study under --results (one CSV header).
-int query_pinch_off(const std::string& results, const std::string& study_name, const std::string& format) {
+// `jetsweep query pinch-off|cases`: one study, or every study under --results (one CSV header).
+int run_query(const std::string& what, const std::string& results, const std::string& study_name, const std::string& format,
+          const std::string& version) {
   const std::vector<std::string> studies =
       study_name.empty() ? jetsweep::studies_under(results) : std::vector<std::string>{study_name};
   bool first = true;
@@ -70,13 +71,21 @@ int query_pinch_off(const std::string& results, const std::string& study_name, c
     jetsweep::settle_study(results, name, std::cerr);
     jetsweep::Database db(path);
     std::ostringstream text;
-    jetsweep::print_pinch_off(db, name, format, text);
+    if (what == "cases") jetsweep::print_cases(db, name, format, version, text);
+    else jetsweep::print_pinch_off(db, name, format, text, version);
     std::string s = text.str();
     if (format == "csv" && !first) s = s.substr(s.find('\n') + 1);
     std::cout << s;
     first = false;
   }
   return 0;
+}
+
+// --rerun-outdated, --rerun-stale, --rerun-stale-key: what runs again from t = 0 (case_store.hpp).
+void add_rerun_options(CLI::App& sub, jetsweep::RerunChoice& rerun) {
+  sub.add_flag("--rerun-outdated", rerun.outdated, "re-run cases done or failed by another code version");
+  sub.add_flag("--rerun-stale", rerun.stale, "re-run every stale case (the current build resolves it differently)");
+  sub.add_option("--rerun-stale-key", rerun.stale_keys, "re-run the stale cases where this scene key differs (repeatable)");
 }
 
 // `jetsweep submit` and its options (cluster.hpp).
@@ -103,7 +112,7 @@ CLI::App* add_submit(CLI::App& app, std::string& study_file, jetsweep::SubmitSet
   submit->add_option("--jetsweep", submit_settings.jetsweep, "this executable as the compute nodes see it (default: this one)");
   submit->add_option("--sbatch-arg", submit_settings.sbatch_args,
                      "one more sbatch option for the script, e.g. --sbatch-arg=--account=A (repeatable)");
-  submit->add_flag("--rerun-outdated", submit_settings.rerun_outdated, "re-run cases done or failed by another code version");
+  add_rerun_options(*submit, submit_settings.rerun);
   submit->add_flag("--keep-checkpoints", submit_settings.keep_checkpoints, "keep the checkpoints of finished cases");
   submit->add_flag("--wait", submit_settings.wait, "stay until SLURM holds no case of the study, ingesting results");
 
@@ -122,12 +131,13 @@ int main(int argc, char** argv) {
   std::string results = "results", study_file, study_name, format = "table", what;
   jetsweep::RunSettings settings;
   settings.jetsph = default_jetsph();
-  bool rerun_outdated = false;
+  std::string version;
+  jetsweep::RerunChoice plan_rerun;
   app.add_option("--results", results, "results tree (default ./results)");
 
   auto* plan = app.add_subcommand("plan", "list the expanded cases with their state and why each would run");
   plan->add_option("study", study_file, "study file (TOML)")->required();
-  plan->add_flag("--rerun-outdated", rerun_outdated, "treat cases done or failed by another code version as to run");
+  add_rerun_options(*plan, plan_rerun);
 
   auto* run = app.add_subcommand("run", "run or resume a study");
   run->add_option("study", study_file, "study file (TOML)")->required();
@@ -135,17 +145,22 @@ int main(int argc, char** argv) {
   run->add_option("--threads-per-case", settings.threads_per_case, "OpenMP threads per case (default: the study's, 1)")
       ->check(CLI::PositiveNumber);
   run->add_option("--jetsph", settings.jetsph, "the solver executable");
-  run->add_flag("--rerun-outdated", settings.rerun_outdated, "re-run cases done or failed by another code version");
+  add_rerun_options(*run, settings.rerun);
   run->add_flag("--keep-checkpoints", settings.keep_checkpoints, "keep the checkpoints of finished cases");
   run->add_flag("--no-table", [&](std::int64_t) { settings.print_table = false; }, "do not print the pinch-off table");
+  run->add_option("--progress-interval", settings.progress_interval,
+                  "seconds between progress lines (default 1 on a terminal, else 30)")
+      ->check(CLI::PositiveNumber);
 
   auto* status = app.add_subcommand("status", "counts by state, running cases, failures, disk use");
   status->add_option("study", study_name, "study name or file (default: every study under --results)");
 
   auto* query = app.add_subcommand("query", "results from the database");
-  query->add_option("what", what, "pinch-off")->required()->check(CLI::IsMember({"pinch-off"}));
+  query->add_option("what", what, "pinch-off (statistics per case, by Re) or cases (provenance)")
+      ->required()->check(CLI::IsMember({"pinch-off", "cases"}));
   query->add_option("--study", study_name, "study name (default: every study under --results)");
   query->add_option("--format", format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
+  query->add_option("--version", version, "only the cases computed by this jetsph version, e.g. 0.12.0");
 
   jetsweep::SubmitSettings submit_settings;
   submit_settings.jetsph = settings.jetsph;
@@ -174,7 +189,7 @@ int main(int argc, char** argv) {
   }
   settings.results = results;
   try {
-    if (*plan) return jetsweep::print_plan(jetsweep::load_study(study_file), results, rerun_outdated, std::cout);
+    if (*plan) return jetsweep::print_plan(jetsweep::load_study(study_file), results, plan_rerun, std::cout);
     if (*run) {
       if (!fs::exists(settings.jetsph)) {
         std::cerr << fmt::format("error: the solver {} does not exist (--jetsph PATH or $JETSPH_BIN)\n", settings.jetsph);
@@ -197,7 +212,7 @@ int main(int argc, char** argv) {
     if (*exec) return jetsweep::exec_task(tasks_file, task_index);
     if (*report) return run_report(results, report_studies);
     if (*status) return jetsweep::print_status(results, study_name_of(study_name), std::cout);
-    return query_pinch_off(results, study_name, format);
+    return run_query(what, results, study_name, format, version);
   } catch (const jetsph::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;

@@ -33,60 +33,68 @@ std::vector<std::string> studies_under(const std::string& results) {
   return out;
 }
 
-int print_plan(const Study& st, const std::string& results, bool rerun_outdated, std::ostream& out) {
-  std::map<std::string, CaseRow> known;
+int print_plan(const Study& st, const std::string& results, const RerunChoice& rerun, std::ostream& out) {
+  std::vector<CaseRow> rows;
   std::map<std::string, int> events;
   const std::string path = database_of(results, st.name);
   if (!path.empty()) {
     Database db(path);
     CaseStore store(db, (fs::path(results) / st.name).string());
-    for (auto& r : store.cases(false)) known[r.id] = r;
+    rows = store.cases(false);
     events = store.pinch_off_counts();
   }
   out << fmt::format("study {} ({}): {} cases, base scene {}\n", st.name, st.file, st.cases.size(), st.scene.empty() ? "one per case (the axis scene)" : st.scene);
   out << fmt::format("{:<16}  {:<11}  {:>11}  {:<}\n", "id", "state", "expected", "case / why");
-  std::size_t to_run = 0;
+  std::size_t to_run = 0, stale = 0;
   double expected = 0, longest = 0;
   for (const auto& c : st.cases) {
     std::string state = "new", why = "new: never run";
-    if (const auto it = known.find(c.id); it != known.end()) {
-      const CaseRow& r = it->second;
-      const double t = simulated_time_of((fs::path(results) / st.name / "cases" / c.id).string());
-      if (r.state == CaseState::done) {
-        state = "done";
-        why = r.code_version == JETSPH_VERSION
-                  ? (r.statistics_incomplete ? "done (" + r.error + "): not re-run" : "done: not re-run")
-                  : fmt::format("done by jetsph {} (this is {}): kept{}", r.code_version, JETSPH_VERSION,
-                                rerun_outdated ? "; re-run because of --rerun-outdated" : ", --rerun-outdated re-runs it");
-        if (rerun_outdated && r.code_version != JETSPH_VERSION) state = "to rerun";
-      } else if (r.state == CaseState::failed && outdated(r, rerun_outdated, JETSPH_VERSION)) {
+    if (const auto found = row_for(c, rows)) {
+      const CaseRow& r = *found;
+      const double t = simulated_time_of((fs::path(results) / st.name / "cases" / r.id).string());
+      const bool again = rerun_chosen(r, rerun, JETSPH_VERSION);
+      const std::string by = r.code_version.empty() || r.code_version == JETSPH_VERSION
+                                 ? "" : fmt::format(" by jetsph {} (this is {})", r.code_version, JETSPH_VERSION);
+      if (!r.stale.empty() && !again) {
+        ++stale;
+        state = "stale";
+        why = fmt::format("{}{}, stale: {}; kept as it is, --rerun-stale re-runs it", r.state, by, r.stale);
+      } else if (!r.stale.empty()) {
+        state = "to rerun";
+        why = fmt::format("{}{}, stale: {}; re-run from t = 0 as asked", r.state, by, r.stale);
+      } else if (r.state == CaseState::done) {
+        state = again ? "to rerun" : "done";
+        why = by.empty() ? (r.statistics_incomplete ? "done (" + r.error + "): not re-run" : "done: not re-run")
+                         : fmt::format("done{}: kept{}", by, again ? "; re-run because of --rerun-outdated"
+                                                                   : ", --rerun-outdated re-runs it");
+      } else if (r.state == CaseState::failed && again) {
         state = "to rerun";
         why = fmt::format("failed with jetsph {} (this is {}): {}; re-run from t = 0 because of --rerun-outdated",
                           r.code_version, JETSPH_VERSION, r.error);
       } else if (r.state == CaseState::failed) {
-        const bool retry = r.failures < st.max_attempts, this_version = r.code_version == JETSPH_VERSION;
+        const bool retry = r.failures < st.max_attempts;
         state = retry ? "to retry" : "failed";
-        const std::string next = retry          ? "; retried from its newest checkpoint"
-                                 : this_version ? "; no attempts left"
-                                                : "; no attempts left, --rerun-outdated re-runs it";
-        why = fmt::format("failed {} of {} allowed times{}: {}{}", r.failures, st.max_attempts,
-                          this_version ? "" : " with jetsph " + r.code_version, r.error, next);
+        const std::string next = retry        ? "; retried from its newest checkpoint"
+                                 : by.empty() ? "; no attempts left"
+                                              : "; no attempts left, --rerun-outdated re-runs it";
+        why = fmt::format("failed {} of {} allowed times{}: {}{}", r.failures, st.max_attempts, by, r.error, next);
       } else if (r.state == CaseState::queued) {
         state = "queued";
         why = fmt::format("on SLURM, task {}: not submitted again", r.slurm_job);
       } else if (r.state == CaseState::interrupted || r.state == CaseState::running) {
         state = r.state == CaseState::running ? "running" : "to resume";
-        why = fmt::format("{} at t = {:.4g} of {:.4g} s ({}): resumes from its newest checkpoint",
-                          r.state, t, r.end_time, r.error.empty() ? "lease" : r.error);
+        why = fmt::format("{}{} at t = {:.4g} of {:.4g} s ({}): resumes from its newest checkpoint", r.state, by, t,
+                          r.end_time, r.error.empty() ? "lease" : r.error);
       }
+      if (r.id != c.id) why += fmt::format(" (recorded as {} by jetsph {}: takes this id)", r.id, r.code_version);
     }
     if (const auto e = events.find(c.id); e != events.end())
-      why += st.min_pinch_offs > 0 ? fmt::format("; {} of {} pinch-offs so far", e->second, st.min_pinch_offs)
-                                   : fmt::format("; {} pinch-offs", e->second);
-    else if (st.min_pinch_offs > 0 && c.jet)
-      why += fmt::format("; runs until {} pinch-offs after the start-up head or t = {:.4g} s", st.min_pinch_offs,
-                         st.max_end_time);
-    const bool counts = state != "done" && state != "running" && state != "queued" &&
+      why += st.until.metric == "pinch_off_count"
+                 ? fmt::format("; {} of {:g} pinch-offs so far", e->second, st.until.at_least)
+                 : fmt::format("; {} pinch-offs", e->second);
+    else if (st.until.active() && (c.jet || st.until.metric != "pinch_off_count"))
+      why += fmt::format("; runs until {}", st.until.text());
+    const bool counts = state != "done" && state != "running" && state != "queued" && state != "stale" &&
                         !(state == "failed" && why.find("no attempts") != std::string::npos);
     if (counts) ++to_run;
     out << fmt::format("{:<16}  {:<11}  {:>11}  {}\n{:<16}  {:<11}  {:>11}  {}\n", c.id, state, jetsph::duration_text(c.cost),
@@ -102,7 +110,32 @@ int print_plan(const Study& st, const std::string& results, bool rerun_outdated,
                      "them by the rate the running cases show.\n",
                      to_run, st.cases.size(), jetsph::duration_text(expected), st.threads_per_case,
                      jetsph::duration_text(std::max(expected / jobs, longest)), jobs, jetsph::duration_text(longest));
+  if (stale > 0)
+    out << fmt::format("{} stale case{} (the current build resolves {} differently from the run that made the "
+                       "result): kept; --rerun-stale runs them all again, --rerun-stale-key KEY those where KEY "
+                       "differs.\n", stale, stale == 1 ? "" : "s", stale == 1 ? "it" : "them");
   return 0;
+}
+
+// The rows of a study with their staleness as the current build sees it: against its study file as
+// it is now (recorded in the database), or, when that cannot be loaded, as the last sync stored it.
+std::vector<CaseRow> current_staleness(Database& db, CaseStore& store) {
+  auto rows = store.cases();
+  std::string file;
+  auto s = db.prepare("SELECT COALESCE(file, '') FROM studies LIMIT 1");
+  while (s.step()) file = s.text(0);
+  std::map<std::string, std::string> stale;
+  try {
+    if (file.empty()) return rows;
+    const Study st = load_study(file);
+    for (const auto& c : st.cases)
+      if (const auto r = row_for(c, rows)) stale[r->id] = r->stale;
+  } catch (const std::exception&) {
+    return rows;
+  }
+  for (auto& r : rows)
+    if (const auto it = stale.find(r.id); it != stale.end()) r.stale = it->second;
+  return rows;
 }
 
 bool settle_study(const std::string& results, const std::string& study, std::ostream& out) {
@@ -140,14 +173,20 @@ int print_status(const std::string& results, const std::string& study, std::ostr
     CaseStore store(db, fs::absolute(dir).string());
     const bool runner_alive = !settle_study(results, name, out);
     std::map<std::string, int> counts;
-    const auto rows = store.cases();
+    const auto rows = current_staleness(db, store);
     for (const auto& r : rows) ++counts[state_name(r.state)];
-    out << fmt::format("study {}: {} cases: {} done, {} running, {} queued, {} interrupted, {} failed, {} new; runner {}; "
+    int stale = 0;
+    for (const auto& r : rows) stale += !r.stale.empty();
+    out << fmt::format("study {}: {} cases: {} done, {} running, {} queued, {} interrupted, {} failed, {} new{}; runner {}; "
                        "disk {:.1f} MB\n",
                        name, rows.size(), counts["done"], counts["running"], counts["queued"], counts["interrupted"],
-                       counts["failed"], counts["new"], runner_alive ? "running" : "not running",
-                       static_cast<double>(disk_use(dir)) / 1e6);
+                       counts["failed"], counts["new"], stale ? fmt::format(" ({} of them stale)", stale) : "",
+                       runner_alive ? "running" : "not running", static_cast<double>(disk_use(dir)) / 1e6);
     for (const auto& r : rows) {
+      if (!r.stale.empty()) {
+        out << fmt::format("  stale {} {} ({}), by jetsph {}: {}\n", r.state, r.id, r.label, r.code_version, r.stale);
+        continue;
+      }
       if (r.state == CaseState::running) {
         const double t = simulated_time_of(store.folder(r.id));
         out << fmt::format("  running {} ({}): t = {:.4g} of {:.4g} s ({:.0f} %), {}, since {}, heartbeat {}\n", r.id,
@@ -185,12 +224,13 @@ const std::vector<std::string>& pinch_off_columns() {
   return names;
 }
 
-void print_pinch_off(Database& db, const std::string& study, const std::string& format, std::ostream& out) {
+void print_pinch_off(Database& db, const std::string& study, const std::string& format, std::ostream& out,
+                     const std::string& version) {
   const auto& names = pinch_off_columns();
   std::string columns;
   for (const auto& n : names) columns += (columns.empty() ? "" : ", ") + n;
-  auto s = db.prepare("SELECT " + columns + " FROM pinch_off_by_re WHERE study = ?");
-  s.bind(1, study);
+  auto s = db.prepare("SELECT " + columns + " FROM pinch_off_by_re WHERE study = ?1 AND (?2 = '' OR code_version = ?2)");
+  s.bind(1, study).bind(2, version);
   nlohmann::json rows = nlohmann::json::array();
   while (s.step()) {
     nlohmann::json row;
@@ -224,6 +264,60 @@ void print_pinch_off(Database& db, const std::string& study, const std::string& 
     return;
   }
   print_pinch_off_table(rows, study, out);
+}
+
+const std::vector<std::string>& case_columns() {
+  static const std::vector<std::string> names = {
+      "case",         "study",           "label",           "state",      "stale",       "version",
+      "commit",       "instruction_set", "pressure_method", "binary_hash", "identity",   "attempts",
+      "started",      "finished",        "wall_seconds",    "simulated_time", "resolved"};
+  return names;
+}
+
+void print_cases(Database& db, const std::string& study, const std::string& format, const std::string& version,
+                 std::ostream& out) {
+  CaseStore store(db, "");
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& r : current_staleness(db, store)) {
+    if (!version.empty() && r.code_version != version) continue;
+    rows.push_back({{"case", r.id}, {"study", study}, {"label", r.label}, {"state", state_name(r.state)},
+                    {"stale", r.stale}, {"version", r.code_version}, {"commit", r.code_commit},
+                    {"instruction_set", r.instruction_set}, {"pressure_method", r.pressure_method},
+                    {"binary_hash", r.binary_hash}, {"identity", r.identity}, {"attempts", r.attempts},
+                    {"started", r.started}, {"finished", r.finished}, {"wall_seconds", r.wall_seconds},
+                    {"simulated_time", r.simulated_time}, {"resolved", r.resolved}});
+  }
+  if (format == "json") {
+    out << rows.dump(2) << "\n";
+    return;
+  }
+  auto cell = [](const nlohmann::json& v) {
+    if (v.is_string()) return v.get<std::string>();
+    return v.dump();
+  };
+  if (format == "csv") {  // RFC 4180: quoted where needed, quotes doubled (the resolved scene spans lines)
+    auto quoted = [](const std::string& t) {
+      if (t.find_first_of(",\"\n") == std::string::npos) return t;
+      std::string q = "\"";
+      for (char ch : t) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+      return q + "\"";
+    };
+    const auto& names = case_columns();
+    for (std::size_t c = 0; c < names.size(); ++c) out << (c ? "," : "") << names[c];
+    out << "\n";
+    for (const auto& r : rows) {
+      for (std::size_t c = 0; c < names.size(); ++c) out << (c ? "," : "") << quoted(cell(r[names[c]]));
+      out << "\n";
+    }
+    return;
+  }
+  out << fmt::format("cases of study {} (provenance; --format csv or json adds the resolved scene)\n", study);
+  out << fmt::format("{:<16}  {:<11}  {:<8}  {:<12}  {:<10}  {:<9}  {:<}\n", "case", "state", "version", "commit",
+                     "isa", "method", "label / stale");
+  for (const auto& r : rows)
+    out << fmt::format("{:<16}  {:<11}  {:<8}  {:<12}  {:<10}  {:<9}  {}{}\n", cell(r["case"]), cell(r["state"]),
+                       cell(r["version"]), cell(r["commit"]), cell(r["instruction_set"]), cell(r["pressure_method"]),
+                       cell(r["label"]), r["stale"].get<std::string>().empty() ? "" : "; stale: " + cell(r["stale"]));
 }
 
 namespace {

@@ -53,10 +53,11 @@ gtest_discover_tests(jet_tests PROPERTIES LABELS jet TIMEOUT 3600)
 
 # The runner (label "runner", in the default run): study expansion, and jetsweep end to end.
 add_executable(runner_tests runner/test_study.cpp runner/test_jetsweep.cpp runner/test_report.cpp
-  runner/test_case_rules.cpp runner/test_statistics.cpp)
+  runner/test_case_rules.cpp runner/test_statistics.cpp runner/test_upgrade.cpp)
 target_link_libraries(runner_tests PRIVATE scratch_dir jetsweep_core GTest::gtest_main SQLite::SQLite3)
 target_compile_definitions(runner_tests PRIVATE JETSWEEP_BIN="$<TARGET_FILE:jetsweep>" JETSPH_BIN="$<TARGET_FILE:jetsph>"
-  JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes" JETSPH_STUDIES="${PROJECT_SOURCE_DIR}/studies")
+  JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes" JETSPH_STUDIES="${PROJECT_SOURCE_DIR}/studies"
+  JETSPH_SOURCE="${PROJECT_SOURCE_DIR}")
 add_dependencies(runner_tests jetsweep jetsph)
 gtest_discover_tests(runner_tests PROPERTIES LABELS runner TIMEOUT 600)
 

@@ -45,6 +45,7 @@ struct Running {
   pid_t pid;
   Clock::time_point started;
   double end_time;
+  double t_start;  // simulated time at launch (a resumed or extended case starts later than 0)
 };
 
 // Orphans of a runner that died: they got SIGTERM from PR_SET_PDEATHSIG and are checkpointing.
@@ -77,7 +78,10 @@ class LocalRun {
         threads_(settings.threads_per_case > 0 ? settings.threads_per_case : st.threads_per_case),
         jobs_(settings.jobs > 0 ? settings.jobs
                                 : std::max(1, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) / threads_)),
-        tty_(isatty(STDOUT_FILENO)) {
+        tty_(isatty(STDOUT_FILENO)),
+        progress_interval_(settings.progress_interval > 0
+                               ? std::chrono::milliseconds(static_cast<long>(1000 * settings.progress_interval))
+                               : std::chrono::milliseconds(tty_ ? 1000 : 30000)) {
     for (const auto& c : st.cases) by_id_[c.id] = c;
   }
 
@@ -90,6 +94,7 @@ class LocalRun {
   void launch(const std::string& id);
   void finished(const Running& r, int status);
   void progress();
+  std::map<std::string, double> expected_ends();
   const char* clear() const { return tty_ ? "\r\033[K" : ""; }
 
   const Study& st_;
@@ -98,25 +103,32 @@ class LocalRun {
   const std::string dir_, version_ = JETSPH_VERSION, bin_hash_;
   const int threads_, jobs_;
   const bool tty_;
+  const std::chrono::milliseconds progress_interval_;
   std::map<std::string, Case> by_id_;
   std::vector<std::string> queue_;
   std::map<std::string, int> attempts_, failures_;
   std::set<std::string> fresh_start_;  // ended by another version: run again from t = 0
   std::vector<Running> running_;
   int stops_sent_ = 0;
+  double eta_ = 0;
+  std::map<std::string, double> ends_;
+  bool ends_stale_ = true;
   std::size_t failed_now_ = 0, done_now_ = 0;
   Clock::time_point t0_ = Clock::now();
 };
 
 // The cases that need work (cases_needing_work), longest expected first.
 void LocalRun::build_queue() {
+  std::size_t stale = 0;
   for (auto row : store_.cases()) {
-    if (outdated(row, settings_.rerun_outdated, version_)) {
-      store_.restart_outdated(row.id, by_id_[row.id].end_time);
+    if (rerun_chosen(row, settings_.rerun, version_)) {
+      store_.restart_afresh(by_id_[row.id]);
       fresh_start_.insert(row.id);
       row.state = CaseState::fresh;
       row.attempts = row.failures = 0;
+      row.stale.clear();
     }
+    if (!row.stale.empty()) ++stale;
     attempts_[row.id] = row.attempts;
     failures_[row.id] = row.failures;
     if (needs_work(row, st_.max_attempts)) queue_.push_back(row.id);
@@ -125,6 +137,10 @@ void LocalRun::build_queue() {
                    [&](const auto& a, const auto& b) { return by_id_[a].cost > by_id_[b].cost; });
   std::cout << fmt::format("study {}: {} cases, {} to run, {} at a time x {} thread{} ({})\n", st_.name,
                            st_.cases.size(), queue_.size(), jobs_, threads_, threads_ == 1 ? "" : "s", dir_);
+  if (stale > 0)
+    std::cout << fmt::format("study {}: {} stale case{} kept as they are (`jetsweep plan` shows what differs; "
+                             "--rerun-stale or --rerun-stale-key KEY runs them again)\n", st_.name, stale,
+                             stale == 1 ? "" : "s");
 }
 
 void LocalRun::launch(const std::string& id) {
@@ -135,7 +151,7 @@ void LocalRun::launch(const std::string& id) {
   const auto argv = jetsph_argv(settings_.jetsph, folder, threads_, fresh_start_.erase(id) ? "--overwrite" : "--resume");
   const pid_t pid = spawn_case(argv, folder + "/jetsph.out", folder + "/case.lock");
   try {
-    store_.mark_running(id, pid, process_start_time(pid), version_, bin_hash_);
+    store_.mark_running(id, pid, process_start_time(pid), version_, bin_hash_, c.resolved);
   } catch (...) {  // an untracked case must not run on: stop and reap it
     kill(pid, SIGTERM);
     int status = 0;
@@ -143,13 +159,14 @@ void LocalRun::launch(const std::string& id) {
     throw;
   }
   ++attempts_[id];
-  running_.push_back({id, c.label, pid, Clock::now(), c.end_time});
+  running_.push_back({id, c.label, pid, Clock::now(), store_.get(id)->end_time, simulated_time_of(folder)});
 }
 
 // A child ended: done, interrupted (resumed next while it makes progress) or failed (retried while
 // attempts remain; bad input is not retried). case_exit.hpp classifies its status.
 void LocalRun::finished(const Running& r, int status) {
   const std::string folder = store_.folder(r.id);
+  ends_stale_ = true;
   const ExitStatus x = classify_exit(status);
   if (x.kind == CaseExit::lock_held || x.kind == CaseExit::lock_error) {  // never started: not the case's failure
     store_.mark_ended(r.id, CaseState::interrupted, x.code, describe(x));
@@ -193,30 +210,73 @@ void LocalRun::finished(const Running& r, int status) {
   else ++failed_now_;
 }
 
-// The progress line; its ETA from the expected wall times (cost_model.hpp), rescaled by the rate
-// the running cases show against their own expectation (1 until one has progressed).
+// The expected final end time of each case under the study's stopping rule: from its own recorded
+// segments when it has one (extension.hpp's expected_end_time), else the median of the cases that
+// have, else its end time now.
+std::map<std::string, double> LocalRun::expected_ends() {
+  std::map<std::string, double> ends;
+  std::vector<double> known;
+  std::set<std::string> measured;
+  for (const auto& row : store_.cases()) {
+    ends[row.id] = row.end_time;
+    if (!st_.until.active()) continue;
+    const auto m = store_.rule_metrics(row.id, st_.until);
+    if (!m.contains("simulated_time")) continue;
+    ends[row.id] = expected_end_time(m, row.end_time, st_.until);
+    known.push_back(ends[row.id]);
+    measured.insert(row.id);
+  }
+  if (known.empty()) return ends;
+  std::sort(known.begin(), known.end());
+  const double typical = known[known.size() / 2];
+  for (auto& [id, end] : ends)
+    if (!measured.count(id)) end = std::max(end, typical);
+  return ends;
+}
+
+// The progress line. Its ETA: each case's remaining simulated time to its expected end
+// (expected_ends) times its wall seconds per simulated second: measured on a running case since its
+// launch, else the cost model's (cost_model.hpp) rescaled by the ratio the running cases show; the
+// sum over the parallel jobs, and never less than the longest single case left.
 void LocalRun::progress() {
-  double eta_work = 0, rate = 0, rates = 0;  // rate: wall seconds per expected wall second
+  if (ends_stale_) ends_ = expected_ends(), ends_stale_ = false;  // they change only when a case ends
+  const auto& ends = ends_;
+  double work = 0, longest = 0, ratio = 0, ratios = 0;
   std::string parts;
+  struct Left {
+    double simulated, per;  // remaining simulated time; wall per simulated second, measured or modelled
+    bool measured;
+  };
+  std::vector<Left> running;
   for (const auto& r : running_) {
     const double t = simulated_time_of(store_.folder(r.id));
     const double el = std::chrono::duration<double>(Clock::now() - r.started).count();
-    const double frac = r.end_time > 0 ? std::min(1.0, t / r.end_time) : 0.0;
-    const double cost = by_id_[r.id].cost;
-    if (frac > 0.02) {
-      eta_work += el * (1 - frac) / frac;
-      if (cost > 0) rate += el / frac / cost, rates += 1;
-    } else {
-      eta_work += cost * (1 - frac);
-    }
+    const Case& c = by_id_[r.id];
+    const double model = c.end_time > 0 ? c.cost / c.end_time : 0;  // expected wall per simulated second
+    const double end = std::max(ends.count(r.id) ? ends.at(r.id) : r.end_time, r.end_time);
+    const bool measured = t - r.t_start > 0.02 * std::max(r.end_time - r.t_start, 1e-12) && el > 1;
+    const double per = measured ? el / (t - r.t_start) : model;
+    if (measured && model > 0) ratio += per / model, ratios += 1;
+    running.push_back({std::max(0.0, end - t), per, measured});
     parts += fmt::format(" | {} t={:.3g}/{:.3g}s", r.label, t, r.end_time);
   }
-  const double scale = rates > 0 ? rate / rates : 1.0;
-  for (const auto& id : queue_) eta_work += by_id_[id].cost * scale;
+  const double scale = ratios > 0 ? ratio / ratios : 1.0;  // measured against modelled
+  for (const auto& l : running) {
+    const double left = l.simulated * (l.measured ? l.per : l.per * scale);
+    work += left, longest = std::max(longest, left);
+  }
+  for (const auto& id : queue_) {
+    const Case& c = by_id_[id];
+    const double t = simulated_time_of(store_.folder(id));
+    const double per = (c.end_time > 0 ? c.cost / c.end_time : 0) * scale;
+    const double left = std::max(0.0, (ends.count(id) ? ends.at(id) : c.end_time) - t) * per;
+    work += left, longest = std::max(longest, left);
+  }
+  eta_ = std::max(work / jobs_, longest);
   const std::string line = fmt::format("[{} done, {} running, {} queued, {} failed, {} elapsed, ETA {}]{}", done_now_,
                                        running_.size(), queue_.size(), failed_now_,
                                        jetsph::duration_text(std::chrono::duration<double>(Clock::now() - t0_).count()),
-                                       jetsph::duration_text(eta_work / jobs_), parts);
+                                       jetsph::duration_text(eta_), parts);
   if (tty_) std::cout << "\r\033[K" << line.substr(0, 200) << std::flush;
   else std::cout << line << "\n" << std::flush;
 }
@@ -265,7 +325,7 @@ void LocalRun::run_all() {
       store_.heartbeat(ids);
       last_heartbeat = now;
     }
-    if (now - last_progress > std::chrono::seconds(tty_ ? 1 : 30)) {
+    if (now - last_progress > progress_interval_) {
       progress();
       last_progress = now;
     }
@@ -278,10 +338,11 @@ void LocalRun::run_all() {
 int summarise(const Study& st, const RunSettings& settings, CaseStore& store, Database& db, bool stopped,
               double makespan) {
   std::map<std::string, int> counts;
-  for (const auto& row : store.cases()) ++counts[state_name(row.state)];
+  for (const auto& row : store.cases()) ++counts[row.stale.empty() ? state_name(row.state) : "stale"];
   const int on_slurm = counts["queued"] + counts["running"];
-  std::cout << fmt::format("study {}: {} done, {} failed, {} interrupted, {} new{}, in {}\n", st.name, counts["done"],
+  std::cout << fmt::format("study {}: {} done, {} failed, {} interrupted, {} new{}{}, in {}\n", st.name, counts["done"],
                            counts["failed"], counts["interrupted"], counts["new"],
+                           counts["stale"] ? fmt::format(", {} stale (kept: --rerun-stale)", counts["stale"]) : "",
                            on_slurm ? fmt::format(", {} on SLURM (jetsweep status)", on_slurm) : "",
                            jetsph::duration_text(makespan));
   const bool jets = std::any_of(st.cases.begin(), st.cases.end(), [](const Case& c) {

@@ -17,6 +17,7 @@
 #pragma once
 #include <string>
 
+#include "runner/store/case_store.hpp"
 #include "runner/store/study.hpp"
 
 namespace jetsweep {
@@ -26,9 +27,10 @@ struct RunSettings {
   std::string jetsph;               // the solver executable
   int jobs = 0;                     // 0: cores / threads_per_case
   int threads_per_case = 0;         // 0: the study's
-  bool rerun_outdated = false;
+  RerunChoice rerun;                // what to run again from t = 0 (none by default)
   bool keep_checkpoints = false;
   bool print_table = true;          // the pinch-off table at the end
+  double progress_interval = 0;     // seconds between progress lines; 0: 1 on a terminal, else 30
 };
 
 int run_study(const Study& st, const RunSettings& settings);

@@ -202,7 +202,7 @@ int submit_once(const Study& st, const SubmitSettings& s);
 int submit_study(const Study& st, const SubmitSettings& s) {
   while (true) {
     const int code = submit_once(st, s);
-    if (code != 4 || !s.wait || st.min_pinch_offs == 0) return code;
+    if (code != 4 || !s.wait || !st.until.active()) return code;
     const std::string dir = fs::absolute(fs::path(s.results) / st.name).string();
     Database db(dir + "/study.sqlite");
     CaseStore store(db, dir);
@@ -210,7 +210,8 @@ int submit_study(const Study& st, const SubmitSettings& s) {
     for (const auto& r : store.cases())
       extending = extending || (r.state == CaseState::interrupted && r.error.rfind("extending", 0) == 0);
     if (!extending || runner_signals() > 0) return code;
-    std::cout << fmt::format("study {}: submitting the cases that need more pinch-offs\n", st.name) << std::flush;
+    std::cout << fmt::format("study {}: submitting the cases that run on (until {})\n", st.name, st.until.text())
+              << std::flush;
   }
 }
 
@@ -240,10 +241,11 @@ int submit_once(const Study& st, const SubmitSettings& s) {
   for (auto r : store.cases()) {
     if (r.state == CaseState::queued || (r.state == CaseState::running && !r.slurm_job.empty())) ++on_slurm;
     if (busy.count(r.id)) continue;
-    if (outdated(r, s.rerun_outdated, JETSPH_VERSION)) {  // start afresh: the older version's outputs go
-      store.restart_outdated(r.id, by_id[r.id].end_time);
+    if (rerun_chosen(r, s.rerun, JETSPH_VERSION)) {  // start afresh: the older run's outputs go
+      store.restart_afresh(by_id[r.id]);
       r.state = CaseState::fresh;
       r.failures = 0;
+      r.stale.clear();
     }
     if (needs_work(r, st.max_attempts)) todo.push_back(r.id);
   }
@@ -279,10 +281,13 @@ int submit_once(const Study& st, const SubmitSettings& s) {
       std::ofstream script(base + ".sh");
       script << sbatch_script(s, st, base + ".json", base + "_%A_%a.out", token, part.size(), threads);
     }
-    std::vector<std::string> ids, jobs;
+    std::vector<std::string> ids, jobs, resolved;
     for (std::size_t t = 0; t < part.size(); ++t)
-      for (const auto& id : part[t]) ids.push_back(id), jobs.push_back(TaskRef::submitting(token, static_cast<int>(t)).text());
-    store.mark_queued(ids, jobs, true);
+      for (const auto& id : part[t]) {
+        ids.push_back(id), jobs.push_back(TaskRef::submitting(token, static_cast<int>(t)).text());
+        resolved.push_back(by_id[id].resolved);
+      }
+    store.mark_queued(ids, jobs, true, resolved);
     std::string array;
     try {
       array = sbatch(base + ".sh");
@@ -308,7 +313,7 @@ int submit_once(const Study& st, const SubmitSettings& s) {
     // Test hook: the runner dies after sbatch took the array and before the database knows its id.
     if (const char* f = std::getenv("JETSWEEP_FAULT"); f && std::string(f) == "die-after-sbatch") _exit(137);
     for (auto& j : jobs) j = TaskRef::parse(j).in_array(array).text();
-    store.mark_queued(ids, jobs, false);
+    store.mark_queued(ids, jobs, false, resolved);
     std::cout << fmt::format("submitted SLURM array {} ({} tasks{}, {} case{}): {}.sh\n", array, part.size(),
                              s.throttle > 0 ? fmt::format(", at most {} at once", s.throttle) : "", ids.size(),
                              ids.size() == 1 ? "" : "s", base);

@@ -42,7 +42,7 @@ struct SubmitSettings {
   int max_array_size = 0;        // 0: the cluster's MaxArraySize
   int max_timeouts = 10;         // requeues after a time limit, per task
   int signal_margin = 120;       // seconds of warning before the time limit (--signal=B:USR1@N)
-  bool rerun_outdated = false;
+  RerunChoice rerun;  // what to run again from t = 0 (none by default)
   bool keep_checkpoints = false;
   bool wait = false;             // stay, reconcile every few seconds, until no case is on SLURM
   double poll_seconds = 5;

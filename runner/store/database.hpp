@@ -2,6 +2,7 @@
 // One writer: the runner. WAL journal, synchronous = NORMAL, a 30 s busy timeout and short
 // BEGIN IMMEDIATE transactions (RUNNER-NOTES 4), so that readers (`status`, `query`, sqlite3)
 // never block it.
+// The schema and its versions: schema.hpp.
 // Tables: studies, cases (state new | queued (on SLURM, waiting) | running | interrupted | done |
 // failed, attempts (launches), failures, timeouts (SLURM time limits), slurm_job, slurm_restarts,
 // exit code, error, start/end, host, pid, process start time, heartbeat: the lease), params (every

@@ -1,6 +1,7 @@
 #include "runner/store/study.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
 #include <sstream>
@@ -96,36 +97,62 @@ toml::table parse_study_file(const std::string& path) {
   }
 }
 
-// [study] min_pinch_offs (an integer >= 0) and max_end_time (seconds > 0), given together; that
-// max_end_time is not below any case's scene.end_time is checked once the cases are expanded.
-void read_statistics_keys(Study& st, const toml::table& study, const std::string& path) {
+// [study] until = { metric = "M", at_least = N } or its shorthand min_pinch_offs = N (metric
+// pinch_off_count), with max_end_time (seconds > 0); that max_end_time is not below any case's
+// scene.end_time is checked once the cases are expanded.
+void read_stopping_rule(Study& st, const toml::table& study, const std::string& path) {
   const auto* n = study.get("min_pinch_offs");
+  const auto* u = study.get("until");
   const auto* t = study.get("max_end_time");
+  if (n && u)
+    throw InputError(fmt::format("{}: [study] 'min_pinch_offs' and 'until' both given: keep one (min_pinch_offs = N is "
+                                 "until = {{ metric = \"pinch_off_count\", at_least = N }})", path));
   if (n && (!n->is_integer() || n->as_integer()->get() < 0 || n->as_integer()->get() > 1000000))
     throw InputError(fmt::format("{}: [study] 'min_pinch_offs' = {}: must be an integer from 0 (no extension) to "
                                  "1000000, the pinch-offs after the start-up head a jet case must have",
                                  path, value_text(*n, path, "min_pinch_offs")));
+  if (n && n->as_integer()->get() > 0) st.until = {"pinch_off_count", static_cast<double>(n->as_integer()->get()), 0};
+  if (u) {
+    const auto* table = u->as_table();
+    if (!table)
+      throw InputError(fmt::format("{}: [study] 'until' = {}: must be a table, until = {{ metric = \"pinch_off_count\", "
+                                   "at_least = 8 }}", path, value_text(*u, path, "until")));
+    for (const auto& [k, node] : *table)
+      if (k != "metric" && k != "at_least")
+        throw InputError(fmt::format("{}: [study] until: unknown key '{}'; known keys: metric, at_least", path, k.str()));
+    const auto* metric = table->get("metric");
+    const auto* least = table->get("at_least");
+    const std::string name = metric && metric->is_string() ? metric->as_string()->get() : "";
+    if (name.empty() || name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
+      throw InputError(fmt::format("{}: [study] until.metric = {}: must be the name of a metric the cases report in "
+                                   "metrics.json (lower case, digits, '_'), e.g. \"pinch_off_count\"", path,
+                                   metric ? value_text(*metric, path, "until.metric") : "(missing)"));
+    const double value = least ? least->value<double>().value_or(0) : 0;
+    if (!least || !(least->is_integer() || least->is_floating_point()) || !(value > 0) || !std::isfinite(value))
+      throw InputError(fmt::format("{}: [study] until.at_least = {}: must be a number > 0, the value the metric must "
+                                   "reach", path, least ? value_text(*least, path, "until.at_least") : "(missing)"));
+    st.until = {name, value, 0};
+  }
   if (t && !((t->is_floating_point() || t->is_integer()) && t->value<double>().value_or(0) > 0))
     throw InputError(fmt::format("{}: [study] 'max_end_time' = {}: must be a time in seconds > 0", path,
                                  value_text(*t, path, "max_end_time")));
-  if (n && n->as_integer()->get() > 0 && !t)
-    throw InputError(fmt::format("{}: [study] 'min_pinch_offs' = {} needs 'max_end_time', the latest scene.end_time "
-                                 "a case may be extended to", path, n->as_integer()->get()));
-  if (t && !(n && n->as_integer()->get() > 0))
-    throw InputError(fmt::format("{}: [study] 'max_end_time' = {} needs 'min_pinch_offs' >= 1 (it bounds the "
-                                 "extension of cases with fewer pinch-offs)", path, t->value<double>().value_or(0)));
-  if (n) st.min_pinch_offs = static_cast<int>(n->as_integer()->get());
-  if (t) st.max_end_time = t->value<double>().value_or(0);
+  if (st.until.active() && !t)
+    throw InputError(fmt::format("{}: [study] '{}' needs 'max_end_time', the latest scene.end_time a case may be "
+                                 "extended to", path, n ? "min_pinch_offs" : "until"));
+  if (t && !st.until.active())
+    throw InputError(fmt::format("{}: [study] 'max_end_time' = {} needs 'min_pinch_offs' >= 1 or 'until' (it bounds "
+                                 "the extension of cases)", path, t->value<double>().value_or(0)));
+  if (t) st.until.max_end_time = t->value<double>().value_or(0);
 }
 
-// [study]: name, description, threads_per_case, max_attempts, min_pinch_offs, max_end_time (the
-// scene: resolve_scenes).
+// [study]: name, description, threads_per_case, max_attempts, min_pinch_offs or until, max_end_time
+// (the scene: resolve_scenes).
 void read_study_table(Study& st, const toml::table& study, const std::string& path) {
   for (const auto& [k, node] : study)
     if (k != "name" && k != "scene" && k != "description" && k != "threads_per_case" && k != "max_attempts" &&
-        k != "min_pinch_offs" && k != "max_end_time")
+        k != "min_pinch_offs" && k != "until" && k != "max_end_time")
       throw InputError(fmt::format("{}: unknown key '{}' in [study]; known keys: name, scene, description, "
-                                   "threads_per_case, max_attempts, min_pinch_offs, max_end_time", path, k.str()));
+                                   "threads_per_case, max_attempts, min_pinch_offs, until, max_end_time", path, k.str()));
   st.name = require_string(study, "name", path);
   if (st.name.empty() || st.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
                              std::string::npos)
@@ -141,7 +168,7 @@ void read_study_table(Study& st, const toml::table& study, const std::string& pa
   };
   positive_int("threads_per_case", st.threads_per_case);
   positive_int("max_attempts", st.max_attempts);
-  read_statistics_keys(st, study, path);
+  read_stopping_rule(st, study, path);
 }
 
 // [set], [axes] and [zip] (one group, or several as [zip.NAME], of equal lengths each).
@@ -247,10 +274,11 @@ void expand_cases(Study& st, const std::string& path) {
     o.overrides = c.overrides;
     try {
       const auto e = jetsph::estimate_case(o);
-      c.id = e.scene_hash;
+      const jetsph::Scene scene = jetsph::Scene::load(o.scene, o.overrides);
+      c.id = scene.chosen_hash();
+      c.scene_hash = e.scene_hash;
       c.cost = e.cost.wall_seconds(st.threads_per_case);
       c.end_time = e.end_time;
-      const jetsph::Scene scene = jetsph::Scene::load(o.scene, o.overrides);
       c.resolved = scene.resolved_text();
       c.jet = scene.kind() == "jet";
     } catch (const InputError& e) {
@@ -258,13 +286,14 @@ void expand_cases(Study& st, const std::string& path) {
     }
     if (c.label.empty()) c.label = "(base scene)";
     for (const auto& other : st.cases)
-      if (other.id == c.id)
+      if (other.id == c.id || other.scene_hash == c.scene_hash)
         throw InputError(fmt::format("{}: cases '{}' and '{}' resolve to the same scene (hash {}; scene.end_time is "
                                      "not part of a case's identity: a longer run of a case is the same case)",
-                                     path, other.label, c.label, c.id));
-    if (st.min_pinch_offs > 0 && c.end_time > st.max_end_time)
+                                     path, other.label, c.label, c.scene_hash));
+    if (st.until.active() && c.end_time > st.until.max_end_time)
       throw InputError(fmt::format("{}: [study] 'max_end_time' = {}: below the scene.end_time = {} of case {}; it "
-                                   "must be at least every case's end time", path, st.max_end_time, c.end_time, c.label));
+                                   "must be at least every case's end time", path, st.until.max_end_time, c.end_time,
+                                   c.label));
     st.cases.push_back(std::move(c));
   }
 }
@@ -281,9 +310,9 @@ Study load_study(const std::string& path) {
   read_overrides(st, root, path);
   resolve_scenes(st, *study, path);
   expand_cases(st, path);
-  if (st.min_pinch_offs > 0 && std::none_of(st.cases.begin(), st.cases.end(), [](const Case& c) { return c.jet; }))
-    throw InputError(fmt::format("{}: [study] 'min_pinch_offs' = {}: counts the pinch-offs of jets, and the study has "
-                                 "no jet case", path, st.min_pinch_offs));
+  if (st.until.metric == "pinch_off_count" && std::none_of(st.cases.begin(), st.cases.end(), [](const Case& c) { return c.jet; }))
+    throw InputError(fmt::format("{}: [study] the rule {} counts the pinch-offs of jets, and the study has no jet case",
+                                 path, st.until.text()));
   return st;
 }
 

@@ -324,6 +324,7 @@ Scene Scene::parse(const std::string& text, const std::string& name,
           throw InputError(fmt::format("{}: key '{}' = {}: must be {}", name, key, format_value(*value), why));
       }
       s.values_[key] = *value;
+      s.given_.insert(key);
     }
   };
   walk(root, "");
@@ -391,6 +392,16 @@ std::string Scene::hash() const {
     if (k != "scene.end_time") out += k + " = " + format_value(v) + "\n";
   return fnv1a(out);
 }
+
+std::string Scene::chosen_text() const {
+  std::string out;
+  for (const auto& e : effects_) out += fmt::format("effects.{} = on\n", e);
+  for (const auto& k : given_)
+    if (k != "scene.end_time") out += k + " = " + format_value(values_.at(k)) + "\n";
+  return out;
+}
+
+std::string Scene::chosen_hash() const { return fnv1a(chosen_text()); }
 
 bool Scene::restart_neutral(const std::string& key) {
   return key.rfind("output.checkpoint_", 0) == 0 || key == "output.frame_interval";

@@ -73,6 +73,12 @@ class Scene {
   // The scene's identity: FNV-1a 64 (hex) of resolved_text() without scene.end_time, so that a run
   // extended to a later end time (--resume --extend) is of the same scene.
   std::string hash() const;
+  // What the scene file and the overrides chose: the effects and the keys they set (canonical, as in
+  // resolved_text()), without the schema's defaults and without scene.end_time. A study's case
+  // identity (jetsweep) is its hash, so that a version that adds a key or changes a default keeps
+  // the case's id and reports the case as stale instead.
+  std::string chosen_text() const;
+  std::string chosen_hash() const;
   // What a resume must match: the resolved text without the keys that cannot change the
   // physics (checkpoint and frame output), and optionally without scene.end_time (--extend).
   static bool restart_neutral(const std::string& key);
@@ -85,6 +91,7 @@ class Scene {
   std::string method_;
   std::vector<std::string> effects_;
   std::map<std::string, Value> values_;
+  std::set<std::string> given_;  // the keys the file or the overrides set
   const Value& at(const std::string& key) const;
 };
 

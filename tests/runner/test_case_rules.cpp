@@ -94,8 +94,10 @@ TEST(CaseStore, StateTransitions) {
   const std::string id = st.cases[0].id;
   auto state = [&] { return store.get(id)->state; };
   EXPECT_EQ(state(), CaseState::fresh);
-  store.mark_running(id, 12345, "start", "0.0.0", "hash");
+  store.mark_running(id, 12345, "start", "0.0.0", "hash", st.cases[0].resolved);
   EXPECT_EQ(state(), CaseState::running);
+  EXPECT_EQ(store.get(id)->resolved, st.cases[0].resolved) << "the scene it runs is recorded";
+  EXPECT_EQ(store.get(id)->code_commit, build_commit());
   EXPECT_EQ(store.get(id)->attempts, 1);
   store.mark_ended(id, CaseState::failed, 3, "diverged");
   EXPECT_EQ(state(), CaseState::failed);
@@ -104,9 +106,9 @@ TEST(CaseStore, StateTransitions) {
   store.mark_ended(id, CaseState::interrupted, 4, "checkpointed");
   EXPECT_EQ(state(), CaseState::interrupted);
   EXPECT_EQ(store.get(id)->failures, 1) << "an interruption is not a failure";
-  store.mark_queued({id}, {TaskRef::submitting("tok", 0).text()}, true);
+  store.mark_queued({id}, {TaskRef::submitting("tok", 0).text()}, true, {st.cases[0].resolved});
   EXPECT_EQ(state(), CaseState::queued);
-  store.restart_outdated(id, 0.001);
+  store.restart_afresh(st.cases[0]);
   EXPECT_EQ(state(), CaseState::fresh);
   EXPECT_EQ(store.get(id)->attempts, 0);
   EXPECT_EQ(store.get(id)->failures, 0);
@@ -131,7 +133,7 @@ TEST(TaskRef, StoredFormsRoundTrip) {
 
 // The extension rule (extension.hpp) on constructed metrics.
 TEST(Extension, StepFromTheEventsRateCappedAtTheLimit) {
-  const StatisticsRule rule{6, 1.0};
+  const StoppingRule rule{"pinch_off_count", 6, 1.0};
   // Head at 0.05 s, two events after it by T = 0.15 s: 20 per second; four missing need 0.2 s,
   // times 1.25 = 0.25 s: on to 0.4 s (a multiple of the 0.01 s observe interval).
   nlohmann::json m = {{"pinch_off_count", 2}, {"simulated_time", 0.15}, {"observe_interval", 0.01},
@@ -142,7 +144,7 @@ TEST(Extension, StepFromTheEventsRateCappedAtTheLimit) {
   EXPECT_NEAR(e.end_time, 0.4, 1e-12);
   EXPECT_NE(e.why.find("2 of 6"), std::string::npos) << e.why;
   // Capped at max_end_time.
-  EXPECT_NEAR(next_extension(m, 0.15, {6, 0.3}).end_time, 0.3, 1e-12);
+  EXPECT_NEAR(next_extension(m, 0.15, {"pinch_off_count", 6, 0.3}).end_time, 0.3, 1e-12);
   // No event after the head: no rate, the run doubles (rounded up to an observation time).
   m = {{"pinch_off_count", 0}, {"simulated_time", 0.123}, {"observe_interval", 0.01},
        {"pinch_off_events", {{0.1, 0.03, 1e-8}}}};
@@ -155,6 +157,32 @@ TEST(Extension, StepFromTheEventsRateCappedAtTheLimit) {
   m["pinch_off_count"] = 6;
   EXPECT_FALSE(next_extension(m, 0.123, rule).extend);
   m["pinch_off_count"] = 1;
-  EXPECT_FALSE(next_extension(m, 0.123, StatisticsRule{}).extend);
+  EXPECT_FALSE(next_extension(m, 0.123, StoppingRule{}).extend);
   EXPECT_FALSE(next_extension(nlohmann::json{{"simulated_time", 0.1}}, 0.1, rule).extend);
+}
+
+// The generic rule: any metric the case reports, its rate M / T; the expected end time under the rule.
+TEST(Extension, AnyMetricGrowingWithTimeAndTheExpectedEndTime) {
+  const StoppingRule rule{"drop_count", 10, 2.0};
+  // 4 drops by T = 0.2 s: 20 per second; six missing need 0.3 s, times 1.25 = 0.375 s: on to 0.58 s
+  // (0.575 rounded up to the 0.01 s observe interval).
+  const nlohmann::json m = {{"drop_count", 4}, {"simulated_time", 0.2}, {"observe_interval", 0.01}};
+  const Extension e = next_extension(m, 0.2, rule);
+  EXPECT_TRUE(e.extend);
+  EXPECT_NEAR(e.end_time, 0.58, 1e-12);
+  EXPECT_NE(e.why.find("drop_count = 4 of 10 by t = 0.2 s"), std::string::npos) << e.why;
+  // Expected end: the missing six at 20 per second, 0.3 s more, no margin; capped at max_end_time.
+  EXPECT_NEAR(expected_end_time(m, 0.2, rule), 0.5, 1e-12);
+  EXPECT_NEAR(expected_end_time(m, 0.2, {"drop_count", 100, 2.0}), 2.0, 1e-12);
+  // Pinch-offs: the rate after the head. Head at 0.05 s, 2 events by 0.15 s: 4 more need 0.2 s.
+  const nlohmann::json j = {{"pinch_off_count", 2}, {"simulated_time", 0.15},
+                            {"pinch_off_events", {{0.05, 0.03, 1e-8}, {0.1, 0.03, 1e-8}, {0.15, 0.03, 1e-8}}}};
+  EXPECT_NEAR(expected_end_time(j, 0.15, {"pinch_off_count", 6, 1.0}), 0.35, 1e-12);
+  EXPECT_NEAR(expected_end_time(j, 0.15, {"pinch_off_count", 2, 1.0}), 0.15, 1e-12) << "met: it ends now";
+  // The rule through case.json and back.
+  const StoppingRule back = stopping_rule_of(to_json(rule));
+  EXPECT_EQ(back.metric, "drop_count");
+  EXPECT_EQ(back.at_least, 10);
+  EXPECT_EQ(back.max_end_time, 2.0);
+  EXPECT_FALSE(stopping_rule_of(to_json(StoppingRule{})).active());
 }

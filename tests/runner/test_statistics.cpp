@@ -128,3 +128,71 @@ TEST(Statistics, ARunnerKilledDuringAnExtensionResumesIt) {
   EXPECT_GE(m["resumes"].get<int>(), 3) << "two extensions and the resume after the kill";
   EXPECT_EQ(m["state_checksum"], straight_run(dir, 0.04)["state_checksum"]);
 }
+
+// The generic rule: any metric a case reports. A tank reports its step count, which grows with the
+// simulated time: `until = { metric = "steps", at_least = 60 }` extends it until it has made 60
+// steps (metrics.json's own count), as min_pinch_offs does for pinch-offs.
+TEST(Statistics, AnyMetricCanBeTheStoppingRule) {
+  const fs::path dir = fresh("until"), out = dir / "out.txt", results = dir / "results";
+  const fs::path study = dir / "until.toml";
+  std::ofstream(study) << "[study]\nname = \"until\"\nscene = \"" << kScenes << "/tank.toml\"\n"
+                       << "until = { metric = \"steps\", at_least = 60 }\nmax_end_time = 1.0\n"
+                       << "[set]\n\"scene.end_time\" = 0.01\n\"output.observe_interval\" = 0.001\n";
+  const std::string r = " --results " + results.string();
+  ASSERT_EQ(sweep("plan " + study.string() + r, out), 0) << slurp(out);
+  EXPECT_NE(slurp(out).find("runs until steps >= 60 or t = 1 s"), std::string::npos) << slurp(out);
+  ASSERT_EQ(sweep("run " + study.string() + " --threads-per-case 1" + r, out), 0) << slurp(out);
+  EXPECT_NE(slurp(out).find("extending: steps = "), std::string::npos) << slurp(out);
+  const fs::path db = results / "until" / "study.sqlite";
+  EXPECT_EQ(sql(db, "SELECT state, statistics_incomplete FROM cases"), "done|0\n");
+  EXPECT_GE(std::stod(sql(db, "SELECT value FROM metrics WHERE name = 'steps'")), 60);
+  EXPECT_EQ(sql(db, "SELECT until_metric, until_at_least FROM studies"), "steps|60.0\n");
+  // Its rule travels with the case folder (SLURM tasks read it there).
+  for (const auto& e : fs::directory_iterator(results / "until" / "cases"))
+    EXPECT_EQ(nlohmann::json::parse(slurp(e.path() / "case.json"))["until"]["metric"], "steps");
+  // Both forms at once, or a bad rule, are named.
+  for (const auto& [rule, expect] : std::vector<std::pair<std::string, std::string>>{
+           {"min_pinch_offs = 2\nuntil = { metric = \"steps\", at_least = 3 }\nmax_end_time = 1.0\n",
+            "'min_pinch_offs' and 'until' both given"},
+           {"until = { metric = \"Steps!\", at_least = 3 }\nmax_end_time = 1.0\n", "until.metric = 'Steps!'"},
+           {"until = { metric = \"steps\", at_least = 0 }\nmax_end_time = 1.0\n", "until.at_least = 0: must be a number > 0"},
+           {"until = { metric = \"steps\", at_least = 3, by = 2 }\nmax_end_time = 1.0\n", "until: unknown key 'by'"},
+           {"until = { metric = \"steps\", at_least = 3 }\n", "'until' needs 'max_end_time'"}}) {
+    const fs::path bad = dir / "bad.toml";
+    std::ofstream(bad) << "[study]\nname = \"bad\"\nscene = \"" << kScenes << "/tank.toml\"\n" << rule;
+    EXPECT_EQ(sweep("plan " + bad.string() + r, out), 2) << rule;
+    EXPECT_NE(slurp(out).find(expect), std::string::npos) << rule << slurp(out);
+    EXPECT_NE(slurp(out).find(bad.string()), std::string::npos) << "the file is named";
+  }
+}
+
+// The ETA of a study with extensions (three tanks run until 300 steps from segments of 0.01 s, two at
+// a time): at half the study's wall time, the progress line's ETA is within 30 % of the wall time
+// that remains (plus 1 s, the resolution of the printed times).
+TEST(Statistics, TheEtaOfAStudyWithExtensionsHolds) {
+  const fs::path dir = fresh("eta"), out = dir / "out.txt", results = dir / "results";
+  const fs::path study = dir / "eta.toml";
+  std::ofstream(study) << "[study]\nname = \"eta\"\nscene = \"" << kScenes << "/tank.toml\"\n"
+                       << "until = { metric = \"steps\", at_least = 300 }\nmax_end_time = 2.0\n"
+                       << "[set]\n\"scene.end_time\" = 0.01\n\"output.observe_interval\" = 0.001\n"
+                       << "[axes]\n\"fluid.kinematic_viscosity\" = [1.0e-6, 1.1e-6, 1.2e-6]\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(sweep("run " + study.string() + " --jobs 2 --threads-per-case 1 --progress-interval 0.5 --results " +
+                      results.string(), out), 0) << slurp(out);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  auto seconds = [](const std::string& text) {  // "1m05s"
+    return 60.0 * std::stoi(text.substr(0, text.find('m'))) + std::stoi(text.substr(text.find('m') + 1));
+  };
+  std::istringstream lines(slurp(out));
+  double best_gap = 1e9, at = 0, eta = 0;
+  for (std::string line; std::getline(lines, line);) {
+    const auto e = line.find(" elapsed, ETA ");
+    if (e == std::string::npos) continue;
+    const double elapsed = seconds(line.substr(line.rfind(", ", e) + 2, e - line.rfind(", ", e) - 2));
+    const double left = seconds(line.substr(e + 14, line.find(']', e) - e - 14));
+    if (std::abs(elapsed - wall / 2) < best_gap) best_gap = std::abs(elapsed - wall / 2), at = elapsed, eta = left;
+  }
+  ASSERT_LT(best_gap, 2.0) << "a progress line near half the wall time " << wall << " s:\n" << slurp(out);
+  const double remaining = wall - at;
+  EXPECT_NEAR(eta, remaining, 0.3 * remaining + 1.0) << "at " << at << " s of " << wall << " s\n" << slurp(out);
+}

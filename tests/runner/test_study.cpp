@@ -8,6 +8,7 @@
 
 #include "solver/errors.hpp"
 #include "runner/store/study.hpp"
+#include "solver/io/scene.hpp"
 
 namespace fs = std::filesystem;
 
@@ -58,7 +59,7 @@ TEST(Study, ProductZipAndSet) {
   EXPECT_EQ(ids.size(), st.cases.size()) << "distinct scenes, distinct ids";
 }
 
-TEST(Study, IdentityIsTheResolvedSceneNotTheFileLayout) {
+TEST(Study, IdentityIsWhatTheStudyChoseNotTheFileLayout) {
   const auto a = jetsweep::load_study(write("order-a", study(R"(
 [set]
 "scene.end_time" = 0.01
@@ -89,11 +90,20 @@ mean_velocity = [0.38, 0.30]
   std::size_t known = 0;
   for (const auto& x : c.cases) known += ia.count(x.id);
   EXPECT_EQ(known, 2u);
-  // A value equal to the default resolves to the same scene as leaving it out.
+  // A value equal to today's default resolves to the same scene as leaving it out, but it is another
+  // choice (a version that changes the default changes only the second): another identity.
   const auto d = jetsweep::load_study(write("default", study("[axes]\n\"jet.pulsation_amplitude\" = [0.0]\n")).string());
   const auto e = jetsweep::load_study(write("nodefault", study("")).string());
   ASSERT_EQ(d.cases.size(), 1u);
-  EXPECT_EQ(d.cases[0].id, e.cases[0].id);
+  EXPECT_EQ(d.cases[0].scene_hash, e.cases[0].scene_hash);
+  EXPECT_NE(d.cases[0].id, e.cases[0].id);
+  // The identity holds only the chosen keys: no default is in it, so a version that adds a key or
+  // changes a default keeps every id.
+  const jetsph::Scene scene = jetsph::Scene::load(e.cases[0].scene, e.cases[0].overrides);
+  EXPECT_EQ(e.cases[0].id, scene.chosen_hash());
+  EXPECT_EQ(scene.chosen_text().find("incompressibility.method"), std::string::npos) << scene.chosen_text();
+  EXPECT_NE(scene.resolved_text().find("incompressibility.method"), std::string::npos);
+  EXPECT_EQ(scene.chosen_text().find("scene.end_time"), std::string::npos) << "a longer run is the same case";
 }
 
 TEST(Study, BadInputNamesFileKeyAndValue) {
