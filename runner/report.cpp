@@ -48,8 +48,9 @@ int print_plan(const Study& st, const std::string& results, const RerunChoice& r
   std::size_t to_run = 0, stale = 0;
   double expected = 0, longest = 0;
   for (const auto& c : st.cases) {
-    std::string state = "new", why = "new: never run";
+    std::string state = "new", why = "new: never run", id = c.id;
     if (const auto found = row_for(c, rows)) {
+      id = found->id;
       const CaseRow& r = *found;
       const double t = simulated_time_of((fs::path(results) / st.name / "cases" / r.id).string());
       const bool again = rerun_chosen(r, rerun, JETSPH_VERSION);
@@ -88,7 +89,7 @@ int print_plan(const Study& st, const std::string& results, const RerunChoice& r
       }
       if (r.id != c.id) why += fmt::format(" (recorded as {} by jetsph {}: takes this id)", r.id, r.code_version);
     }
-    if (const auto e = events.find(c.id); e != events.end())
+    if (const auto e = events.find(id); e != events.end())
       why += st.until.metric == "pinch_off_count"
                  ? fmt::format("; {} of {:g} pinch-offs so far", e->second, st.until.at_least)
                  : fmt::format("; {} pinch-offs", e->second);

@@ -110,8 +110,7 @@ class LocalRun {
   std::set<std::string> fresh_start_;  // ended by another version: run again from t = 0
   std::vector<Running> running_;
   int stops_sent_ = 0;
-  double eta_ = 0;
-  std::map<std::string, double> ends_;
+  std::map<std::string, double> ends_, queued_from_;  // expected end times; a queued case's simulated time
   bool ends_stale_ = true;
   std::size_t failed_now_ = 0, done_now_ = 0;
   Clock::time_point t0_ = Clock::now();
@@ -239,7 +238,11 @@ std::map<std::string, double> LocalRun::expected_ends() {
 // launch, else the cost model's (cost_model.hpp) rescaled by the ratio the running cases show; the
 // sum over the parallel jobs, and never less than the longest single case left.
 void LocalRun::progress() {
-  if (ends_stale_) ends_ = expected_ends(), ends_stale_ = false;  // they change only when a case ends
+  if (ends_stale_) {  // they change only when a case ends (or the queue is built)
+    ends_ = expected_ends();
+    for (const auto& id : queue_) queued_from_[id] = simulated_time_of(store_.folder(id));
+    ends_stale_ = false;
+  }
   const auto& ends = ends_;
   double work = 0, longest = 0, ratio = 0, ratios = 0;
   std::string parts;
@@ -267,16 +270,16 @@ void LocalRun::progress() {
   }
   for (const auto& id : queue_) {
     const Case& c = by_id_[id];
-    const double t = simulated_time_of(store_.folder(id));
+    const double t = queued_from_.count(id) ? queued_from_.at(id) : 0.0;
     const double per = (c.end_time > 0 ? c.cost / c.end_time : 0) * scale;
     const double left = std::max(0.0, (ends.count(id) ? ends.at(id) : c.end_time) - t) * per;
     work += left, longest = std::max(longest, left);
   }
-  eta_ = std::max(work / jobs_, longest);
+  const double eta = std::max(work / jobs_, longest);
   const std::string line = fmt::format("[{} done, {} running, {} queued, {} failed, {} elapsed, ETA {}]{}", done_now_,
                                        running_.size(), queue_.size(), failed_now_,
                                        jetsph::duration_text(std::chrono::duration<double>(Clock::now() - t0_).count()),
-                                       jetsph::duration_text(eta_), parts);
+                                       jetsph::duration_text(eta), parts);
   if (tty_) std::cout << "\r\033[K" << line.substr(0, 200) << std::flush;
   else std::cout << line << "\n" << std::flush;
 }

@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
-#include <sstream>
 
 #include "solver/io/output.hpp"
+#include "solver/io/scene.hpp"
 #include "runner/local/process.hpp"
 #include "runner/store/staleness.hpp"
 #include "runner/build_commit.hpp"
@@ -89,11 +89,7 @@ void CaseStore::adopt_older_rows(const Study& st) {
 void CaseStore::write_params(const std::string& id, const std::string& resolved) {
   db_.prepare("DELETE FROM params WHERE case_id = ?").bind(1, id).run();
   auto param = db_.prepare("INSERT INTO params(case_id, key, value, real) VALUES (?, ?, ?, ?)");
-  std::istringstream lines(resolved);
-  for (std::string line; std::getline(lines, line);) {
-    const auto eq = line.find(" = ");
-    if (eq == std::string::npos) continue;
-    const std::string key = line.substr(0, eq), value = line.substr(eq + 3);
+  for (const auto& [key, value] : jetsph::scene_lines(resolved)) {
     param.bind(1, id).bind(2, key).bind(3, value);
     char* end = nullptr;
     const double x = std::strtod(value.c_str(), &end);

@@ -2,22 +2,11 @@
 
 #include <fmt/format.h>
 
-#include <map>
-#include <sstream>
+#include "solver/io/scene.hpp"
 
 namespace jetsweep {
 
 namespace {
-
-std::map<std::string, std::string> lines_of(const std::string& text) {
-  std::map<std::string, std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    const auto eq = line.find(" = ");
-    if (eq != std::string::npos) out[line.substr(0, eq)] = line.substr(eq + 3);
-  }
-  return out;
-}
 
 std::string joined(const std::vector<std::string>& parts) {
   std::string out;
@@ -28,7 +17,7 @@ std::string joined(const std::vector<std::string>& parts) {
 }  // namespace
 
 ResolvedDifference compare_resolved(const std::string& was, const std::string& now) {
-  const auto a = lines_of(was), b = lines_of(now);
+  const auto a = jetsph::scene_lines(was), b = jetsph::scene_lines(now);
   ResolvedDifference d;
   for (const auto& [k, v] : a) {
     const auto it = b.find(k);

@@ -1,8 +1,6 @@
 #include "solver/incompressibility/pressure_projection.hpp"
 
 #include "solver/errors.hpp"
-#include <Eigen/LU>
-#include "solver/core/support_pairs.hpp"
 #include "solver/incompressibility/particle_shifting.hpp"
 #include "solver/incompressibility/surface_pressure.hpp"
 #include "solver/incompressibility/taylor_shift.hpp"

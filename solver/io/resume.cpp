@@ -4,7 +4,6 @@
 
 #include <filesystem>
 #include <map>
-#include <sstream>
 
 #include "solver/io/checkpoint.hpp"
 
@@ -36,22 +35,11 @@ void put_scene_identity(Archive& ar, const Scene& scene) {
   ar.put_text("meta/restart_scene", scene.restart_text(false));
 }
 
-namespace {
-std::map<std::string, std::string> lines_by_key(const std::string& text) {
-  std::map<std::string, std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    const auto eq = line.find(" = ");
-    if (eq != std::string::npos) out[line.substr(0, eq)] = line.substr(eq + 3);
-  }
-  return out;
-}
-}  // namespace
 
 std::string scene_mismatch(const Archive& ar, const Scene& scene, bool extend) {
   if (ar.text("meta/restart_hash") == scene.restart_hash(false)) return "";
   if (extend && ar.text("meta/restart_hash_without_end_time") == scene.restart_hash(true)) return "";
-  const auto was = lines_by_key(ar.text("meta/restart_scene")), now = lines_by_key(scene.restart_text(false));
+  const auto was = scene_lines(ar.text("meta/restart_scene")), now = scene_lines(scene.restart_text(false));
   std::string diff;
   for (const auto& [key, value] : was) {
     if (extend && key == "scene.end_time") continue;

@@ -393,6 +393,16 @@ std::string Scene::hash() const {
   return fnv1a(out);
 }
 
+std::map<std::string, std::string> scene_lines(const std::string& text) {
+  std::map<std::string, std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const auto eq = line.find(" = ");
+    if (eq != std::string::npos) out[line.substr(0, eq)] = line.substr(eq + 3);
+  }
+  return out;
+}
+
 std::string Scene::chosen_text() const {
   std::string out;
   for (const auto& e : effects_) out += fmt::format("effects.{} = on\n", e);

@@ -95,6 +95,9 @@ class Scene {
   const Value& at(const std::string& key) const;
 };
 
+// The `key = value` lines of a scene text (resolved_text, chosen_text, restart_text), by key.
+std::map<std::string, std::string> scene_lines(const std::string& text);
+
 // The schema, table by table: the common tables, one table per kind, one per pressure method, one
 // per effect.
 const std::vector<KeySpec>& common_schema();

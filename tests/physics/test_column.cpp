@@ -66,6 +66,22 @@ TEST_P(Column, SinuousModeOscillatesAtRayleighsFrequency) {
   EXPECT_EQ(m["drop_count"].get<int>(), 1);
 }
 
+namespace {
+// The coarse column at the tolerances 0.5 and 2 % with `options`: Rayleigh's rate within 10 %.
+void expect_coarse_column_at_rayleighs_rate(const std::string& name, const std::vector<std::string>& options) {
+  for (const char* tolerance : {"0.005", "0.02"}) {
+    std::vector<std::string> overrides = {"particles.diameter=0.3e-3", "scene.end_time=0.07",
+                                          std::string("incompressibility.tolerance=") + tolerance};
+    overrides.insert(overrides.end(), options.begin(), options.end());
+    int code = -1;
+    const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/column.toml", name + tolerance, overrides, &code);
+    ASSERT_EQ(code, 0);
+    const double reference = m["growth_rate_reference"].get<double>();
+    EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.10 * reference) << "tolerance " << tolerance;
+  }
+}
+}  // namespace
+
 // The coarse column (R = 5 d0, d0 = 0.3 mm, 1,800 particles) from the eigenmode at x = 0.697,
 // eps0 = 0.02, with the quiet-method options: one pair of curvature planes along the principal
 // directions (effects.surface_tension.plane_pairs = 1) and the velocity kept from the prediction
@@ -75,32 +91,13 @@ TEST_P(Column, SinuousModeOscillatesAtRayleighsFrequency) {
 // quiet-method target; measured 0.11.0: +3.3 % and +6.4 %; with the paper's defaults -64 % and
 // -51 %, results/noise-floor/).
 TEST(ColumnPositionMethod, CoarseColumnGrowsAtRayleighsRateWithTheQuietOptions) {
-  for (const char* tolerance : {"0.005", "0.02"}) {
-    int code = -1;
-    const auto m = jetsph::test::run_and_read(
-        JETSPH_SCENES "/column.toml", std::string("column-coarse-") + tolerance,
-        {"particles.diameter=0.3e-3", "scene.end_time=0.07", std::string("incompressibility.tolerance=") + tolerance,
-         "incompressibility.method=position", "effects.surface_tension.plane_pairs=1",
-         "incompressibility.velocity_update=predicted"},
-        &code);
-    ASSERT_EQ(code, 0);
-    const double reference = m["growth_rate_reference"].get<double>();
-    EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.10 * reference) << "tolerance " << tolerance;
-  }
+  expect_coarse_column_at_rayleighs_rate("column-coarse-", {"incompressibility.method=position",
+                                                            "effects.surface_tension.plane_pairs=1",
+                                                            "incompressibility.velocity_update=predicted"});
 }
 
 // The same coarse column with the pressure method's defaults (pressure_projection.hpp), no option:
 // Rayleigh's rate within the same 10 % at both tolerances (measured: +6.3 % at 1 %).
 TEST(ColumnPressureMethod, CoarseColumnGrowsAtRayleighsRateWithItsDefaults) {
-  for (const char* tolerance : {"0.005", "0.02"}) {
-    int code = -1;
-    const auto m = jetsph::test::run_and_read(
-        JETSPH_SCENES "/column.toml", std::string("column-coarse-pressure-") + tolerance,
-        {"particles.diameter=0.3e-3", "scene.end_time=0.07", std::string("incompressibility.tolerance=") + tolerance,
-         "incompressibility.method=pressure"},
-        &code);
-    ASSERT_EQ(code, 0);
-    const double reference = m["growth_rate_reference"].get<double>();
-    EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.10 * reference) << "tolerance " << tolerance;
-  }
+  expect_coarse_column_at_rayleighs_rate("column-coarse-pressure-", {"incompressibility.method=pressure"});
 }
