@@ -254,6 +254,7 @@ double Solver::choose_dt(double t_stop) {
   take(l.force, "force");
   take(l.travel, "travel");
   take(l.effects, l.effects_label);
+  s_.dt_flow = std::min({l.cfl, l.force, l.travel, l.effects});
   dt *= dt_fault_;
   const double remaining = t_stop - s_.t;
   // Land exactly on t_stop (the next output time) in equal steps: the fewest steps of at most dt that
@@ -262,6 +263,7 @@ double Solver::choose_dt(double t_stop) {
   const double steps = std::ceil(remaining / dt * (1 - 1e-9));
   const double landed = std::min(dt, remaining / steps);
   if (landed < 0.5 * dt) binding_ = "output";
+  if (!(s_.dt_flow < kInf)) s_.dt_flow = landed;
   return landed;
 }
 

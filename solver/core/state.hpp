@@ -89,6 +89,8 @@ struct State {
   double mu = 0;     // dynamic viscosity rho0 * nu
   double t = 0;
   double dt = 0;     // the step being taken (set once chosen), after it the step just taken
+  double dt_flow = 0;  // the largest step the flow's own limits allow (cfl, force, travel, effects),
+                       // before time.max_dt and the landing on output times cut it; dt where none binds
   std::int64_t step = 0;
   std::int64_t next_id = 0;
 };

@@ -1,5 +1,7 @@
 #include "solver/incompressibility/pressure_projection.hpp"
 
+#include <algorithm>
+
 #include "solver/errors.hpp"
 #include "solver/incompressibility/particle_shifting.hpp"
 #include "solver/incompressibility/surface_pressure.hpp"
@@ -12,7 +14,7 @@ PressureProjection::PressureProjection(const Settings& settings)
 
 std::vector<KeySpec> PressureProjection::schema() {
   return {{"incompressibility.divergence_tolerance", Type::Real, Value{1e-4}, in_range(0.0, 0.1, true),
-           "largest |dt div v| the pressure solve leaves (a volume change per step, relative)"},
+           "largest |dt_flow div v| the pressure solve leaves: a relative volume change per step of the flow's own limits, whatever max_dt or the output times cut the step to"},
           {"incompressibility.max_solver_iterations", Type::Integer, Value{std::int64_t{500}}, in_range(1, 100000),
            "BiCGSTAB iterations per step before the step counts as unconverged"},
           {"incompressibility.stabilisation", Type::Real, Value{1.0}, in_range(0.0, 100.0, true),
@@ -108,8 +110,9 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   A(x_, scratch_);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) r_[i] -= scratch_[i];  // r = b - A x0
-  const KrylovResult k = krylov_.bicgstab(A, ops_.diagonal(), x_, r_, settings_.divergence_tolerance,
-                                          settings_.max_solver_iterations);
+  // |dt D v| <= tol dt / dt_flow: the same divergence rate, so the same velocity error, at any step
+  const double tolerance = settings_.divergence_tolerance * std::min(1.0, dt / s.dt_flow);
+  const KrylovResult k = krylov_.bicgstab(A, ops_.diagonal(), x_, r_, tolerance, settings_.max_solver_iterations);
   report_.iterations = k.iterations;
   report_.products = k.products + 1;
   report_.max_divergence = k.residual;

@@ -6,7 +6,9 @@
 //                    p = the free surface's boundary value on surface particles (surface_pressure.hpp:
 //                    the Laplace pressure, paper eq. 3; Fuerstenau et al. 2020, Nair & Poeschel 2018),
 //                    walls and driven particles by extrapolation (pressure_operators.hpp);
-//                    BiCGSTAB warm-started from the last step's pressure, to max |dt D v| <= divergence_tolerance
+//                    BiCGSTAB warm-started from the last step's pressure, to max |dt_flow D v| <=
+//                    divergence_tolerance, dt_flow the step of the flow's own limits (a rate: a step cut
+//                    by max_dt or an output time is not allowed more divergence per unit time)
 //   project          v = v* - G psi; surface particles take the liquid beneath them (surface_velocity.hpp)
 //   advect           x += dt v
 //   (emit, neighbours)
@@ -31,7 +33,7 @@ namespace jetsph {
 class PressureProjection final : public PressureMethod {
  public:
   struct Settings {
-    double divergence_tolerance = 1e-4;  // max |dt D v| after the solve
+    double divergence_tolerance = 1e-4;  // max |dt_flow D v| after the solve
     int max_solver_iterations = 500;
     double stabilisation = 1.0;          // alpha
     int surface_pressure_passes = 2;
