@@ -11,6 +11,9 @@
 //    projection: divergence below a tenth of the initial, the spin within 2 %, the mean velocity within
 //    1e-9 m/s);
 //  * the surface velocity extension reproduces a linear field at the surface particles of a ball (1e-9 m/s);
+//  * the particle shift keeps a surface particle on the surface unless it has closed on a neighbour
+//    below 0.8 d0: then it moves it apart along the normal too (reference: zero normal shift on a
+//    lattice; a positive one, away from the neighbour, for the closed pair);
 //  * the Taylor carry of one shifted particle gives a linear field's value at its new position to first
 //    order (within 1 % of the change B dx);
 //  * the boundary value: a uniform surface pressure stays uniform, and a surface particle without one
@@ -25,6 +28,7 @@
 #include "solver/core/surface.hpp"
 #include "solver/incompressibility/density.hpp"
 #include "solver/incompressibility/krylov.hpp"
+#include "solver/incompressibility/particle_shifting.hpp"
 #include "solver/incompressibility/pressure_operators.hpp"
 #include "solver/incompressibility/surface_pressure.hpp"
 #include "solver/incompressibility/surface_velocity.hpp"
@@ -287,4 +291,27 @@ TEST(Krylov, SolvesAKnownSystemAndSumsTheSameForAnyThreadCount) {
   const double one = block_dot(p, q);
   omp_set_num_threads(2);
   EXPECT_EQ(block_dot(p, q), one) << "the same bits for 1 and 2 threads";
+}
+
+TEST(ParticleShift, MovesASurfaceParticleAlongTheNormalOnlyWhereItHasClosedOnANeighbour) {
+  // A 10^3 block whose top face is a free surface, deforming (v = B x, so the speed scale is not
+  // zero); the particle at the centre of the top face, on the lattice and then 0.3 d0 closer to the
+  // one below it (0.7 d0 < kClosePair d0).
+  auto normal_shift = [](double drop) {
+    State s = test::lattice(10, false);
+    const std::size_t top = (5 * 10 + 5) * 10 + 9;  // i = j = 5, k = 9
+    s.fluid.x[top].z() -= drop * s.d0;
+    Eigen::Matrix3d B;
+    B << 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0;  // a shear, 1 1/s
+    for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.v[i] = B * s.fluid.x[i];
+    Neighbours nb(s, kSkinRatio * s.d0);
+    nb.build(s);
+    detect_surface(s, nb);
+    EXPECT_TRUE(s.fluid.surface[top]);
+    std::vector<Vec3> dx;
+    particle_shift(s, nb, 1e-3, 1.0, dx);
+    return s.fluid.n[top].dot(dx[top]) / s.d0;
+  };
+  EXPECT_NEAR(normal_shift(0.0), 0.0, 1e-12) << "on the lattice the surface does not move";
+  EXPECT_GT(normal_shift(0.3), 1e-9) << "the closed pair is pushed apart along the normal";
 }
