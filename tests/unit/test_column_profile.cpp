@@ -1,14 +1,19 @@
 // The jet column's profile (solver/kinds/jet/column_profile.hpp) on constructed observations whose
-// answer is known: slices whose centroids sit at known offsets from the axis, and whose particle
-// counts alternate between two volume-equivalent radii r1 = R and r2 = R + 2 A(z) over six
-// observations, so that the standard deviation of the radius in each slice is A(z) = delta0 exp(k z).
-// References: axis_deviation_rms = sqrt(mean of the squared offsets) exactly; the fit of ln A(z)
-// gives k and delta0 within 1 % (the counts are whole particles: about 5,700 per slice, so r is
-// rounded by at most 4e-5 of itself, 0.13 % of the smallest A).
+// answer is known: a column of radius R carrying a growing varicose wave,
+//   r(z) = R + A(z) cos(kappa z - phi),  A(z) = delta0 exp(k z)  (z the depth below the exit),
+// filled with particles placed at random in the cells of a lattice (the disorder the pressure method's
+// jets have), observed at 32 phases phi = 2 pi o / 32, its axis offset by a known amount per
+// observation. References: the radius's standard deviation over the phases is A(z) / sqrt(2) times the
+// window's response to the wave, exp(sigma^2 (k^2 - kappa^2) / 2) (a Gaussian of width sigma acting on
+// exp((k + i kappa) z)); the fit of ln A(z) gives k, and delta0 / sqrt(2) times that response, within
+// 3 % (the particles crossing the wavy surface scatter the windowed radius by about 0.2 % of R; each
+// station's standard deviation is within 1 % of its reference here, measured); axis_deviation_rms
+// = the r.m.s. of the offsets within 2 % (the same scatter moves the centroids by about 0.07 d0).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "solver/kinds/jet/column_profile.hpp"
 #include "tests/unit/lattice.hpp"
@@ -16,51 +21,62 @@
 using namespace jetsph;
 
 namespace {
-constexpr int kSlices = 8;
-constexpr double kD0 = 0.05e-3, kR = 1.5e-3, kDelta0 = 5e-5, kRate = 2000.0;  // A(z) = delta0 exp(k z), z in m
+constexpr int kPhases = 32;
+constexpr double kD0 = 0.1e-3, kR = 1.0e-3, kDelta0 = 5e-5, kRate = 500.0;  // A(z) = delta0 exp(k z), z in m
+constexpr double kWave = 2 * std::numbers::pi / 4e-3;                       // kappa, a 4 mm wave
+constexpr double kDepth = 3e-3, kAbove = 1e-3;                               // the column: 1 mm above the exit to 3 mm below
 
-// One observation: slice k holds the particles of radius r_k, all at its centre, offset by (a_k, 0).
-State observation(bool wide, Clusters& sets, double& offset2_sum) {
+double offset_of(int o) { return 1e-4 * std::sin(1.0 + o); }
+
+// Observation o: the particles of cells (x, y, z) d0 placed at random in their cell, kept where
+// their distance from the (offset) axis is below r(z) of phase o.
+State observation(int o, Clusters& sets) {
   State s = test::empty_state(kD0);
-  const double dz = ColumnProfile::kSlice * s.d0, V = s.m / s.rho0;
-  offset2_sum = 0;
-  for (int k = 0; k < kSlices; ++k) {
-    const double z = (k + 0.5) * dz, A = kDelta0 * std::exp(kRate * z);
-    const double r = wide ? kR + 2 * A : kR;
-    const long n = std::lround(std::numbers::pi * dz * r * r / V);
-    const double offset = 1e-5 * (k % 3);
-    for (long p = 0; p < n; ++p) s.fluid.add(Vec3(offset, 0, -z), Vec3::Zero(), s.next_id++);
-    offset2_sum += offset * offset;
-  }
+  std::mt19937 gen(7 + o);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double phi = 2 * std::numbers::pi * o / kPhases, a = offset_of(o);
+  const long n = std::lround(1.2 * kR / kD0);
+  for (long k = -std::lround(kAbove / kD0); k < std::lround(kDepth / kD0); ++k)
+    for (long j = -n; j < n; ++j)
+      for (long i = -n; i < n; ++i) {
+        const Vec3 x = kD0 * Vec3(i + u(gen), j + u(gen), -(k + u(gen)));
+        const double z = -x.z(), A = kDelta0 * std::exp(kRate * z);
+        if (std::hypot(x.x(), x.y()) < kR + A * std::cos(kWave * z - phi))
+          s.fluid.add(x + Vec3(a, 0, 0), Vec3::Zero(), s.next_id++);
+      }
   sets.label.assign(s.fluid.size(), 0);
   return s;
 }
 }  // namespace
 
-TEST(ColumnProfile, AxisDeviationAndSpatialGrowthOfConstructedSlices) {
+TEST(ColumnProfile, AxisDeviationAndSpatialGrowthOfAVaricoseWave) {
   ColumnProfile profile;
   double offset2 = 0;
-  for (int o = 0; o < 6; ++o) {
+  for (int o = 0; o < kPhases; ++o) {
     Clusters sets;
-    const State s = observation(o % 2 == 1, sets, offset2);
+    const State s = observation(o, sets);
     profile.observe(s, sets, 0);
+    offset2 += offset_of(o) * offset_of(o);
   }
   nlohmann::json m;
   profile.metrics(kD0, kR, 0.0, m);
-  EXPECT_NEAR(m["axis_deviation_rms"].get<double>(), std::sqrt(offset2 / kSlices), 1e-15);
-  EXPECT_NEAR(m["column_growth_rate_spatial"].get<double>(), kRate, 0.01 * kRate);
-  EXPECT_NEAR(m["disturbance_at_exit"].get<double>(), kDelta0, 0.01 * kDelta0);
-  EXPECT_NEAR(m["disturbance_at_exit_relative"].get<double>(), kDelta0 / kR, 0.01 * kDelta0 / kR);
-  EXPECT_EQ(m["column_profile"]["z"].size(), static_cast<std::size_t>(kSlices));
-  EXPECT_EQ(m["column_profile_observations"].get<int>(), 6);
+  const double sigma = ColumnProfile::kSlice * kD0;
+  const double response = std::exp(0.5 * sigma * sigma * (kRate * kRate - kWave * kWave));
+  const double delta0 = kDelta0 / std::sqrt(2.0) * response;
+  EXPECT_NEAR(m["axis_deviation_rms"].get<double>(), std::sqrt(offset2 / kPhases), 0.02 * std::sqrt(offset2 / kPhases));
+  EXPECT_NEAR(m["column_growth_rate_spatial"].get<double>(), kRate, 0.03 * kRate);
+  EXPECT_NEAR(m["disturbance_at_exit"].get<double>(), delta0, 0.03 * delta0);
+  EXPECT_NEAR(m["disturbance_at_exit_relative"].get<double>(), delta0 / kR, 0.03 * delta0 / kR);
+  // the stations whose window the column fills: (k + 1/2) 2 d0 + 4 sigma <= 3 mm
+  EXPECT_EQ(m["column_profile"]["z"].size(), 11u);
+  EXPECT_EQ(m["column_profile_observations"].get<int>(), kPhases);
 }
 
 TEST(ColumnProfile, SurvivesACheckpoint) {
   ColumnProfile a, b;
-  double offset2 = 0;
   for (int o = 0; o < 5; ++o) {
     Clusters sets;
-    a.observe(observation(o % 2 == 0, sets, offset2), sets, 0);
+    a.observe(observation(o, sets), sets, 0);
   }
   Archive ar;
   a.save(ar, "profile/");

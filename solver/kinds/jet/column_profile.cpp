@@ -1,5 +1,6 @@
 #include "solver/kinds/jet/column_profile.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -7,24 +8,41 @@
 
 namespace jetsph {
 
+namespace {
+constexpr double kWindowCut = 4.0;  // the window's reach in sigma
+}
+
 void ColumnProfile::observe(const State& s, const Clusters& sets, std::uint32_t label) {
-  const double dz = kSlice * s.d0;
-  std::vector<double> n, sx, sy;
+  const double dz = kSlice * s.d0, sigma = dz, reach = kWindowCut * sigma;
+  double deepest = 0;  // the attached column's lower end, below the exit
+  for (std::size_t i = 0; i < s.fluid.size(); ++i)
+    if (sets.label[i] == label) deepest = std::max(deepest, -s.fluid.x[i].z());
+  // the stations whose window the column fills: z_k + reach <= deepest
+  const double filled = deepest - reach;
+  const long stations = filled > 0.5 * dz ? static_cast<long>(std::floor(filled / dz - 0.5)) + 1 : 0;
+  volume_.assign(stations, 0.0);
+  moment_x_.assign(stations, 0.0);
+  moment_y_.assign(stations, 0.0);
+  const double norm = (s.m / s.rho0) / (std::sqrt(2 * std::numbers::pi) * sigma);
   for (std::size_t i = 0; i < s.fluid.size(); ++i) {
     const Vec3& x = s.fluid.x[i];
-    if (sets.label[i] != label || x.z() >= 0) continue;
-    const auto k = static_cast<std::size_t>(-x.z() / dz);
-    if (k >= n.size()) n.resize(k + 1), sx.resize(k + 1), sy.resize(k + 1);
-    n[k] += 1;
-    sx[k] += x.x();
-    sy[k] += x.y();
+    const double depth = -x.z();
+    if (sets.label[i] != label || depth < -reach) continue;
+    const long first = std::max(0L, static_cast<long>(std::ceil((depth - reach) / dz - 0.5)));
+    const long last = std::min(stations - 1, static_cast<long>(std::floor((depth + reach) / dz - 0.5)));
+    for (long k = first; k <= last; ++k) {
+      const double u = (depth - (static_cast<double>(k) + 0.5) * dz) / sigma, w = norm * std::exp(-0.5 * u * u);
+      volume_[k] += w;
+      moment_x_[k] += w * x.x();
+      moment_y_[k] += w * x.y();
+    }
   }
-  if (n.size() > samples_.size())
-    for (auto* v : {&samples_, &offset2_, &radius_, &radius2_}) v->resize(n.size());
-  const double V = s.m / s.rho0;
-  for (std::size_t k = 0; k < n.size(); ++k) {
-    if (n[k] == 0) continue;
-    const double ox = sx[k] / n[k], oy = sy[k] / n[k], r = std::sqrt(n[k] * V / (std::numbers::pi * dz));
+  if (static_cast<std::size_t>(stations) > samples_.size())
+    for (auto* v : {&samples_, &offset2_, &radius_, &radius2_}) v->resize(stations);
+  for (long k = 0; k < stations; ++k) {
+    if (volume_[k] <= 0) continue;
+    const double ox = moment_x_[k] / volume_[k], oy = moment_y_[k] / volume_[k];
+    const double r = std::sqrt(volume_[k] / std::numbers::pi);
     samples_[k] += 1;
     offset2_[k] += ox * ox + oy * oy;
     radius_[k] += r;

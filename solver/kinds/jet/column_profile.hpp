@@ -1,17 +1,25 @@
 // The shape of the attached column along the jet, accumulated over the observations after the
-// start-up (from the first pinch-off): slices of kSlice d0 below the exit (z < 0). Per slice and
-// observation, of the attached set's particles in it: the axis offset (the centroid's x, y: the
-// nozzle's axis is x = y = 0) and the volume-equivalent radius r = sqrt(n V / (pi dz)), V = m / rho0.
-// Per slice over the observations: the mean radius, its standard deviation A(z) (the varicose
-// disturbance at that distance) and the r.m.s. axis offset. Metrics:
-//   axis_deviation_rms   r.m.s. axis offset over every slice sample [m] (a liquid jet without a gas
+// start-up (from the first pinch-off), at stations z_k = (k + 1/2) dz below the exit (dz = kSlice d0).
+// Per station and observation, from the attached set's particles (the nozzle's liquid included) seen
+// through a Gaussian window g(z) of width sigma = kSlice d0 (cut at 4 sigma): the liquid's volume per
+// length lambda_k = sum_i V g(z_i - z_k), V = m / rho0, its volume-equivalent radius r_k =
+// sqrt(lambda_k / pi), and the axis offset (the window-weighted centroid's x, y: the nozzle's axis is
+// x = y = 0). The window, not a count in a slice: a count over a disordered arrangement scatters like
+// sqrt(n) (measured on the pressure method's coarse jet: 8e-5 m, 5 % of R, at every station, where
+// the windowed radius reads 3e-6 m near the exit and grows at Rayleigh's rate). A varicose wave of
+// wavenumber kappa reads exp(-kappa^2 sigma^2 / 2) of its amplitude: 0.93 at Rayleigh's fastest
+// kappa R = 0.697 with R = 3.75 d0, 0.96 with 5 d0 (the fit's k is unchanged by it). A station is
+// sampled when the attached column fills its window (reaches 4 sigma past it). Per station over the
+// observations: the mean radius, its standard deviation A(z) (the varicose disturbance at that
+// distance) and the r.m.s. axis offset. Metrics:
+//   axis_deviation_rms   r.m.s. axis offset over every station sample [m] (a liquid jet without a gas
 //                        has no unstable sinuous mode, Rayleigh 1879: any bending is disturbance)
-//   column_growth_rate_spatial  k of ln A(z) = ln delta0 + k z, least squares over the slices present
-//                        in at least 90 % of the observations [1/m]
+//   column_growth_rate_spatial  k of ln A(z) = ln delta0 + k z, least squares over the stations
+//                        sampled in at least 90 % of the observations [1/m]
 //   disturbance_at_exit  delta0 [m], and disturbance_at_exit_relative delta0 / R
 //   column_growth_rate_spatial_reference  omega / ubar, Rayleigh's fastest inviscid rate carried at
 //                        the mean jet speed (the spatial rate for We >> 1; Keller, Rubinow & Tu 1973)
-//   column_profile       {z, radius_mean, radius_std, axis_rms, samples} per slice
+//   column_profile       {z, radius_mean, radius_std, axis_rms, samples} per station
 #pragma once
 #include <nlohmann/json.hpp>
 #include <string>
@@ -26,8 +34,8 @@ namespace jetsph {
 
 class ColumnProfile {
  public:
-  static constexpr double kSlice = 2.0;  // slice thickness in particle diameters
-  // Adds the attached set's slices of this observation (label: the attached set's).
+  static constexpr double kSlice = 2.0;  // station spacing and window width in particle diameters
+  // Adds the attached set's stations of this observation (label: the attached set's).
   void observe(const State& s, const Clusters& sets, std::uint32_t label);
   std::size_t observations() const { return observations_; }
   // The metrics above; R the nozzle radius, omega_over_u the reference rate (0: none).
@@ -37,7 +45,8 @@ class ColumnProfile {
 
  private:
   std::size_t observations_ = 0;
-  std::vector<double> samples_, offset2_, radius_, radius2_;  // per slice: count and sums
+  std::vector<double> samples_, offset2_, radius_, radius2_;  // per station: count and sums
+  std::vector<double> volume_, moment_x_, moment_y_;           // observe()'s scratch
 };
 
 }  // namespace jetsph
