@@ -5,6 +5,22 @@
 
 namespace jetsph {
 
+// The part of v that moves surface particle i into the walls in its support: the component along
+// n = sum_w W_iw x_iw / |...| (from the walls towards i) of v - v_wall, when it is negative.
+Vec3 SurfaceVelocity::approach(const State& s, const SupportPairs& P, std::size_t i, const Vec3& v) {
+  double sw = 0;
+  Vec3 n = Vec3::Zero(), vw = Vec3::Zero();
+  for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
+    sw += P.wall_W(k);
+    n += P.wall_W(k) * P.wall_x(k);
+    vw += P.wall_W(k) * s.walls.v[P.w(k)];
+  }
+  if (sw <= 0 || n.squaredNorm() == 0) return Vec3::Zero();
+  n.normalize();
+  const double vn = (v - vw / sw).dot(n);
+  return vn < 0 ? Vec3(vn * n) : Vec3::Zero();
+}
+
 void SurfaceVelocity::extend(State& s, const Neighbours& nb) {
   auto& f = s.fluid;
   const SupportPairs& P = nb.support();
@@ -51,6 +67,7 @@ void SurfaceVelocity::extend(State& s, const Neighbours& nb) {
     }
     if (sw > 0) out_[i] = sum / sw;
     else if (sw0 > 0) out_[i] = sum0 / sw0;  // none with a gradient: their mean
+    out_[i] -= approach(s, P, i, out_[i]);
   }
   f.v.swap(out_);
 }

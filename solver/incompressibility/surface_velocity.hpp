@@ -5,7 +5,11 @@
 // (kernel_correction.hpp): exact for every linear velocity field (a mode-2 drop's flow, a translation,
 // a rotation). Neighbours whose moment is too degenerate to correct (kernel_correction.hpp) are left
 // out; with none left, the mean of the non-surface neighbours; a surface particle without non-surface
-// neighbours (a thread, a small drop) keeps the velocity of its own pressure gradient.
+// neighbours (a thread, a small drop) keeps the velocity of its own pressure gradient. Next to a wall,
+// the extended velocity loses its component into the wall, v_s -= min(0, (v_s - v_w) . n) n, n the
+// direction from the walls in its support to the particle (their kernel-weighted offsets): the
+// no-penetration condition the divergence rows give the liquid beneath, which a surface particle,
+// having no row, would otherwise not see.
 // Why: a surface particle has no divergence row, and its own pressure gradient is one-sided, taken
 // between its boundary value and the liquid within one diameter, so every scatter of the boundary
 // value moves it; free to move outwards but held inwards by the incompressible liquid, the layer then
@@ -18,6 +22,7 @@
 #include <vector>
 
 #include "solver/core/neighbours.hpp"
+#include "solver/core/support_pairs.hpp"
 #include "solver/core/state.hpp"
 
 namespace jetsph {
@@ -27,6 +32,7 @@ class SurfaceVelocity {
   void extend(State& s, const Neighbours& nb);
 
  private:
+  static Vec3 approach(const State& s, const SupportPairs& P, std::size_t i, const Vec3& v);
   std::vector<Eigen::Matrix3d> gradv_;
   std::vector<std::uint8_t> valid_;  // gradv_ is corrected
   std::vector<Vec3> out_;
