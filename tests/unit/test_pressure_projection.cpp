@@ -10,7 +10,8 @@
 //    inside and keeps the rest (reference: the interior's least-squares velocity gradient, as for the rate
 //    projection: divergence below a tenth of the initial, the spin within 2 %, the mean velocity within
 //    1e-9 m/s);
-//  * the surface velocity extension reproduces a linear field at the surface particles of a ball (1e-9 m/s);
+//  * the surface velocity extension reproduces a linear field at the surface particles of a ball (1e-9 m/s),
+//    and next to a wall removes only the motion into the wall;
 //  * the particle shift keeps a surface particle on the surface unless it has closed on a neighbour
 //    below 0.8 d0: then it moves it apart along the normal too (reference: zero normal shift on a
 //    lattice; a positive one, away from the neighbour, for the closed pair);
@@ -314,4 +315,38 @@ TEST(ParticleShift, MovesASurfaceParticleAlongTheNormalOnlyWhereItHasClosedOnANe
   };
   EXPECT_NEAR(normal_shift(0.0), 0.0, 1e-12) << "on the lattice the surface does not move";
   EXPECT_GT(normal_shift(0.3), 1e-9) << "the closed pair is pushed apart along the normal";
+}
+
+TEST(SurfaceVelocity, ASurfaceParticleNextToAWallLosesOnlyItsMotionIntoTheWall) {
+  // A 6 x 10 x 6 lattice block with a free top face, beside a fixed wall of three layers at x < 0 that
+  // reaches three layers past the block in y and z (so that, for a particle at the middle of the
+  // face, the walls in its support lie symmetrically in y and z: n = +x). A uniform velocity towards
+  // the wall, extended to the surface particles of the face's middle that have walls in their support,
+  // loses its x component (reference 0; single-precision pairs: within 1e-6; without the condition it
+  // stays about -1); one away from the wall is not cut (x component above 0.9: the no-slip wall's
+  // share of the liquid's velocity gradient changes it by up to 5 %, measured).
+  auto touching_x = [](const Vec3& u) {
+    State s = test::empty_state();
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 10; ++j)
+        for (int k = 0; k < 6; ++k) s.fluid.add(s.d0 * Vec3(i + 0.5, j + 0.5, k + 0.5), u, s.next_id++);
+    for (int i = -3; i < 0; ++i)
+      for (int j = -3; j < 13; ++j)
+        for (int k = -3; k < 9; ++k) s.walls.add(s.d0 * Vec3(i + 0.5, j + 0.5, k + 0.5));
+    Block b(std::move(s));
+    SurfaceVelocity sv;
+    sv.extend(b.s, b.nb);
+    std::vector<double> vx;
+    const SupportPairs& P = b.nb.support();
+    for (std::size_t i = 0; i < b.s.fluid.size(); ++i) {
+      const Vec3& x = b.s.fluid.x[i];
+      const bool middle = x.y() > 3 * b.s.d0 && x.y() < 7 * b.s.d0 && x.z() > 5 * b.s.d0;
+      if (b.s.fluid.surface[i] && middle && P.wall_end(i) > P.wall_begin(i)) vx.push_back(b.s.fluid.v[i].x());
+    }
+    return vx;
+  };
+  const std::vector<double> towards = touching_x(Vec3(-1, 0, 0)), away = touching_x(Vec3(1, 0, 0));
+  ASSERT_FALSE(towards.empty());
+  for (const double vx : towards) EXPECT_NEAR(vx, 0.0, 1e-6);
+  for (const double vx : away) EXPECT_GT(vx, 0.9);
 }
