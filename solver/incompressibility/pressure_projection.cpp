@@ -19,8 +19,11 @@ std::vector<KeySpec> PressureProjection::schema() {
            "BiCGSTAB iterations per step before the step counts as unconverged"},
           {"incompressibility.stabilisation", Type::Real, Value{1.0}, in_range(0.0, 100.0, true),
            "alpha of the stabiliser that holds the pressure's particle-scale modes (Rhie & Chow)"},
-          {"incompressibility.surface_pressure_passes", Type::Integer, Value{std::int64_t{2}}, in_range(0, 8),
-           "averages of the free surface's boundary value over neighbouring surface particles"},
+          {"incompressibility.surface_pressure_passes", Type::Integer, Value{std::int64_t{2}}, in_range(0, 16),
+           "m, the averages A of the free surface's boundary value over neighbouring surface particles (0: unfiltered)"},
+          {"incompressibility.surface_pressure_filter", Type::String, Value{std::string("average")},
+           one_of({"average", "twiced"}),
+           "average: A^m p; twiced: 2 A^m p - A^2m p, which keeps resolved modes to second order (measured with m = 6)"},
           {"incompressibility.shifting", Type::Real, Value{1.0}, in_range(0.0, 10.0),
            "A of the particle shift towards an even arrangement, -A h U dt sum (...) grad W (delta+-SPH; 0: off)"}};
 }
@@ -42,6 +45,7 @@ std::unique_ptr<PressureMethod> PressureProjection::make(const Scene& scene, con
   c.max_solver_iterations = static_cast<int>(scene.integer("incompressibility.max_solver_iterations"));
   c.stabilisation = scene.real("incompressibility.stabilisation");
   c.surface_pressure_passes = static_cast<int>(scene.integer("incompressibility.surface_pressure_passes"));
+  c.surface_pressure_twiced = scene.string("incompressibility.surface_pressure_filter") == "twiced";
   c.density_tolerance = scene.real("incompressibility.tolerance");
   c.max_corrections = static_cast<int>(scene.integer("incompressibility.max_iterations"));
   c.shifting = scene.real("incompressibility.shifting");
@@ -89,8 +93,8 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   const double c = dt / s.rho0;
   ops_.prepare(s, nb, dt, settings_.stabilisation);
   p_.resize(n, 0.0);  // particles emitted since the last solve start from 0
-  surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes, boundary_,
-                            scratch_);
+  surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes,
+                            settings_.surface_pressure_twiced, boundary_, scratch_);
   psi_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) psi_[i] = c * boundary_[i];

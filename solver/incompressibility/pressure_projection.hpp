@@ -37,6 +37,7 @@ class PressureProjection final : public PressureMethod {
     int max_solver_iterations = 500;
     double stabilisation = 1.0;          // alpha
     int surface_pressure_passes = 2;
+    bool surface_pressure_twiced = false;  // 2 A^m p - A^2m p instead of A^m p
     double density_tolerance = 0.01;     // of the drift correction
     int max_corrections = 100;
     double shifting = 0.0;               // particle_shifting.hpp's A

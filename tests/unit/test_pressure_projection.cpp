@@ -18,11 +18,16 @@
 //  * the Taylor carry of one shifted particle gives a linear field's value at its new position to first
 //    order (within 1 % of the change B dx);
 //  * the boundary value: a uniform surface pressure stays uniform, and a surface particle without one
-//    takes its neighbours' (exact).
+//    takes its neighbours' (exact); the twiced average keeps a smooth modulation to second order in the
+//    plain average's loss and removes a particle-scale one (reference: the twiced response
+//    1 - (1 - a^m)^2 against the plain a^m, measured on the same block), never leaving the range of
+//    the values it filters.
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include "solver/core/kernel_correction.hpp"
@@ -249,12 +254,71 @@ TEST(SurfacePressure, UniformStaysUniformAndAMissingValueIsFilled) {
     }
     PL[i] = 146.0;
   }
-  surface_boundary_pressure(s, b.nb, b.ops.rows(), &PL, 2, p, scratch);
+  surface_boundary_pressure(s, b.nb, b.ops.rows(), &PL, 2, false, p, scratch);
+  for (std::size_t i = 0; i < n; ++i)
+    if (s.fluid.surface[i]) EXPECT_NEAR(p[i], 146.0, 1e-12) << i;
+  surface_boundary_pressure(s, b.nb, b.ops.rows(), &PL, 2, true, p, scratch);
   for (std::size_t i = 0; i < n; ++i) {
     if (s.fluid.surface[i]) EXPECT_NEAR(p[i], 146.0, 1e-12) << i;
     else if (b.ops.row(i)) EXPECT_EQ(p[i], 0.0);
   }
   EXPECT_NEAR(p[hole], 146.0, 1e-12);
+}
+
+// A smooth modulation of the surface pressure (cos of x over 60 d0) plus a particle-scale one ((-1)^(ix+iy+iz))
+// on a 16^3 lattice block: the twiced average (m = 6) keeps the smooth part, which the plain 6-fold
+// average lowers by 1.5 % (measured: off by 0.15 of the amplitude 10 at the face's centre), to second
+// order in that loss (~0.02 %), and removes the particle-scale part, at the particles of the top face's centre
+// (away from its edges, where the average is one-sided).
+TEST(SurfacePressure, TheTwicedAverageKeepsASmoothModulationAndRemovesParticleScaleNoise) {
+  Block b(test::lattice(16, false));
+  const auto& s = b.s;
+  const std::size_t n = s.fluid.size();
+  const double d0 = s.d0, k = 2 * std::numbers::pi / (60 * d0);
+  Eigen::AlignedBox3d box;
+  for (const auto& x : s.fluid.x) box.extend(x);
+  auto smooth = [&](const Vec3& x) { return 100.0 + 10.0 * std::cos(k * (x.x() - box.min().x())); };
+  auto parity = [&](const Vec3& x) {
+    const Vec3 q = (x - box.min()) / d0;
+    return (std::lround(q.x()) + std::lround(q.y()) + std::lround(q.z())) % 2 == 0 ? 1.0 : -1.0;
+  };
+  std::vector<double> smooth_only(n, 0.0), noisy(n, 0.0), p, scratch;
+  for (std::size_t i = 0; i < n; ++i)
+    if (s.fluid.surface[i]) smooth_only[i] = smooth(s.fluid.x[i]), noisy[i] = smooth_only[i] + 5.0 * parity(s.fluid.x[i]);
+  std::vector<double> twiced6;
+  surface_boundary_pressure(s, b.nb, b.ops.rows(), &smooth_only, 6, true, twiced6, scratch);
+  std::vector<double> average6;
+  surface_boundary_pressure(s, b.nb, b.ops.rows(), &smooth_only, 6, false, average6, scratch);
+  surface_boundary_pressure(s, b.nb, b.ops.rows(), &noisy, 6, true, p, scratch);
+  int checked = 0;
+  double worst_twiced = 0, worst_average = 0, worst_noise = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = s.fluid.x[i];
+    const bool centre = x.z() > box.max().z() - 0.1 * d0 && std::abs(x.x() - box.center().x()) < 2.6 * d0 &&
+                        std::abs(x.y() - box.center().y()) < 2.6 * d0;
+    if (!centre) continue;
+    ++checked;
+    worst_twiced = std::max(worst_twiced, std::abs(twiced6[i] - smooth(x)));
+    worst_average = std::max(worst_average, std::abs(average6[i] - smooth(x)));
+    worst_noise = std::max(worst_noise, std::abs(p[i] - twiced6[i]));
+  }
+  ASSERT_GE(checked, 16);
+  // Nowhere does the twiced filter leave the range of the values it filters over a particle and its
+  // surface neighbours (its bound: the correction may not overshoot the data).
+  const SupportPairs& P = b.nb.support();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!s.fluid.surface[i]) continue;
+    double lo = noisy[i], hi = noisy[i];
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k)
+      if (s.fluid.surface[P.j(k)]) lo = std::min(lo, noisy[P.j(k)]), hi = std::max(hi, noisy[P.j(k)]);
+    EXPECT_GE(p[i], lo - 1e-12) << i;
+    EXPECT_LE(p[i], hi + 1e-12) << i;
+  }
+  // The smooth part: within 1 % of its modulation's amplitude (10), a third of the plain average's loss.
+  EXPECT_LT(worst_twiced, 0.1) << "twiced average of a smooth modulation";
+  EXPECT_GT(worst_average, worst_twiced) << "the plain average loses more of it";
+  // The particle-scale part (amplitude 5): what is left is below 1 % of it.
+  EXPECT_LT(worst_noise, 0.05) << "particle-scale modulation left";
 }
 
 TEST(Krylov, SolvesAKnownSystemAndSumsTheSameForAnyThreadCount) {
