@@ -94,7 +94,7 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   ops_.prepare(s, nb, dt, settings_.stabilisation);
   p_.resize(n, 0.0);  // particles emitted since the last solve start from 0
   surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes,
-                            settings_.surface_pressure_twiced, boundary_, scratch_);
+                            settings_.surface_pressure_twiced, boundary_, boundary_work_);
   psi_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) psi_[i] = c * boundary_[i];

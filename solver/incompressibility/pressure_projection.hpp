@@ -25,6 +25,7 @@
 #include "solver/incompressibility/position_correction.hpp"
 #include "solver/incompressibility/pressure_method.hpp"
 #include "solver/incompressibility/pressure_operators.hpp"
+#include "solver/incompressibility/surface_pressure.hpp"
 #include "solver/incompressibility/surface_velocity.hpp"
 #include "solver/io/scene.hpp"
 
@@ -66,6 +67,7 @@ class PressureProjection final : public PressureMethod {
   SurfaceVelocity surface_velocity_;
   PositionCorrection correction_;
   std::vector<double> p_, boundary_, psi_, psi_w_, r_, x_, scratch_;
+  SurfacePressureWork boundary_work_;
   std::vector<Vec3> g_, u_, dx_, dv_, x_before_;
   StageTimer* timer_ = nullptr;
   std::size_t t_predict_ = 0, t_solve_ = 0, t_project_ = 0, t_advect_ = 0, t_drift_ = 0;

@@ -35,9 +35,13 @@ void twice_within_range(const State& s, const SupportPairs& P, const std::vector
                         const std::vector<double>& smooth, std::vector<double>& p, std::vector<double>& scratch) {
   const auto& f = s.fluid;
   const std::size_t n = f.size();
+  scratch.resize(n);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
-    if (smooth[i] == 0.0) continue;
+    if (smooth[i] == 0.0) {
+      scratch[i] = p[i];
+      continue;
+    }
     double lo = smooth[i], hi = smooth[i];
     if (raw[i] != 0.0) lo = std::min(lo, raw[i]), hi = std::max(hi, raw[i]);
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
@@ -48,14 +52,13 @@ void twice_within_range(const State& s, const SupportPairs& P, const std::vector
     }
     scratch[i] = std::clamp(2 * smooth[i] - p[i], lo, hi);
   }
-  for (std::size_t i = 0; i < n; ++i)
-    if (smooth[i] != 0.0) p[i] = scratch[i];
+  p.swap(scratch);
 }
 }  // namespace
 
 void surface_boundary_pressure(const State& s, const Neighbours& nb, const std::vector<std::uint8_t>& rows,
                                const std::vector<double>* surface_pressure, int passes, bool twiced,
-                               std::vector<double>& p, std::vector<double>& scratch) {
+                               std::vector<double>& p, SurfacePressureWork& work) {
   const auto& f = s.fluid;
   const std::size_t n = f.size();
   const SupportPairs& P = nb.support();
@@ -63,13 +66,13 @@ void surface_boundary_pressure(const State& s, const Neighbours& nb, const std::
   if (!surface_pressure) return;
   for (std::size_t i = 0; i < n; ++i)
     if (f.surface[i] && !f.driven[i]) p[i] = (*surface_pressure)[i];
-  std::vector<double> raw;
-  if (twiced && passes > 0) raw = p;
-  for (int pass = 0; pass < passes; ++pass) average_over_surface(s, P, p, scratch);
-  if (twiced && passes > 0) {
-    const std::vector<double> smooth = p;  // A^m p
-    for (int pass = 0; pass < passes; ++pass) average_over_surface(s, P, p, scratch);
-    twice_within_range(s, P, raw, smooth, p, scratch);
+  const bool twice = twiced && passes > 0;
+  if (twice) work.raw = p;
+  for (int pass = 0; pass < passes; ++pass) average_over_surface(s, P, p, work.scratch);
+  if (twice) {
+    work.smooth = p;  // A^m p
+    for (int pass = 0; pass < passes; ++pass) average_over_surface(s, P, p, work.scratch);
+    twice_within_range(s, P, work.raw, work.smooth, p, work.scratch);
   }
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {

@@ -17,8 +17,9 @@
 // the same period and decay as unbounded).
 // Measured (docs/known-weaknesses.md#the-pressure-method): static water drop R = 9 d0, spurious speed
 // 0.035 (average, m = 2) against 0.0055 (twiced, m = 6) sqrt(gamma/(rho R)); mode-2 drop R = 8 / 10 d0
-// period +4.0 / +1.6 % against +2.2 / +1.0 %. The average stays the default: with the twiced filter the breaking column's
-// lattice layers part into discs earlier and fall back into one drop.
+// period +4.0 / +1.6 % against +2.2 / +1.0 %. The average stays the default: the breaking column's
+// lattice layers part into discs with either filter, and with the twiced one they fall back into one
+// drop.
 // Free particles without a row (a support too lopsided for a consistent gradient, in a thread)
 // take the mean of their surface neighbours' values.
 #pragma once
@@ -30,10 +31,15 @@
 
 namespace jetsph {
 
+// Storage the filter reuses from step to step.
+struct SurfacePressureWork {
+  std::vector<double> scratch, raw, smooth;
+};
+
 // p: one value per fluid particle, 0 on rows and driven particles. surface_pressure may be nullptr.
 // passes = m (0: the values as given); twiced: 2 A^m p - A^2m p instead of A^m p.
 void surface_boundary_pressure(const State& s, const Neighbours& nb, const std::vector<std::uint8_t>& rows,
                                const std::vector<double>* surface_pressure, int passes, bool twiced,
-                               std::vector<double>& p, std::vector<double>& scratch);
+                               std::vector<double>& p, SurfacePressureWork& work);
 
 }  // namespace jetsph

@@ -244,7 +244,8 @@ TEST(SurfacePressure, UniformStaysUniformAndAMissingValueIsFilled) {
   Block b(test::lattice(10, false));
   const auto& s = b.s;
   const std::size_t n = s.fluid.size();
-  std::vector<double> PL(n, 0.0), p, scratch;
+  std::vector<double> PL(n, 0.0), p;
+  SurfacePressureWork scratch;
   std::size_t hole = n;
   for (std::size_t i = 0; i < n; ++i) {
     if (!s.fluid.surface[i]) continue;
@@ -268,7 +269,7 @@ TEST(SurfacePressure, UniformStaysUniformAndAMissingValueIsFilled) {
 // A smooth modulation of the surface pressure (cos of x over 60 d0) plus a particle-scale one ((-1)^(ix+iy+iz))
 // on a 16^3 lattice block: the twiced average (m = 6) keeps the smooth part, which the plain 6-fold
 // average lowers by 1.5 % (measured: off by 0.15 of the amplitude 10 at the face's centre), to second
-// order in that loss (~0.02 %), and removes the particle-scale part, at the particles of the top face's centre
+// order in that loss (measured 0.1 %), and removes the particle-scale part, at the particles of the top face's centre
 // (away from its edges, where the average is one-sided).
 TEST(SurfacePressure, TheTwicedAverageKeepsASmoothModulationAndRemovesParticleScaleNoise) {
   Block b(test::lattice(16, false));
@@ -282,7 +283,8 @@ TEST(SurfacePressure, TheTwicedAverageKeepsASmoothModulationAndRemovesParticleSc
     const Vec3 q = (x - box.min()) / d0;
     return (std::lround(q.x()) + std::lround(q.y()) + std::lround(q.z())) % 2 == 0 ? 1.0 : -1.0;
   };
-  std::vector<double> smooth_only(n, 0.0), noisy(n, 0.0), p, scratch;
+  std::vector<double> smooth_only(n, 0.0), noisy(n, 0.0), p;
+  SurfacePressureWork scratch;
   for (std::size_t i = 0; i < n; ++i)
     if (s.fluid.surface[i]) smooth_only[i] = smooth(s.fluid.x[i]), noisy[i] = smooth_only[i] + 5.0 * parity(s.fluid.x[i]);
   std::vector<double> twiced6;
@@ -314,7 +316,7 @@ TEST(SurfacePressure, TheTwicedAverageKeepsASmoothModulationAndRemovesParticleSc
     EXPECT_GE(p[i], lo - 1e-12) << i;
     EXPECT_LE(p[i], hi + 1e-12) << i;
   }
-  // The smooth part: within 1 % of its modulation's amplitude (10), a third of the plain average's loss.
+  // The smooth part: within 1 % of its modulation's amplitude (10); the plain average is off by 1.5 %.
   EXPECT_LT(worst_twiced, 0.1) << "twiced average of a smooth modulation";
   EXPECT_GT(worst_average, worst_twiced) << "the plain average loses more of it";
   // The particle-scale part (amplitude 5): what is left is below 1 % of it.
