@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "solver/app/fault.hpp"
+#include "solver/core/splitmix.hpp"
 #include "solver/core/surface.hpp"
 #include "solver/incompressibility/density.hpp"
 #include "solver/incompressibility/registry.hpp"
@@ -26,15 +27,10 @@ State initial_state(const Scene& scene) {
 }
 
 void perturb_initial_positions(const Scene& scene, State& s) {
-  std::uint64_t state = static_cast<std::uint64_t>(scene.integer("particles.perturbation_seed"));
-  if (state == 0) return;
-  auto uniform = [&] {  // splitmix64, then 53 bits to [-1, 1)
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
-    return static_cast<double>(z >> 11) * 0x1.0p-52 - 1.0;
-  };
+  const auto seed = static_cast<std::uint64_t>(scene.integer("particles.perturbation_seed"));
+  if (seed == 0) return;
+  SplitMix random(seed);
+  auto uniform = [&] { return random.uniform(); };
   auto displace = [&](Vec3& x) {
     Vec3 d;
     do d = Vec3(uniform(), uniform(), uniform());
