@@ -2,7 +2,7 @@
 # the repository: #include "solver/core/state.hpp".
 add_library(jetsph_core STATIC
   core/cell_grid.cpp core/neighbours.cpp core/support_pairs.cpp core/surface.cpp core/kernel_correction.cpp
-  core/clusters.cpp core/liquid_bodies.cpp
+  core/clusters.cpp core/liquid_bodies.cpp core/arrangement.cpp
   incompressibility/density.cpp incompressibility/krylov.cpp incompressibility/constraint_jacobian.cpp
   incompressibility/position_correction.cpp incompressibility/rate_projection.cpp incompressibility/position_method.cpp
   incompressibility/pressure_operators.cpp incompressibility/surface_pressure.cpp incompressibility/surface_velocity.cpp

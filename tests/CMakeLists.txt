@@ -12,7 +12,8 @@ add_executable(unit_tests
   unit/test_kernel.cpp unit/test_neighbours.cpp unit/test_viscosity.cpp unit/test_position_correction.cpp
   unit/test_scene.cpp unit/test_surface_tension.cpp unit/test_column.cpp unit/test_jet.cpp
   unit/test_liquid_bodies.cpp unit/test_time_step.cpp unit/test_kernel_correction.cpp
-  unit/test_rate_projection.cpp unit/test_pressure_projection.cpp unit/test_noise_floor.cpp unit/test_column_profile.cpp unit/test_sample_statistics.cpp)
+  unit/test_rate_projection.cpp unit/test_pressure_projection.cpp unit/test_noise_floor.cpp unit/test_column_profile.cpp unit/test_sample_statistics.cpp
+  unit/test_arrangement.cpp)
 target_link_libraries(unit_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 gtest_discover_tests(unit_tests PROPERTIES LABELS unit)
 

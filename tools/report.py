@@ -329,6 +329,12 @@ def pressure_method(c):
     return str(c["p"].get("incompressibility.method", "position")).strip("'\"")
 
 
+def method_and_arrangement(c):
+    """The pressure method, with "/relaxed" where the case started from the relaxed arrangement."""
+    relaxed = str(c["p"].get("particles.arrangement", "lattice")).strip("'\"") == "relaxed"
+    return pressure_method(c) + ("/relaxed" if relaxed else "")
+
+
 def method(c):
     """The method's options a case was run with: "paper", or the ones that differ from it."""
     p = c["p"]
@@ -473,17 +479,18 @@ def noise_floor(out, cs):
         d0 = num(p.get("particles.diameter"))
         size = num(p.get("drop.radius") or p.get("column.radius") or p.get("tank.height"))
         for name, value, target, met in noise_rows(c):
-            rows.append([pressure_method(c), k, round(size / d0, 2) if size and d0 else None,
+            rows.append([method_and_arrangement(c), k, round(size / d0, 2) if size and d0 else None,
                          num(p.get("incompressibility.tolerance")), name, value, target,
                          "" if met is None else ("yes" if met else "no"), num(c["m"].get("wall_seconds")), c["id"]])
     rows.sort(key=lambda r: (r[0] != "position", r[0]))  # stable: each method's cases in the study's order
     write_csv(os.path.join(out, "noise-floor.csv"),
               ["method", "scene", "size_in_d0", "tolerance", "metric", "value", "target", "met", "wall_seconds",
                "case"], rows)
-    print(f"{'method':8} {'scene':8} {'size/d0':>7} {'tol':>6}  {'metric':34} {'value':>9}  {'target':>8}  met")
+    width = max([8] + [len(r[0]) for r in rows])
+    print(f"{'method':{width}} {'scene':8} {'size/d0':>7} {'tol':>6}  {'metric':34} {'value':>9}  {'target':>8}  met")
     for r in rows:
         value = f"{r[5]:.4g}" if r[5] is not None else "-"
-        print(f"{r[0]:8} {r[1]:8} {r[2] if r[2] is not None else '':>7} {r[3] if r[3] is not None else '':>6}  "
+        print(f"{r[0]:{width}} {r[1]:8} {r[2] if r[2] is not None else '':>7} {r[3] if r[3] is not None else '':>6}  "
               f"{r[4]:34} {value:>9}  {r[6]:>8}  {r[7]}")
     for name in sorted({r[0] for r in rows}, key=lambda n: (n != "position", n)):
         mine = [r for r in rows if r[0] == name and r[7]]

@@ -267,6 +267,10 @@ int RunLoop::start() {
 
 // scene.relaxation_time > 0: the relaxation before t = 0 (Solver::relax); 0 or kNumericalFailure.
 int RunLoop::relax() {
+  if (const auto& r = kind_.arrangement())
+    log_.line(fmt::format("arrangement relaxed in {} iterations (largest motion of the last {:.2g} d0): kernel sums "
+                          "{:.4f} of the lattice's on average (the particle mass rescaled by its inverse), spread {:.3g}",
+                          r->iterations, r->last_shift_max, r->density_mean, r->density_spread));
   const double duration = scene_.real("scene.relaxation_time");
   if (duration <= 0) return 0;
   try {

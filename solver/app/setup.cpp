@@ -13,6 +13,9 @@ Setup set_up(const RunOptions& o) {
   u.kind = make_kind(u.scene.kind());
   State s = initial_state(u.scene);
   u.kind->build(u.scene, s);
+  if (relaxed_arrangement(u.scene) && !u.kind->arrangement())
+    u.scene.fail("particles.arrangement", "\"relaxed\" needs a kind with a free body to pack (column, drop); kind \"" +
+                                              u.scene.kind() + "\" has none: use \"lattice\"");
   if (u.scene.real("scene.relaxation_time") > 0 && !u.kind->starts_at_rest())
     u.scene.fail("scene.relaxation_time", "must be 0 for kind \"" + u.scene.kind() +
                                               "\": it is defined by its motion, which a relaxation would remove");

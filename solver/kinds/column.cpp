@@ -42,6 +42,10 @@ void Column::build(const Scene& scene, State& s) {
   s.box.periodic = {false, false, true};
   s.box.lo = Vec3::Zero();
   s.box.length = Vec3(0, 0, L);
+  if (relaxed_arrangement(scene)) {
+    lay_relaxed(scene, s, nz, min_periodic);
+    return;
+  }
   const long reach = static_cast<long>(std::ceil(nr * (1 + eps0_))) + 1;
   for (long k = 0; k < nz; ++k)
     for (long j = -reach; j < reach; ++j)
@@ -57,6 +61,45 @@ void Column::build(const Scene& scene, State& s) {
           s.fluid.add(x, Vec3::Zero(), s.next_id++);
         }
       }
+}
+
+// particles.arrangement = "relaxed": the lattice cylinder r < R of the shortest slab whose layer
+// count divides nz and that a periodic neighbour search allows, relaxed in a box periodic over the
+// slab and repeated along the column, then displaced by the mode and relaxed again into the
+// displaced body (no jitter), so that the surface layer lies half a spacing inside R (1 + eps cos kz)
+// and the density is even. The repetition keeps every mode but the imposed one and its harmonics
+// unseeded, as on the lattice (a column relaxed whole seeds its unstable modes by its disorder:
+// measured, unperturbed R = 5 and 6 d0 broke at omega t = 9.2 and 8.9).
+void Column::lay_relaxed(const Scene& scene, State& s, long nz, long min_periodic) {
+  const double d0 = s.d0;
+  long layers = min_periodic;
+  while (nz % layers) ++layers;
+  State slab = s;
+  slab.box.length.z() = static_cast<double>(layers) * d0;
+  const long reach = static_cast<long>(std::ceil(R_ / d0)) + 1;
+  for (long k = 0; k < layers; ++k)
+    for (long j = -reach; j < reach; ++j)
+      for (long i = -reach; i < reach; ++i) {
+        const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
+        if (std::hypot(x.x(), x.y()) < R_) slab.fluid.add(x, Vec3::Zero(), slab.next_id++);
+      }
+  const double R = R_;
+  relax_into(scene, slab, [R](const Vec3& x) { return std::hypot(x.x(), x.y()) - R; });
+  s.m = slab.m;
+  for (long copy = 0; copy < nz / layers; ++copy)
+    for (const Vec3& x : slab.fluid.x) {
+      Vec3 placed = x + Vec3(0.0, 0.0, static_cast<double>(copy) * slab.box.length.z());
+      if (mode_ == 0) placed += varicose_displacement(placed, k_, R_, eps0_);
+      else placed.x() += eps0_ * R_ * std::cos(k_ * placed.z());
+      s.box.wrap(placed);
+      s.fluid.add(placed, Vec3::Zero(), s.next_id++);
+    }
+  const double k = k_, eps = eps0_;
+  if (eps == 0) return;
+  if (mode_ == 0)
+    relax_into(scene, s, [=](const Vec3& x) { return std::hypot(x.x(), x.y()) - R * (1 + eps * std::cos(k * x.z())); }, false);
+  else
+    relax_into(scene, s, [=](const Vec3& x) { return std::hypot(x.x() - eps * R * std::cos(k * x.z()), x.y()) - R; }, false);
 }
 
 Vec3 Column::varicose_displacement(const Vec3& x, double k, double R, double eps) {

@@ -62,6 +62,7 @@ class Column final : public Kind {
   static double fit_growth(const std::vector<double>& t, const std::vector<double>& eps, double eps0);
 
  private:
+  void lay_relaxed(const Scene& scene, State& s, long nz, long min_periodic);
   void sinuous_metrics(nlohmann::json& out, std::vector<std::string>& log) const;
   double R_ = 0, k_ = 0, gamma_ = 0, rho_ = 0, eps0_ = 0;
   int mode_ = 0;

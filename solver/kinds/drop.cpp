@@ -28,6 +28,22 @@ std::vector<KeySpec> Drop::schema() {
            "sphere (deformed by mode and amplitude) or cube (of the sphere's volume, sharp corners)"}};
 }
 
+// The body for particles.arrangement = "relaxed": the signed distance to the cube, or r - R (1 +
+// amplitude P_l(cos theta)) for the (deformed) sphere, a distance to first order in the amplitude.
+std::function<double(const Vec3&)> Drop::body_distance() const {
+  const double a = body_radius_, amplitude = amplitude_;
+  const long l = mode_;
+  if (cube_)
+    return [=](const Vec3& x) {
+      const Vec3 q = x.cwiseAbs() - Vec3::Constant(a);
+      return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+    };
+  return [=](const Vec3& x) {
+    const double r = x.norm();
+    return r - a * (1 + amplitude * legendre(l, r > 0 ? x.z() / r : 0.0));
+  };
+}
+
 void Drop::build(const Scene& scene, State& s) {
   if (!scene.has_effect("surface_tension"))
     scene.fail("scene.kind", "a drop needs [effects.surface_tension]: without it nothing holds it together");
@@ -45,13 +61,16 @@ void Drop::build(const Scene& scene, State& s) {
     if (amplitude_ != 0.0) scene.fail("drop.amplitude", "must be 0 with drop.shape = \"cube\" (the cube is the deformation)");
     // A cube of the sphere's volume, edge a = (4 pi / 3)^(1/3) R, on the lattice.
     const long edge = std::lround(std::cbrt(4 * std::numbers::pi / 3) * R_ / d0);
-    const double a = static_cast<double>(edge) * d0, r_eq = std::cbrt(3 * a * a * a / (4 * std::numbers::pi));
+    const double a = static_cast<double>(edge) * d0;
+    body_radius_ = 0.5 * a;
+    const double r_eq = std::cbrt(3 * a * a * a / (4 * std::numbers::pi));
     excess_energy_ = gamma_ * (6 * a * a - 4 * std::numbers::pi * r_eq * r_eq);
     for (long k = 0; k < edge; ++k)
       for (long j = 0; j < edge; ++j)
         for (long i = 0; i < edge; ++i)
           s.fluid.add(d0 * Vec3(i + 0.5 - 0.5 * edge, j + 0.5 - 0.5 * edge, k + 0.5 - 0.5 * edge), Vec3::Zero(),
                       s.next_id++);
+    if (relaxed_arrangement(scene)) relax_into(scene, s, body_distance());
     return;
   }
   // Volume of the deformed shape, (2 pi / 3) integral r^3 sin theta dtheta, by Simpson's rule.
@@ -65,6 +84,7 @@ void Drop::build(const Scene& scene, State& s) {
   }
   integral *= (2.0 / steps) / 3.0;  // integral over cos theta of r^3 / R^3
   const double scale = std::cbrt(2.0 / integral);  // sphere: integral = 2
+  body_radius_ = R_ * scale;
   // Excess surface energy gamma (A - 4 pi R^2), A = 2 pi int r sqrt(r^2 + r'^2) sin(theta) dtheta
   // (the energy an unforced drop has to spend: its kinetic energy can never exceed it).
   double area = 0;
@@ -85,6 +105,7 @@ void Drop::build(const Scene& scene, State& s) {
         const double r = x.norm();
         if (r < R_ * scale * shape(r > 0 ? x.z() / r : 0.0)) s.fluid.add(x, Vec3::Zero(), s.next_id++);
       }
+  if (relaxed_arrangement(scene)) relax_into(scene, s, body_distance());
 }
 
 double Drop::velocity_scale(const Scene& scene) const {

@@ -15,6 +15,14 @@ long particles_across(const Scene& scene, const std::string& key, double d0, lon
   return n;
 }
 
+bool relaxed_arrangement(const Scene& scene) { return scene.string("particles.arrangement") == "relaxed"; }
+
+void Kind::relax_into(const Scene& scene, State& s, const std::function<double(const Vec3&)>& phi, bool jitter) {
+  const auto seed = static_cast<std::uint64_t>(scene.integer("particles.perturbation_seed"));
+  arrangement_ = relax_arrangement(s, phi, jitter ? 0.8 : 0.0, seed + 1);
+  s.m /= arrangement_->density_mean;
+}
+
 double capillary_margin(const Scene& scene) {
   return std::sqrt(2 * scene.real("fluid.surface_tension") / (scene.real("fluid.density") * scene.real("particles.diameter")));
 }

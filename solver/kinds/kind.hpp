@@ -2,11 +2,14 @@
 // that is part of its definition (the channel's body force), and adds its own observables to
 // series.csv and metrics.json.
 #pragma once
+#include <functional>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "solver/core/arrangement.hpp"
 #include "solver/io/archive.hpp"
 #include "solver/effects/effect.hpp"
 #include "solver/core/neighbours.hpp"
@@ -41,6 +44,9 @@ class Kind {
   // False where the scene is defined by its initial motion or an inflow (a jet, a collision): a
   // relaxation before t = 0 (scene.relaxation_time) would remove what the scene is about.
   virtual bool starts_at_rest() const { return true; }
+  // What build() did for particles.arrangement = "relaxed" (arrangement.hpp); empty where the kind
+  // has no free body to pack (walls, an inflow: set_up rejects the key's value there).
+  const std::optional<ArrangementRelaxation>& arrangement() const { return arrangement_; }
   virtual std::vector<std::string> series_columns() const { return {}; }
   // One row of the kind's columns; called at t = 0 and every observe_interval.
   virtual std::vector<double> observe(const State&, const EffectList&, const Neighbours&) { return {}; }
@@ -49,7 +55,20 @@ class Kind {
   // The observers' history (series behind the metrics) for an exact resume, under `prefix`.
   virtual void save(Archive&, const std::string& /*prefix*/) const {}
   virtual void load(const Archive&, const std::string& /*prefix*/) {}
+
+ protected:
+  // For kinds with a free body: relaxes the fluid particles of s into phi (arrangement.hpp), from
+  // the lattice jittered by 0.8 d0 (the seed from particles.perturbation_seed) or, with jitter
+  // false, from an arrangement already relaxed; rescales the particle mass so that the mean kernel
+  // sum is rho0 again (a disordered arrangement's sums fall below the lattice's) and keeps the report.
+  void relax_into(const Scene& scene, State& s, const std::function<double(const Vec3&)>& phi, bool jitter = true);
+
+ private:
+  std::optional<ArrangementRelaxation> arrangement_;
 };
+
+// particles.arrangement = "relaxed".
+bool relaxed_arrangement(const Scene& scene);
 
 // Helpers shared by kinds.
 inline double cell_centre(long i, double d0) { return (static_cast<double>(i) + 0.5) * d0; }

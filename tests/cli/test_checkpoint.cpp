@@ -80,6 +80,9 @@ TEST(Checkpoint, ResumeIsBitIdenticalForEveryKind) {
       {"column-pressure", "column.toml", "--set incompressibility.method=pressure", 10},
       {"jet-pressure", "jet-steady-coarse.toml", "--set incompressibility.method=pressure", 60},
       {"collision-pressure", "collision.toml", "--set incompressibility.method=pressure", 20},
+      // The relaxed arrangement is made again by build() on a resume, identically (R = 4 d0: seconds).
+      {"column-relaxed-arrangement", "column.toml",
+       "--set incompressibility.method=pressure --set particles.arrangement=relaxed --set particles.diameter=0.375e-3", 10},
   };
   for (const auto& c : cases) {
     const std::string scene = kScenes + "/" + c.scene + " --quiet --set output.observe_interval=0 " + c.set;

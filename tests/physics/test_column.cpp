@@ -101,3 +101,29 @@ TEST(ColumnPositionMethod, CoarseColumnGrowsAtRayleighsRateWithTheQuietOptions) 
 TEST(ColumnPressureMethod, CoarseColumnGrowsAtRayleighsRateWithItsDefaults) {
   expect_coarse_column_at_rayleighs_rate("column-coarse-pressure-", {"incompressibility.method=pressure"});
 }
+
+// The breaking column of FastestModeGrowsAndBreaksIntoDrops (R = 6 d0, x = 0.697, eps0 = 0.05) with
+// the pressure method from the relaxed arrangement (particles.arrangement = "relaxed",
+// arrangement.hpp), to 90 ms. Reference: the breakup time of the one-dimensional slender-jet
+// equations (Eggers & Dupont 1994; tools/slender_jet_breakup.py, Oh = 0.003): from rest in
+// R (1 + 0.05 cos kz) the neck reaches 0.05 R after 9.64 capillary times sqrt(rho R^3 / gamma)
+// (6.81 ms), 9.93 with Rayleigh's linear rate in place of the model's (0.3433 against 0.3534):
+// 67.6 ms. Tolerance 15 %, the growth rate's at this resolution (to leading order the breakup time
+// is acosh(1/eps0) / omega). Measured: breakup at 74 ms (+9.5 %), growth -2.7 %, 2 drops at the
+// end, one connected set until the breakup. From the lattice the first breakup is at 36 ms (-47 %:
+// its layers part into discs at the neck, docs/known-weaknesses.md); the position method from the
+// lattice breaks at 56 ms (-17 %).
+TEST(ColumnPressureMethod, RelaxedColumnBreaksWhenTheSlenderJetEquationsDo) {
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/column.toml", "column-0697-relaxed",
+                                            {"incompressibility.method=pressure", "particles.arrangement=relaxed",
+                                             "column.amplitude=0.05", "scene.end_time=0.09"},
+                                            &code);
+  ASSERT_EQ(code, 0);
+  const double reference = m["growth_rate_reference"].get<double>();
+  EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.15 * reference);
+  const double breakup_reference = 9.93 * std::sqrt(999.4 * std::pow(1.5e-3, 3) / 0.0728);
+  EXPECT_NEAR(breakup_reference, 67.6e-3, 0.1e-3);
+  EXPECT_NEAR(m["breakup_time"].get<double>(), breakup_reference, 0.15 * breakup_reference);
+  EXPECT_GE(m["drop_count"].get<int>(), 2);
+}
