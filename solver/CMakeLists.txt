@@ -5,7 +5,7 @@ add_library(jetsph_core STATIC
   core/clusters.cpp core/liquid_bodies.cpp core/arrangement.cpp
   incompressibility/density.cpp incompressibility/krylov.cpp incompressibility/constraint_jacobian.cpp
   incompressibility/position_correction.cpp incompressibility/rate_projection.cpp incompressibility/position_method.cpp
-  incompressibility/pressure_operators.cpp incompressibility/surface_pressure.cpp incompressibility/surface_velocity.cpp
+  incompressibility/pressure_operators.cpp incompressibility/surface_pressure.cpp incompressibility/surface_velocity.cpp incompressibility/surface_viscous_stress.cpp
   incompressibility/taylor_shift.cpp incompressibility/particle_shifting.cpp incompressibility/pressure_projection.cpp incompressibility/registry.cpp
   solver.cpp time_step.cpp
   effects/registry.cpp effects/viscosity.cpp effects/surface_tension.cpp effects/surface_velocity_filter.cpp

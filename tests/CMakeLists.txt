@@ -23,9 +23,9 @@ target_link_libraries(physics_tests PRIVATE scratch_dir jetsph_core GTest::gtest
 target_compile_definitions(physics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 # The tests that run once per pressure method: the default run holds the position method's; the
 # pressure method's are label "pressure", `ctest -L pressure` (docs/validation.md has their results).
-gtest_discover_tests(physics_tests TEST_FILTER "-*/pressure:ColumnPressureMethod.*" TEST_LIST physics_position
+gtest_discover_tests(physics_tests TEST_FILTER "-*/pressure:ColumnPressureMethod.*:DropPressureMethod.*" TEST_LIST physics_position
   PROPERTIES LABELS physics TIMEOUT 900)
-gtest_discover_tests(physics_tests TEST_FILTER "*/pressure:ColumnPressureMethod.*" TEST_LIST physics_pressure
+gtest_discover_tests(physics_tests TEST_FILTER "*/pressure:ColumnPressureMethod.*:DropPressureMethod.*" TEST_LIST physics_pressure
   PROPERTIES LABELS "pressure;physics-pressure" TIMEOUT 900)
 
 add_executable(cli_tests cli/test_cli.cpp cli/test_checkpoint.cpp)

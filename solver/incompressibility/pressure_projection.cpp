@@ -5,6 +5,7 @@
 #include "solver/errors.hpp"
 #include "solver/incompressibility/particle_shifting.hpp"
 #include "solver/incompressibility/surface_pressure.hpp"
+#include "solver/incompressibility/surface_viscous_stress.hpp"
 #include "solver/incompressibility/taylor_shift.hpp"
 
 namespace jetsph {
@@ -24,6 +25,9 @@ std::vector<KeySpec> PressureProjection::schema() {
           {"incompressibility.surface_pressure_filter", Type::String, Value{std::string("average")},
            one_of({"average", "twiced"}),
            "average: A^m p; twiced: 2 A^m p - A^2m p, which keeps resolved modes to second order (measured with m = 6)"},
+          {"incompressibility.surface_viscous_stress", Type::Boolean, Value{false}, Check{},
+           "the free surface's boundary value P_L + 2 mu n.(grad v).n, the viscous normal stress of the dynamic "
+           "condition (needs [effects.viscosity]; false: P_L)"},
           {"incompressibility.shifting", Type::Real, Value{1.0}, in_range(0.0, 10.0),
            "A of the particle shift towards an even arrangement, -A h U dt sum (...) grad W (delta+-SPH; 0: off)"}};
 }
@@ -49,6 +53,9 @@ std::unique_ptr<PressureMethod> PressureProjection::make(const Scene& scene, con
   c.density_tolerance = scene.real("incompressibility.tolerance");
   c.max_corrections = static_cast<int>(scene.integer("incompressibility.max_iterations"));
   c.shifting = scene.real("incompressibility.shifting");
+  c.surface_viscous_stress = scene.boolean("incompressibility.surface_viscous_stress");
+  if (c.surface_viscous_stress && !scene.has_effect("viscosity"))
+    scene.fail("incompressibility.surface_viscous_stress", "true needs [effects.viscosity]: without it there is no viscous stress");
   return std::make_unique<PressureProjection>(c);
 }
 
@@ -93,6 +100,10 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   const double c = dt / s.rho0;
   ops_.prepare(s, nb, dt, settings_.stabilisation);
   p_.resize(n, 0.0);  // particles emitted since the last solve start from 0
+  if (settings_.surface_viscous_stress) {
+    add_surface_viscous_stress(s, nb, surface_pressure, viscous_given_);
+    surface_pressure = &viscous_given_;
+  }
   surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes,
                             settings_.surface_pressure_twiced, boundary_, boundary_work_);
   psi_.resize(n);

@@ -42,6 +42,7 @@ class PressureProjection final : public PressureMethod {
     double density_tolerance = 0.01;     // of the drift correction
     int max_corrections = 100;
     double shifting = 0.0;               // particle_shifting.hpp's A
+    bool surface_viscous_stress = false;  // P_L + 2 mu n.(grad v).n at the surface
   };
   explicit PressureProjection(const Settings& settings);
   static std::vector<KeySpec> schema();
@@ -66,7 +67,7 @@ class PressureProjection final : public PressureMethod {
   Krylov krylov_;
   SurfaceVelocity surface_velocity_;
   PositionCorrection correction_;
-  std::vector<double> p_, boundary_, psi_, psi_w_, r_, x_, scratch_;
+  std::vector<double> p_, boundary_, psi_, psi_w_, r_, x_, scratch_, viscous_given_;
   SurfacePressureWork boundary_work_;
   std::vector<Vec3> g_, u_, dx_, dv_, x_before_;
   StageTimer* timer_ = nullptr;

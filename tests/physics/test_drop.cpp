@@ -85,3 +85,28 @@ TEST_P(Drop, SharpCorneredCubeRelaxesTowardsASphere) {
   EXPECT_LT(ke_peak, m["excess_surface_energy"].get<double>()) << "no more energy than the corners release";
   EXPECT_LT(ke.back(), 0.25 * ke_peak) << "the motion settles";
 }
+
+// The mode-2 drop of the noise floor (water, R = 1 mm = 8 d0, d0 = 0.125 mm, amplitude 0.1, 25 ms)
+// with the pressure method from the relaxed arrangement (particles.arrangement = "relaxed") and the
+// viscous normal stress in the surface's boundary value (incompressibility.surface_viscous_stress,
+// surface_viscous_stress.hpp). References: Rayleigh's period 8.23 ms, Lamb's amplitude decay rate
+// (l-1)(2l+1) nu / R^2 = 5 1/s. Tolerances: the quiet-core targets, period within 3 %, decay rate
+// within 30 % of Lamb's. Measured: +1.7 %, 4.89 1/s (-2 %); without the viscous stress 2.56 1/s
+// (-49 %: the momentum diffusion is zero for the potential flow inside, and from the lattice the
+// decay is +194 %, mostly numerical: 14.1 1/s with nu = 0).
+TEST(DropPressureMethod, RelaxedMode2DecaysAtLambsRateWithTheSurfacesViscousStress) {
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(
+      JETSPH_SCENES "/drop.toml", "mode2-drop-relaxed-viscous",
+      {"incompressibility.method=pressure", "particles.arrangement=relaxed", "incompressibility.surface_viscous_stress=true",
+       "particles.diameter=0.125e-3", "scene.end_time=0.025"},
+      &code);
+  ASSERT_EQ(code, 0);
+  const double rayleigh = m["rayleigh_period"].get<double>();
+  EXPECT_NEAR(rayleigh, 8.2307e-3, 1e-6);
+  ASSERT_TRUE(m.contains("oscillation_period"));
+  EXPECT_NEAR(m["oscillation_period"].get<double>(), rayleigh, 0.03 * rayleigh);
+  const double lamb = m["lamb_decay_rate"].get<double>();
+  EXPECT_NEAR(lamb, 5.0, 0.01);
+  EXPECT_NEAR(m["amplitude_decay_rate"].get<double>(), lamb, 0.30 * lamb);
+}

@@ -38,6 +38,7 @@
 #include "solver/incompressibility/pressure_operators.hpp"
 #include "solver/incompressibility/surface_pressure.hpp"
 #include "solver/incompressibility/surface_velocity.hpp"
+#include "solver/incompressibility/surface_viscous_stress.hpp"
 #include "solver/incompressibility/taylor_shift.hpp"
 #include "tests/unit/lattice.hpp"
 
@@ -415,4 +416,35 @@ TEST(SurfaceVelocity, ASurfaceParticleNextToAWallLosesOnlyItsMotionIntoTheWall) 
   ASSERT_FALSE(towards.empty());
   for (const double vx : towards) EXPECT_NEAR(vx, 0.0, 1e-6);
   for (const double vx : away) EXPECT_GT(vx, 0.9);
+}
+
+// The viscous normal stress of the free surface (surface_viscous_stress.hpp) on a 10^3 lattice block
+// moving in the linear, divergence-free field v = G x, G = [[1, 0.3, 0], [0.3, 1, 0], [0, 0, -2]] s^-1:
+// every surface particle's value is the given one plus 2 mu n.G.n exactly (the kernel-corrected
+// gradient is exact for a linear field also where the free surface cuts the support; floats in the
+// pair lists: within 1e-4 of 2 mu |G|), interior particles keep theirs. The eight corners, whose
+// moment is too near singular for the correction (kernel_correction.hpp), read the uncorrected sum.
+TEST(SurfaceViscousStress, AddsTwiceMuTimesTheNormalStrainRateOfALinearField) {
+  Block b(test::lattice(10, false));
+  auto& s = b.s;
+  s.mu = 1e-3;
+  Eigen::Matrix3d G;
+  G << 1, 0.3, 0, 0.3, 1, 0, 0, 0, -2;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.v[i] = G * s.fluid.x[i];
+  const std::vector<double> given(s.fluid.size(), 146.0);
+  std::vector<double> p;
+  add_surface_viscous_stress(s, b.nb, &given, p);
+  std::size_t surface = 0, uncorrected = 0;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    const Vec3 n = s.fluid.n[i];
+    if (s.fluid.surface[i] && !corrected(b.ops, i)) {
+      ++uncorrected;
+      continue;
+    }
+    const double expected = 146.0 + (s.fluid.surface[i] ? 2 * s.mu * n.dot(G * n) : 0.0);
+    EXPECT_NEAR(p[i], expected, 1e-4 * 2 * s.mu * 2.0) << i;
+    surface += s.fluid.surface[i];
+  }
+  EXPECT_GT(surface, 400u);
+  EXPECT_LE(uncorrected, 8u);
 }
