@@ -265,12 +265,13 @@ int RunLoop::start() {
   return 0;
 }
 
-// scene.relaxation_time > 0: the relaxation before t = 0 (Solver::relax); 0 or kNumericalFailure.
+// Before t = 0 (not on a resume): the log line of the relaxed arrangement that build() made, if any,
+// and with scene.relaxation_time > 0 the relaxation (Solver::relax); 0 or kNumericalFailure.
 int RunLoop::relax() {
   if (const auto& r = kind_.arrangement())
     log_.line(fmt::format("arrangement relaxed in {} iterations (largest motion of the last {:.2g} d0): kernel sums "
                           "{:.4f} of the lattice's on average (the particle mass rescaled by its inverse), spread {:.3g}",
-                          r->iterations, r->last_shift_max, r->density_mean, r->density_spread));
+                          r->iterations, r->last_motion_max, r->density_mean, r->density_spread));
   const double duration = scene_.real("scene.relaxation_time");
   if (duration <= 0) return 0;
   try {

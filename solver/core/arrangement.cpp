@@ -93,9 +93,23 @@ void bound(State& s, const std::function<double(const Vec3&)>& phi) {
   }
 }
 
+// Every particle's depth -phi in the body and, within the support of its surface, the body's normal.
+void measure_body(const State& s, const std::function<double(const Vec3&)>& phi, std::vector<double>& depth,
+                  std::vector<Vec3>& normal) {
+  const auto& f = s.fluid;
+  const double e = 1e-3 * s.d0;
+  depth.resize(f.size());
+  normal.resize(f.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    depth[i] = -phi(f.x[i]);
+    normal[i] = depth[i] < s.kernel.support ? unit_gradient(phi, f.x[i], e) : Vec3::Zero();
+  }
+}
+
 // The kernel sum of every particle relative to the lattice's, the part beyond the body added.
-void relative_density(const State& s, const Neighbours& nb, const std::function<double(const Vec3&)>& phi,
-                      const MissingSupport& G, std::vector<double>& c) {
+void relative_density(const State& s, const Neighbours& nb, const std::vector<double>& depth, const MissingSupport& G,
+                      std::vector<double>& c) {
   const auto& f = s.fluid;
   const SupportPairs& P = nb.support();
   const double V = s.m / s.rho0, W0 = s.kernel.W(0.0);
@@ -105,16 +119,17 @@ void relative_density(const State& s, const Neighbours& nb, const std::function<
     double sum = W0;
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) sum += P.W(k);
     for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) sum += P.wall_W(k);
-    c[i] = V * sum + G.volume(-phi(f.x[i])) - 1.0;
+    c[i] = V * sum + G.volume(depth[i]) - 1.0;
   }
 }
 
 // One packing iteration: every free particle's shift.
-void packing_shift(const State& s, const Neighbours& nb, const std::function<double(const Vec3&)>& phi,
-                     const MissingSupport& G, const std::vector<double>& c, std::vector<Vec3>& dx) {
+void packing_shift(const State& s, const Neighbours& nb, const std::vector<double>& depth,
+                   const std::vector<Vec3>& normal, const MissingSupport& G, const std::vector<double>& c,
+                   std::vector<Vec3>& dx) {
   const auto& f = s.fluid;
   const SupportPairs& P = nb.support();
-  const double V = s.m / s.rho0, e = 1e-3 * s.d0;
+  const double V = s.m / s.rho0;
   const double scale = -kBeta * s.kernel.h * s.kernel.h, cap = kCap * s.d0;
   dx.assign(f.size(), Vec3::Zero());
 #pragma omp parallel for schedule(static, kPairChunk)
@@ -123,8 +138,7 @@ void packing_shift(const State& s, const Neighbours& nb, const std::function<dou
     Vec3 sum = Vec3::Zero();
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) sum += (V * (1 + kStiffness * (c[i] + c[P.j(k)])) * P.g(k)) * P.x(k);
     for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) sum += (V * (1 + 2 * kStiffness * c[i]) * P.wall_g(k)) * P.wall_x(k);
-    const double depth = -phi(f.x[i]);
-    if (depth < s.kernel.support) sum += ((1 + 2 * kStiffness * c[i]) * G(depth)) * unit_gradient(phi, f.x[i], e);
+    if (depth[i] < s.kernel.support) sum += ((1 + 2 * kStiffness * c[i]) * G(depth[i])) * normal[i];
     const Vec3 d = scale * sum;
     const double len = d.norm();
     dx[i] = len > cap ? Vec3(d * (cap / len)) : d;
@@ -142,23 +156,25 @@ ArrangementRelaxation relax_arrangement(State& s, const std::function<double(con
   if (amplitude > 0) jitter(s, amplitude, seed);
   bound(s, phi);
   nb.build(s);
-  std::vector<Vec3> dx, before;
-  std::vector<double> c;
+  std::vector<Vec3> dx, before, normal;
+  std::vector<double> c, depth;
   for (r.iterations = 1; r.iterations <= kMaxIterations; ++r.iterations) {
     nb.refresh(s);
-    relative_density(s, nb, phi, G, c);
-    packing_shift(s, nb, phi, G, c, dx);
+    measure_body(s, phi, depth, normal);
+    relative_density(s, nb, depth, G, c);
+    packing_shift(s, nb, depth, normal, G, c, dx);
     before = f.x;
     for (std::size_t i = 0; i < f.size(); ++i) f.x[i] += dx[i];
     bound(s, phi);
     double moved = 0;  // through a periodic side a particle's step is the box length less
     for (std::size_t i = 0; i < f.size(); ++i) moved = std::max(moved, s.box.minimum_image(f.x[i] - before[i]).norm());
-    r.last_shift_max = moved / s.d0;
-    if (r.last_shift_max < kConverged) break;
+    r.last_motion_max = moved / s.d0;
+    if (r.last_motion_max < kConverged) break;
   }
   r.iterations = std::min(r.iterations, kMaxIterations);
   nb.refresh(s);
-  relative_density(s, nb, phi, G, c);
+  measure_body(s, phi, depth, normal);
+  relative_density(s, nb, depth, G, c);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;
   std::size_t count = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {

@@ -1,8 +1,8 @@
 // The initial arrangement of the liquid (particles.arrangement). "lattice": the kind's cubic
-// lattice as built. "relaxed": the lattice jittered by up to 0.3 d0 and packed in pseudo-time into
-// the kind's body, given as a signed distance phi (negative inside), the way SPHinXsys relaxes a
-// body (Zhu, Zhang & Hu 2021, a level set for the truncated kernel; Colagrossi et al. 2012, packing
-// by a pressure-like shift):
+// lattice as built. "relaxed": the lattice jittered (by up to 0.8 d0, Kind::relax_into) and packed
+// in pseudo-time into the kind's body, given as a signed distance phi (negative inside), the way
+// SPHinXsys relaxes a body (Zhu, Zhang & Hu 2021, a level set for the truncated kernel; Colagrossi
+// et al. 2012, packing by a pressure-like shift):
 //   dx_i = -beta h^2 [ sum_j V (1 + kappa (c_i + c_j)) grad_i W_ij + (1 + 2 kappa c_i) n_i G(-phi_i) ]
 //   c_i  = V sum_j W_ij + M(-phi_i) - 1   (the kernel sum relative to the lattice's)
 // with G(d) = 2 pi int_d^2h W(r) r dr and M(d) = int_d^2h G: what the gradient sum and the kernel
@@ -25,7 +25,7 @@ namespace jetsph {
 
 struct ArrangementRelaxation {
   int iterations = 0;
-  double last_shift_max = 0;  // the largest shift of the last iteration [d0]
+  double last_motion_max = 0;  // the largest motion of a particle in the last iteration [d0]
   double density_mean = 1;    // kernel sums with the part beyond the body, mean / the lattice's
   double density_spread = 0;  // their (max - min) / the lattice's
 };

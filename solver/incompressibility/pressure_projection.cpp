@@ -101,7 +101,7 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   ops_.prepare(s, nb, dt, settings_.stabilisation);
   p_.resize(n, 0.0);  // particles emitted since the last solve start from 0
   if (settings_.surface_viscous_stress) {
-    add_surface_viscous_stress(s, nb, surface_pressure, viscous_given_);
+    add_surface_viscous_stress(s, nb, ops_.correction(), surface_pressure, viscous_given_);
     surface_pressure = &viscous_given_;
   }
   surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes,

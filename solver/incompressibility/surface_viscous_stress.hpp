@@ -2,12 +2,14 @@
 // boundary value (incompressibility.surface_viscous_stress, with [effects.viscosity]): a liquid
 // surface without gas carries no total normal stress beyond the capillary one,
 //   -p + 2 mu n.(grad v).n = -P_L   so   p_surface = P_L + 2 mu n.(grad v).n,
-// with grad v the kernel-corrected gradient of the predicted velocity (kernel_correction.hpp):
+// with grad v the kernel-corrected gradient of the predicted velocity (L_i of the pressure
+// operators, kernel_correction.hpp):
 //   n.(grad v).n = sum_j V ((v_j - v_i).n) (L_i grad_i W_ij).n   (fluid and wall neighbours).
 // The momentum-diffusion viscosity (viscosity.hpp) is zero for a potential flow inside the liquid;
 // the viscous damping of an irrotational oscillation (Lamb's drop, (l-1)(2l+1) nu / R^2) is the
 // work of this stress at its surface (Joseph's viscous potential flow gives Lamb's rate exactly).
 #pragma once
+#include <Eigen/Core>
 #include <vector>
 
 #include "solver/core/neighbours.hpp"
@@ -15,8 +17,9 @@
 
 namespace jetsph {
 
-// out = (given, or 0 where there is none) + 2 mu n.(grad v).n on every surface particle.
-void add_surface_viscous_stress(const State& s, const Neighbours& nb, const std::vector<double>* given,
-                                std::vector<double>& out);
+// out = (given, or 0 where there is none) + 2 mu n.(grad v).n on every surface particle; L: every
+// fluid particle's kernel correction (PressureOperators::correction()).
+void add_surface_viscous_stress(const State& s, const Neighbours& nb, const std::vector<Eigen::Matrix3d>& L,
+                                const std::vector<double>* given, std::vector<double>& out);
 
 }  // namespace jetsph

@@ -37,13 +37,13 @@ class Drop final : public Kind {
   double rayleigh_period() const;  // 2 pi / omega, Lamb's inviscid mode-l period
 
  private:
+  std::function<double(const Vec3&)> body_distance() const;  // for particles.arrangement = "relaxed"
   double R_ = 0, amplitude_ = 0, gamma_ = 0, rho_ = 0, nu_ = 0;
   long mode_ = 2;
   std::vector<double> t_, extent_;
   double volume0_ = 0, volume_ = 0, pl_mean0_ = 0, pl_std0_ = 0, max_speed_ = 0, reach0_ = 0, reach_ = 0;
   bool first_ = true, cube_ = false;
   double excess_energy_ = 0;  // gamma (A - A_sphere) of the initial shape
-  std::function<double(const Vec3&)> body_distance() const;
   double body_radius_ = 0;    // R scaled to keep the volume of the deformed sphere, or the cube's half edge
   SpuriousSpeed speed_;
   CurvatureError curvature0_, curvature_;

@@ -433,7 +433,7 @@ TEST(SurfaceViscousStress, AddsTwiceMuTimesTheNormalStrainRateOfALinearField) {
   for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.v[i] = G * s.fluid.x[i];
   const std::vector<double> given(s.fluid.size(), 146.0);
   std::vector<double> p;
-  add_surface_viscous_stress(s, b.nb, &given, p);
+  add_surface_viscous_stress(s, b.nb, b.ops.correction(), &given, p);
   std::size_t surface = 0, uncorrected = 0;
   for (std::size_t i = 0; i < s.fluid.size(); ++i) {
     const Vec3 n = s.fluid.n[i];
