@@ -18,6 +18,7 @@ constexpr double kStiffness = 8;     // the pseudo-pressure's response to the re
 constexpr double kCap = 0.05;        // of d0 per iteration
 constexpr double kConverged = 1e-4;  // of d0: the largest motion of an iteration at which it stops
 constexpr int kMaxIterations = 3000;
+constexpr double kClumping = 0.2;    // of (W_ij / W(d0))^4: the repulsion of close pairs (Monaghan 2000)
 
 // G(d) = 2 pi int_d^2h W(r) r dr on a table of d, linear in between.
 class MissingSupport {
@@ -129,14 +130,17 @@ void packing_shift(const State& s, const Neighbours& nb, const std::vector<doubl
                    std::vector<Vec3>& dx) {
   const auto& f = s.fluid;
   const SupportPairs& P = nb.support();
-  const double V = s.m / s.rho0;
+  const double V = s.m / s.rho0, W_d0 = s.kernel.W(s.d0);
   const double scale = -kBeta * s.kernel.h * s.kernel.h, cap = kCap * s.d0;
   dx.assign(f.size(), Vec3::Zero());
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (f.driven[i]) continue;
     Vec3 sum = Vec3::Zero();
-    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) sum += (V * (1 + kStiffness * (c[i] + c[P.j(k)])) * P.g(k)) * P.x(k);
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const double q = P.W(k) / W_d0, q2 = q * q;
+      sum += (V * (1 + kStiffness * (c[i] + c[P.j(k)]) + kClumping * q2 * q2) * P.g(k)) * P.x(k);
+    }
     for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) sum += (V * (1 + 2 * kStiffness * c[i]) * P.wall_g(k)) * P.wall_x(k);
     if (depth[i] < s.kernel.support) sum += ((1 + 2 * kStiffness * c[i]) * G(depth[i])) * normal[i];
     const Vec3 d = scale * sum;

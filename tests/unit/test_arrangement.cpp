@@ -4,13 +4,18 @@
 // N^(-1/2) = 0.033 for a random set; below 0.1 required (measured 0.030, 0.018, 0.055; from a
 // lattice jittered by 0.3 d0 instead of 0.8 the relaxation falls back towards it: 0.21-0.28, fails);
 // the kernel sums (with the part beyond the body) within +-1 % of their mean, the homogenising
-// tolerance of both pressure methods (measured spread 1.2 %, i.e. +-0.6 %); the same arrangement
-// for 1 and 2 threads, another for another seed.
+// tolerance of both pressure methods (measured spread 1.7 %, i.e. +-0.9 %); no pairs: every
+// particle's nearest neighbour at least 0.7 d0 away (the M4 kernel at h = 1.3 d0, some 75
+// neighbours, pairs under a background pressure, Dehnen & Aly 2012: without the packing's
+// anti-clumping term a relaxed R = 7 d0 drop had its nearest neighbours 0.47 d0 away on average,
+// the closest 0.006 d0, and here 0.0003 d0; measured with it 0.90 d0); the same arrangement for 1 and 2 threads,
+// another for another seed.
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <numbers>
 
 #include "solver/core/arrangement.hpp"
@@ -52,6 +57,10 @@ TEST(Arrangement, ARelaxedSphereHasNoLatticeLayersAndAnEvenDensity) {
   for (const auto& x : s.fluid.x) EXPECT_LE(x.norm(), R - 0.5 * s.d0 + 1e-9 * s.d0);
   for (int axis = 0; axis < 3; ++axis) EXPECT_LT(layer_order(s, axis), 0.1) << "axis " << axis;
   EXPECT_LT(0.5 * r.density_spread, 0.01 * r.density_mean) << "mean " << r.density_mean << ", spread " << r.density_spread;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < s.fluid.size(); ++i)
+    for (std::size_t j = i + 1; j < s.fluid.size(); ++j) nearest = std::min(nearest, (s.fluid.x[i] - s.fluid.x[j]).norm());
+  EXPECT_GE(nearest, 0.7 * s.d0) << "the relaxation paired particles";
   EXPECT_GT(r.iterations, 0);
 }
 
