@@ -18,7 +18,7 @@ std::string seconds_text(double t) { return std::isfinite(t) ? fmt::format("{:.4
 }  // namespace
 
 CaseEstimate estimate_case(const RunOptions& o) {
-  Setup u = set_up(o);
+  Setup u = set_up(o, false);  // a relaxed arrangement keeps the lattice's count; it would cost seconds per case
   const State& s = u.solver->state();
   CaseEstimate e;
   e.scene_hash = u.scene.hash();

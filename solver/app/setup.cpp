@@ -8,12 +8,13 @@
 
 namespace jetsph {
 
-Setup set_up(const RunOptions& o) {
+Setup set_up(const RunOptions& o, bool relax) {
   Setup u{Scene::load(o.scene, o.overrides), nullptr, nullptr};
   u.kind = make_kind(u.scene.kind());
+  if (!relax) u.kind->skip_relaxation();
   State s = initial_state(u.scene);
   u.kind->build(u.scene, s);
-  if (relaxed_arrangement(u.scene) && !u.kind->arrangement())
+  if (u.scene.string("particles.arrangement") == "relaxed" && !u.kind->arrangement())
     u.scene.fail("particles.arrangement", "\"relaxed\" needs a kind with a free body to pack (column, drop); kind \"" +
                                               u.scene.kind() + "\" has none: use \"lattice\"");
   if (u.scene.real("scene.relaxation_time") > 0 && !u.kind->starts_at_rest())

@@ -18,7 +18,9 @@ struct Setup {
   std::unique_ptr<Solver> solver;
 };
 
-Setup set_up(const RunOptions& o);
+// relax = false: a relaxed arrangement is left as the kind's lattice (Kind::skip_relaxation), for
+// estimates that need the particle count and the limits, not the arrangement.
+Setup set_up(const RunOptions& o, bool relax = true);
 
 // The solver's limits on the kind's expected developed state, landed on the output times (the
 // fewest equal steps per interval): cost_model.hpp.

@@ -20,14 +20,15 @@ std::vector<KeySpec> PressureProjection::schema() {
            "BiCGSTAB iterations per step before the step counts as unconverged"},
           {"incompressibility.stabilisation", Type::Real, Value{1.0}, in_range(0.0, 100.0, true),
            "alpha of the stabiliser that holds the pressure's particle-scale modes (Rhie & Chow)"},
-          {"incompressibility.surface_pressure_passes", Type::Integer, Value{std::int64_t{2}}, in_range(0, 16),
+          {"incompressibility.surface_pressure_passes", Type::Integer, Value{std::int64_t{6}}, in_range(0, 16),
            "m, the averages A of the free surface's boundary value over neighbouring surface particles (0: unfiltered)"},
-          {"incompressibility.surface_pressure_filter", Type::String, Value{std::string("average")},
+          {"incompressibility.surface_pressure_filter", Type::String, Value{std::string("twiced")},
            one_of({"average", "twiced"}),
-           "average: A^m p; twiced: 2 A^m p - A^2m p, which keeps resolved modes to second order (measured with m = 6)"},
-          {"incompressibility.surface_viscous_stress", Type::Boolean, Value{false}, Check{},
+           "average: A^m p; twiced: 2 A^m p - A^2m p bounded by the values it filters, which keeps resolved modes "
+           "to second order"},
+          {"incompressibility.surface_viscous_stress", Type::Boolean, Value{true}, Check{},
            "the free surface's boundary value P_L + 2 mu n.(grad v).n, the viscous normal stress of the dynamic "
-           "condition (needs [effects.viscosity]; false: P_L)"},
+           "condition (with [effects.viscosity]; true given without it is an error; false: P_L)"},
           {"incompressibility.shifting", Type::Real, Value{1.0}, in_range(0.0, 10.0),
            "A of the particle shift towards an even arrangement, -A h U dt sum (...) grad W (delta+-SPH; 0: off)"}};
 }
@@ -53,8 +54,10 @@ std::unique_ptr<PressureMethod> PressureProjection::make(const Scene& scene, con
   c.density_tolerance = scene.real("incompressibility.tolerance");
   c.max_corrections = static_cast<int>(scene.integer("incompressibility.max_iterations"));
   c.shifting = scene.real("incompressibility.shifting");
-  c.surface_viscous_stress = scene.boolean("incompressibility.surface_viscous_stress");
-  if (c.surface_viscous_stress && !scene.has_effect("viscosity"))
+  c.surface_viscous_stress =
+      scene.boolean("incompressibility.surface_viscous_stress") && scene.has_effect("viscosity");
+  if (scene.boolean("incompressibility.surface_viscous_stress") && !scene.has_effect("viscosity") &&
+      scene.given("incompressibility.surface_viscous_stress"))
     scene.fail("incompressibility.surface_viscous_stress", "true needs [effects.viscosity]: without it there is no viscous stress");
   return std::make_unique<PressureProjection>(c);
 }

@@ -4,7 +4,8 @@
 //   predict          v* = v + dt a                      (gravity, viscosity: the effects' accelerations)
 //   pressure_solve   D (v* - G psi) - alpha S psi = 0 on the free, non-surface particles, psi = dt p / rho0,
 //                    p = the free surface's boundary value on surface particles (surface_pressure.hpp:
-//                    the Laplace pressure, paper eq. 3; Fuerstenau et al. 2020, Nair & Poeschel 2018),
+//                    the Laplace pressure, paper eq. 3, plus the viscous normal stress 2 mu n.(grad v*).n,
+//                    surface_viscous_stress.hpp; twiced; Fuerstenau et al. 2020, Nair & Poeschel 2018),
 //                    walls and driven particles by extrapolation (pressure_operators.hpp);
 //                    BiCGSTAB warm-started from the last step's pressure, to max |dt_flow D v| <=
 //                    divergence_tolerance, dt_flow the step of the flow's own limits (a rate: a step cut
@@ -37,8 +38,8 @@ class PressureProjection final : public PressureMethod {
     double divergence_tolerance = 1e-4;  // max |dt_flow D v| after the solve
     int max_solver_iterations = 500;
     double stabilisation = 1.0;          // alpha
-    int surface_pressure_passes = 2;
-    bool surface_pressure_twiced = false;  // 2 A^m p - A^2m p instead of A^m p
+    int surface_pressure_passes = 6;
+    bool surface_pressure_twiced = true;  // 2 A^m p - A^2m p instead of A^m p
     double density_tolerance = 0.01;     // of the drift correction
     int max_corrections = 100;
     double shifting = 0.0;               // particle_shifting.hpp's A

@@ -14,14 +14,15 @@ struct MethodEntry {
   std::vector<KeySpec> (*schema)();
   std::vector<std::pair<std::string, Value>> (*defaults)();
   std::unique_ptr<PressureMethod> (*make)(const Scene&, const State&);
+  bool relaxes_free_bodies;  // particles.arrangement = "auto"
 };
 
 std::vector<std::pair<std::string, Value>> no_defaults() { return {}; }
 
 const std::vector<MethodEntry>& method_table() {
   static const std::vector<MethodEntry> table = {
-      {"position", PositionMethod::schema, no_defaults, PositionMethod::make},
-      {"pressure", PressureProjection::schema, PressureProjection::effect_defaults, PressureProjection::make},
+      {"position", PositionMethod::schema, no_defaults, PositionMethod::make, false},
+      {"pressure", PressureProjection::schema, PressureProjection::effect_defaults, PressureProjection::make, true},
   };
   return table;
 }
@@ -58,6 +59,11 @@ std::vector<KeySpec> method_schema(const std::string& name) {
 std::vector<std::pair<std::string, Value>> method_defaults(const std::string& name) {
   const MethodEntry* e = find(name);
   return e ? e->defaults() : std::vector<std::pair<std::string, Value>>{};
+}
+
+bool method_relaxes_free_bodies(const std::string& name) {
+  const MethodEntry* e = find(name);
+  return e && e->relaxes_free_bodies;
 }
 
 std::unique_ptr<PressureMethod> make_method(const Scene& scene, const State& s) {

@@ -19,6 +19,8 @@ bool is_known_method(const std::string& name);
 std::vector<KeySpec> method_schema(const std::string& name);
 // Keys of other tables whose default this method changes (where the scene does not set them).
 std::vector<std::pair<std::string, Value>> method_defaults(const std::string& name);
+// Whether particles.arrangement = "auto" relaxes a kind's free body for this method (else the lattice).
+bool method_relaxes_free_bodies(const std::string& name);
 std::unique_ptr<PressureMethod> make_method(const Scene& scene, const State& s);
 
 }  // namespace jetsph

@@ -176,9 +176,11 @@ const std::vector<KeySpec>& common_schema() {
       {"fluid.surface_tension", Type::Real, Value{0.0}, non_negative(), "gamma [N/m]; must be > 0 with [effects.surface_tension]"},
       {"particles.diameter", Type::Real, std::nullopt, positive(), "d0 [m], the initial lattice spacing"},
       {"particles.smoothing_ratio", Type::Real, Value{1.3}, in_range(1.0, 2.0), "h / d0; the kernel support is 2h"},
-      {"particles.arrangement", Type::String, Value{std::string("lattice")}, one_of({"lattice", "relaxed"}),
+      {"particles.arrangement", Type::String, Value{std::string("auto")}, one_of({"auto", "lattice", "relaxed"}),
        "lattice: the kind's cubic lattice; relaxed: its inner particles jittered and the body packed into a "
-       "disordered arrangement of even density before t = 0, the surface kept (no lattice layers)"},
+       "disordered arrangement of even density before t = 0, the surface kept (no lattice layers; kinds with a "
+       "free body: column, drop); auto: the pressure method's choice, relaxed for a column and a curved drop, "
+       "the lattice elsewhere (a cube, walls, an inflow; the position method, the paper's: the lattice)"},
       {"particles.perturbation_seed", Type::Integer, Value{std::int64_t{0}}, in_range(0, 2147483647),
        "0: none; else every initial fluid particle is displaced by a random 1e-9 d0 from this seed (another "
        "realisation of the same case, for statistics)"},

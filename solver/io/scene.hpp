@@ -63,6 +63,7 @@ class Scene {
   const std::string& string(const std::string& key) const;
   Eigen::Vector3d vec3(const std::string& key) const;
   bool has(const std::string& key) const { return values_.count(key) != 0; }
+  bool given(const std::string& key) const { return given_.count(key) != 0; }  // set by the file or an override
 
   // A clear error about a key, for checks that need more than one key (geometry vs diameter).
   [[noreturn]] void fail(const std::string& key, const std::string& allowed) const;

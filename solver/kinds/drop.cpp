@@ -70,7 +70,10 @@ void Drop::build(const Scene& scene, State& s) {
         for (long i = 0; i < edge; ++i)
           s.fluid.add(d0 * Vec3(i + 0.5 - 0.5 * edge, j + 0.5 - 0.5 * edge, k + 0.5 - 0.5 * edge), Vec3::Zero(),
                       s.next_id++);
-    if (relaxed_arrangement(scene)) relax_into(scene, s, body_distance());
+    // "auto" keeps the cube's lattice: its faces are lattice planes, and at its edges and corners the
+    // relaxation's plane model of the kernel's missing part fails (measured: kernel sums spread 15 %
+    // after 3000 iterations, a corner jet ejected at 10 ms); only "relaxed" given relaxes it.
+    if (scene.string("particles.arrangement") == "relaxed") relax_into(scene, s, body_distance());
     return;
   }
   // Volume of the deformed shape, (2 pi / 3) integral r^3 sin theta dtheta, by Simpson's rule.

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "solver/incompressibility/registry.hpp"
+
 namespace jetsph {
 
 long particles_across(const Scene& scene, const std::string& key, double d0, long at_least) {
@@ -15,9 +17,16 @@ long particles_across(const Scene& scene, const std::string& key, double d0, lon
   return n;
 }
 
-bool relaxed_arrangement(const Scene& scene) { return scene.string("particles.arrangement") == "relaxed"; }
+bool relaxed_arrangement(const Scene& scene) {
+  const std::string& a = scene.string("particles.arrangement");
+  return a == "relaxed" || (a == "auto" && method_relaxes_free_bodies(scene.method()));
+}
 
 void Kind::relax_into(const Scene& scene, State& s, const std::function<double(const Vec3&)>& phi, bool jitter) {
+  if (!relax_) {
+    arrangement_ = ArrangementRelaxation{};
+    return;
+  }
   const auto seed = static_cast<std::uint64_t>(scene.integer("particles.perturbation_seed"));
   arrangement_ = relax_arrangement(s, phi, jitter ? 0.8 : 0.0, seed + 1);
   s.m /= arrangement_->density_mean;

@@ -47,6 +47,9 @@ class Kind {
   // What build() did for particles.arrangement = "relaxed" (arrangement.hpp); empty where the kind
   // has no free body to pack (walls, an inflow: set_up rejects the key's value there).
   const std::optional<ArrangementRelaxation>& arrangement() const { return arrangement_; }
+  // For an estimate (the runner's plan): build() then lays the body's lattice without relaxing it,
+  // the same particles where they start, at no cost (a relaxation takes seconds).
+  void skip_relaxation() { relax_ = false; }
   virtual std::vector<std::string> series_columns() const { return {}; }
   // One row of the kind's columns; called at t = 0 and every observe_interval.
   virtual std::vector<double> observe(const State&, const EffectList&, const Neighbours&) { return {}; }
@@ -65,9 +68,11 @@ class Kind {
 
  private:
   std::optional<ArrangementRelaxation> arrangement_;
+  bool relax_ = true;
 };
 
-// particles.arrangement = "relaxed".
+// particles.arrangement = "relaxed", or "auto" with a method that relaxes free bodies (registry.hpp):
+// asked only by the kinds that have one.
 bool relaxed_arrangement(const Scene& scene);
 
 // Helpers shared by kinds.

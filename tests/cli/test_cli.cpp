@@ -16,6 +16,8 @@ TEST(Cli, BadInputExitsTwoNamingTheKeyAndWritesOnlyTheLog) {
     std::string name, scene, args, expect;
   };
   const std::string base = slurp(kTank);
+  std::string without_viscosity = base;
+  without_viscosity.erase(without_viscosity.find("[effects.viscosity]"), std::string("[effects.viscosity]").size());
   const std::vector<Case> cases = {
       {"syntax", base + "\n[oops\n", "", "syntax error"},
       {"unknown-key", base + "\n[time]\ncfll = 0.2\n", "", "time.cfll"},
@@ -38,6 +40,9 @@ TEST(Cli, BadInputExitsTwoNamingTheKeyAndWritesOnlyTheLog) {
       {"relaxation-of-a-jet", slurp(JETSPH_SCENES "/jet-steady-coarse.toml"), "--set scene.relaxation_time=0.01",
        "must be 0 for kind \"jet\""},
       {"arrangement-unknown", base, "--set particles.arrangement=glass", "'particles.arrangement' = \"glass\""},
+      {"viscous-stress-without-viscosity", without_viscosity,
+       "--set incompressibility.method=pressure --set incompressibility.surface_viscous_stress=true",
+       "true needs [effects.viscosity]"},
       {"relaxed-arrangement-of-a-jet", slurp(JETSPH_SCENES "/jet-steady-coarse.toml"),
        "--set particles.arrangement=relaxed", "kind \"jet\" has none: use \"lattice\""},
       {"inflow-profile-unknown", slurp(JETSPH_SCENES "/jet-steady-coarse.toml"), "--set jet.inflow_profile=parabolic",

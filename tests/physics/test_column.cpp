@@ -5,9 +5,15 @@
 // (viscous correction below 1 % for water at this R). growth_rate is the fit of eps0 cosh(omega t),
 // the linear solution from rest, from t = 0 up to eps = 0.2. Tolerances: at x = 0.45 (amplitude
 // 0.02), 10 % (measured 0.6.0: 39.3 against 41.2 1/s, -4.6 %); at x = 0.697 (the fastest,
-// amplitude 0.05 so that it breaks within 70 ms), 15 % at this resolution (measured 55.6 against
-// 50.4 1/s, +10.1 %; 47.8 1/s, -5.3 %, at amplitude 0.02). The column at x = 0.697 must break into
-// drops (measured: first breakup at 56 ms, 3 sets at 70 ms) and be recorded.
+// amplitude 0.05), 15 % at this resolution (measured 55.6 against 50.4 1/s, +10.1 %; 47.8 1/s,
+// -5.3 %, at amplitude 0.02). The column at x = 0.697 must break into drops by 90 ms and be
+// recorded; with the pressure method at the time of the one-dimensional slender-jet equations
+// (Eggers & Dupont 1994; tools/slender_jet_breakup.py, Oh = 0.003): from rest in R (1 + 0.05 cos kz)
+// the neck reaches 0.05 R after 9.64 capillary times sqrt(rho R^3 / gamma) (6.81 ms), 9.93 with
+// Rayleigh's linear rate in place of the model's (0.3433 against 0.3534): 67.6 ms, within 15 % (to
+// leading order the breakup time is acosh(1/eps0) / omega, so the growth rate's tolerance). The
+// position method breaks at 53 ms (-22 %, not asserted: docs/known-weaknesses.md; growth +10.7 %, 2 drops
+// at 90 ms).
 // (Before 0.6.0 the column was cut from the lattice at R (1 + eps cos kz), which moves whole
 // particles: at R = 4 d0 an eps of 0.02 moved none. With the exact start, the linear-only surface
 // velocity filter of 0.5.0 was found to damp the mode to -65 % at 6 d0; see
@@ -42,13 +48,17 @@ TEST_P(Column, GrowthRateAtXEqualsPoint45) {
 TEST_P(Column, FastestModeGrowsAndBreaksIntoDrops) {
   int code = -1;
   const auto m = run(JETSPH_SCENES "/column.toml", "column-0697",
-                                            {"column.amplitude=0.05", "scene.end_time=0.07"}, &code);
+                                            {"column.amplitude=0.05", "scene.end_time=0.09"}, &code);
   ASSERT_EQ(code, 0);
   const double reference = m["growth_rate_reference"].get<double>();
   EXPECT_NEAR(reference, 0.3433 * std::sqrt(0.0728 / (999.4 * std::pow(1.5e-3, 3))), 0.5);
   EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.15 * reference);
   EXPECT_GT(m["breakup_time"].get<double>(), 0.0);
   EXPECT_GE(m["drop_count"].get<int>(), 2);
+  const double breakup_reference = 9.93 * std::sqrt(999.4 * std::pow(1.5e-3, 3) / 0.0728);
+  EXPECT_NEAR(breakup_reference, 67.6e-3, 0.1e-3);
+  if (method() == "pressure")  // the position method breaks early, a known weakness (above)
+    EXPECT_NEAR(m["breakup_time"].get<double>(), breakup_reference, 0.15 * breakup_reference);
 }
 
 TEST_P(Column, SinuousModeOscillatesAtRayleighsFrequency) {
@@ -100,30 +110,4 @@ TEST(ColumnPositionMethod, CoarseColumnGrowsAtRayleighsRateWithTheQuietOptions) 
 // Rayleigh's rate within the same 10 % at both tolerances (measured: +6.3 % at 1 %).
 TEST(ColumnPressureMethod, CoarseColumnGrowsAtRayleighsRateWithItsDefaults) {
   expect_coarse_column_at_rayleighs_rate("column-coarse-pressure-", {"incompressibility.method=pressure"});
-}
-
-// The breaking column of FastestModeGrowsAndBreaksIntoDrops (R = 6 d0, x = 0.697, eps0 = 0.05) with
-// the pressure method from the relaxed arrangement (particles.arrangement = "relaxed",
-// arrangement.hpp), to 90 ms. Reference: the breakup time of the one-dimensional slender-jet
-// equations (Eggers & Dupont 1994; tools/slender_jet_breakup.py, Oh = 0.003): from rest in
-// R (1 + 0.05 cos kz) the neck reaches 0.05 R after 9.64 capillary times sqrt(rho R^3 / gamma)
-// (6.81 ms), 9.93 with Rayleigh's linear rate in place of the model's (0.3433 against 0.3534):
-// 67.6 ms. Tolerance 15 %, the growth rate's at this resolution (to leading order the breakup time
-// is acosh(1/eps0) / omega). Measured: breakup at 74 ms (+9.5 %), growth -2.7 %, 2 drops at the
-// end, one connected set until the breakup. From the lattice the first breakup is at 36 ms (-47 %:
-// its layers part into discs at the neck, docs/known-weaknesses.md); the position method from the
-// lattice breaks at 56 ms (-17 %).
-TEST(ColumnPressureMethod, RelaxedColumnBreaksWhenTheSlenderJetEquationsDo) {
-  int code = -1;
-  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/column.toml", "column-0697-relaxed",
-                                            {"incompressibility.method=pressure", "particles.arrangement=relaxed",
-                                             "column.amplitude=0.05", "scene.end_time=0.09"},
-                                            &code);
-  ASSERT_EQ(code, 0);
-  const double reference = m["growth_rate_reference"].get<double>();
-  EXPECT_NEAR(m["growth_rate"].get<double>(), reference, 0.15 * reference);
-  const double breakup_reference = 9.93 * std::sqrt(999.4 * std::pow(1.5e-3, 3) / 0.0728);
-  EXPECT_NEAR(breakup_reference, 67.6e-3, 0.1e-3);
-  EXPECT_NEAR(m["breakup_time"].get<double>(), breakup_reference, 0.15 * breakup_reference);
-  EXPECT_GE(m["drop_count"].get<int>(), 2);
 }
