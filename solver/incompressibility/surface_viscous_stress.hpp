@@ -6,8 +6,9 @@
 // operators, kernel_correction.hpp):
 //   n.(grad v).n = sum_j V ((v_j - v_i).n) (L_i grad_i W_ij).n   (fluid and wall neighbours).
 // The momentum-diffusion viscosity (viscosity.hpp) is zero for a potential flow inside the liquid;
-// the viscous damping of an irrotational oscillation (Lamb's drop, (l-1)(2l+1) nu / R^2) is the
-// work of this stress at its surface (Joseph's viscous potential flow gives Lamb's rate exactly).
+// this stress's work at the surface is the share l/(2l+1) of an irrotational mode l's dissipation
+// (viscous potential flow, Joseph & Wang 2004: 40 % of Lamb's drop rate (l-1)(2l+1) nu / R^2 at
+// l = 2); the rest is the work of the shear stress that an unresolved boundary layer cancels.
 #pragma once
 #include <Eigen/Core>
 #include <vector>
