@@ -54,10 +54,9 @@ std::unique_ptr<PressureMethod> PressureProjection::make(const Scene& scene, con
   c.density_tolerance = scene.real("incompressibility.tolerance");
   c.max_corrections = static_cast<int>(scene.integer("incompressibility.max_iterations"));
   c.shifting = scene.real("incompressibility.shifting");
-  c.surface_viscous_stress =
-      scene.boolean("incompressibility.surface_viscous_stress") && scene.has_effect("viscosity");
-  if (scene.boolean("incompressibility.surface_viscous_stress") && !scene.has_effect("viscosity") &&
-      scene.given("incompressibility.surface_viscous_stress"))
+  const bool viscous_stress = scene.boolean("incompressibility.surface_viscous_stress");
+  c.surface_viscous_stress = viscous_stress && scene.has_effect("viscosity");
+  if (viscous_stress && !c.surface_viscous_stress && scene.given("incompressibility.surface_viscous_stress"))
     scene.fail("incompressibility.surface_viscous_stress", "true needs [effects.viscosity]: without it there is no viscous stress");
   return std::make_unique<PressureProjection>(c);
 }

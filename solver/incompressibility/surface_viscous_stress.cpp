@@ -9,8 +9,8 @@ void add_surface_viscous_stress(const State& s, const Neighbours& nb, const std:
   const auto& f = s.fluid;
   const SupportPairs& P = nb.support();
   const double V = s.m / s.rho0, two_mu = 2 * s.mu;
-  out.assign(f.size(), 0.0);
   if (given) out = *given;
+  else out.assign(f.size(), 0.0);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (!f.surface[i] || f.driven[i]) continue;

@@ -73,7 +73,7 @@ void Drop::build(const Scene& scene, State& s) {
     // "auto" keeps the cube's lattice: its faces are lattice planes, and at its edges and corners the
     // relaxation's plane model of the kernel's missing part fails (measured: kernel sums spread 15 %
     // after 3000 iterations, a corner jet ejected at 10 ms); only "relaxed" given relaxes it.
-    if (scene.string("particles.arrangement") == "relaxed") relax_into(scene, s, body_distance());
+    if (relaxed_arrangement(scene, false)) relax_into(scene, s, body_distance());
     return;
   }
   // Volume of the deformed shape, (2 pi / 3) integral r^3 sin theta dtheta, by Simpson's rule.

@@ -17,9 +17,9 @@ long particles_across(const Scene& scene, const std::string& key, double d0, lon
   return n;
 }
 
-bool relaxed_arrangement(const Scene& scene) {
+bool relaxed_arrangement(const Scene& scene, bool curved) {
   const std::string& a = scene.string("particles.arrangement");
-  return a == "relaxed" || (a == "auto" && method_relaxes_free_bodies(scene.method()));
+  return a == "relaxed" || (a == "auto" && curved && method_relaxes_free_bodies(scene.method()));
 }
 
 void Kind::relax_into(const Scene& scene, State& s, const std::function<double(const Vec3&)>& phi, bool jitter) {

@@ -44,8 +44,8 @@ class Kind {
   // False where the scene is defined by its initial motion or an inflow (a jet, a collision): a
   // relaxation before t = 0 (scene.relaxation_time) would remove what the scene is about.
   virtual bool starts_at_rest() const { return true; }
-  // What build() did for particles.arrangement = "relaxed" (arrangement.hpp); empty where the kind
-  // has no free body to pack (walls, an inflow: set_up rejects the key's value there).
+  // What build() did where it relaxed its body (relaxed_arrangement, arrangement.hpp); empty where the
+  // kind has no free body to pack (walls, an inflow: set_up rejects "relaxed" there) or kept its lattice.
   const std::optional<ArrangementRelaxation>& arrangement() const { return arrangement_; }
   // For an estimate (the runner's plan): build() then lays the body's lattice without relaxing it,
   // the same particles where they start, at no cost (a relaxation takes seconds).
@@ -71,9 +71,10 @@ class Kind {
   bool relax_ = true;
 };
 
-// particles.arrangement = "relaxed", or "auto" with a method that relaxes free bodies (registry.hpp):
-// asked only by the kinds that have one.
-bool relaxed_arrangement(const Scene& scene);
+// particles.arrangement = "relaxed", or "auto" with a method that relaxes free bodies (registry.hpp)
+// and a curved body (a body of lattice planes, the cube, keeps its lattice under "auto"): asked only
+// by the kinds that have a free body.
+bool relaxed_arrangement(const Scene& scene, bool curved = true);
 
 // Helpers shared by kinds.
 inline double cell_centre(long i, double d0) { return (static_cast<double>(i) + 0.5) * d0; }
