@@ -38,10 +38,14 @@ std::vector<KeySpec> PressureProjection::schema() {
 // one pair, measured). The capillary time-step factor 0.3: the Laplace pressure is imposed explicitly,
 // so the step must resolve the particle-scale capillary wave, dt <= 0.25 sqrt(rho h^3 / (2 pi gamma))
 // (Morris 2000), 0.37 sqrt(rho d0^3 / (2 pi gamma)) at h = 1.3 d0 (the sharp cube diverges at 0.5,
-// measured; the position method's displacement update damps it).
+// measured; the position method's displacement update damps it). The viscosity as the stress's
+// divergence: with the surface's boundary value it carries the free surface's viscous stresses,
+// normal and tangential (transposed_viscous_stress.hpp; the mode-2 drop at R = 8 d0 decays at 3.64 1/s
+// against 2.94 with momentum diffusion, Lamb's 5, measured).
 std::vector<std::pair<std::string, Value>> PressureProjection::effect_defaults() {
   return {{"effects.surface_tension.plane_pairs", Value{std::int64_t{1}}},
-          {"effects.surface_tension.capillary_factor", Value{0.3}}};
+          {"effects.surface_tension.capillary_factor", Value{0.3}},
+          {"effects.viscosity.form", Value{std::string("stress")}}};
 }
 
 std::unique_ptr<PressureMethod> PressureProjection::make(const Scene& scene, const State&) {

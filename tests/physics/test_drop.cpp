@@ -87,15 +87,15 @@ TEST_P(Drop, SharpCorneredCubeRelaxesTowardsASphere) {
 }
 
 // The mode-2 drop of the noise floor (water, R = 1 mm = 8 d0, d0 = 0.125 mm, amplitude 0.1, 25 ms)
-// with the pressure method's defaults: the relaxed arrangement (particles.arrangement = "auto") and
-// the viscous normal stress in the surface's boundary value (incompressibility.surface_viscous_stress,
-// surface_viscous_stress.hpp). References: Rayleigh's period 8.23 ms, Lamb's amplitude decay rate
-// (l-1)(2l+1) nu / R^2 = 5 1/s. Tolerances: the quiet-core targets, period within 3 %, decay rate
-// within 30 % of Lamb's. Measured: +0.5 %, 2.94 1/s (-41 %): FAILS, an open quiet-core target. With
-// nu = 0 the drop decays at 0.63 1/s; the viscous normal stress gives the share l/(2l+1) = 40 % of
-// Lamb's rate that viscous potential flow gives (Joseph & Wang 2004), the momentum diffusion (zero
-// for a potential flow) a few per cent; the shear part is the unresolved boundary layer's
-// (docs/known-weaknesses.md). From the lattice: +194 %, mostly numerical (14.1 1/s with nu = 0).
+// with the pressure method's defaults: the relaxed arrangement (particles.arrangement = "auto"), the
+// viscous normal stress in the surface's boundary value (incompressibility.surface_viscous_stress,
+// surface_viscous_stress.hpp) and the viscosity as the divergence of the whole stress
+// (effects.viscosity.form = "stress", transposed_viscous_stress.hpp), which together carry the free
+// surface's normal and tangential viscous stress. References: Rayleigh's period 8.23 ms, Lamb's
+// amplitude decay rate (l-1)(2l+1) nu / R^2 = 5 1/s. Tolerances: the quiet-core targets, period within
+// 3 %, decay rate within 30 % of Lamb's. Measured: +0.4 %, 3.64 1/s (-27 %). With nu = 0 the drop
+// decays at 0.63 1/s; with momentum diffusion alone 2.94 1/s (-41 %: the viscous normal stress gives
+// the share l/(2l+1) = 40 % of Lamb's rate that viscous potential flow gives, Joseph & Wang 2004).
 TEST(DropPressureMethod, Mode2DecaysAtLambsRateWithItsDefaults) {
   int code = -1;
   const auto m = jetsph::test::run_and_read(
