@@ -37,11 +37,12 @@ std::vector<KeySpec> PressureProjection::schema() {
 // response, the coarse Rayleigh-Plateau column stalls in this method (R = 5 d0: -92 % against +6 % with
 // one pair, measured). The capillary time-step factor 0.3: the Laplace pressure is imposed explicitly,
 // so the step must resolve the particle-scale capillary wave, dt <= 0.25 sqrt(rho h^3 / (2 pi gamma))
-// (Morris 2000), 0.37 sqrt(rho d0^3 / (2 pi gamma)) at h = 1.3 d0 (the sharp cube diverges at 0.5,
-// measured; the position method's displacement update damps it). The viscosity as the stress's
+// (Morris 2000), 0.37 sqrt(rho d0^3 / (2 pi gamma)) at h = 1.3 d0 (the sharp cube ejects a corner at
+// 0.45 and 0.5; at 0.4 it relaxes, but the coarse steady jet's profile no longer agrees with its
+// pinch-off length, +41 %; measured; the position method's displacement update damps the wave). The viscosity as the stress's
 // divergence: with the surface's boundary value it carries the free surface's viscous stresses,
 // normal and tangential (transposed_viscous_stress.hpp; the mode-2 drop at R = 8 d0 decays at 3.64 1/s
-// against 2.94 with momentum diffusion, Lamb's 5, measured).
+// against 2.94 with momentum diffusion at the capillary factor 0.3, Lamb's 5, measured).
 std::vector<std::pair<std::string, Value>> PressureProjection::effect_defaults() {
   return {{"effects.surface_tension.plane_pairs", Value{std::int64_t{1}}},
           {"effects.surface_tension.capillary_factor", Value{0.3}},
