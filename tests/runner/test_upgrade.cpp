@@ -63,9 +63,11 @@ TEST(Upgrade, ADatabaseOf0120IsMigratedItsDoneCasesKeptAndNothingRunsUnlessAsked
   const std::string plan = slurp(out);
   EXPECT_EQ(count_of(plan, "done by jetsph 0.12.0 (this is " JETSPH_VERSION "): kept"), 2) << plan;
   EXPECT_EQ(count_of(plan, "takes this id"), 3) << "each row of 0.12.0 is the case of the same label" << plan;
-  // The interrupted case's checkpoint is of 0.12.0's resolved scene, which had no pressure method key.
-  EXPECT_NE(plan.find("stale: its checkpoint is of another resolved scene: added incompressibility.method = "
-                      "\"position\""), std::string::npos) << plan;
+  // The interrupted case's checkpoint is of 0.12.0's resolved scene, which had no pressure method key
+  // (the added keys are listed in key order, among them this one).
+  const auto stale = plan.find("stale: its checkpoint is of another resolved scene: added ");
+  ASSERT_NE(stale, std::string::npos) << plan;
+  EXPECT_NE(plan.find("added incompressibility.method = \"position\"", stale), std::string::npos) << plan;
   EXPECT_NE(plan.find("0 of 3 cases would run"), std::string::npos) << plan;
   EXPECT_EQ(sql(db, "PRAGMA user_version"), "4\n") << "opened by this build: migrated";
   EXPECT_TRUE(fs::exists(db.string() + ".backup-v3")) << "the backup comes first";
