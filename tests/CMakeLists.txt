@@ -21,12 +21,17 @@ add_executable(physics_tests physics/test_tank.cpp physics/test_channel.cpp phys
   physics/test_column.cpp physics/test_jet.cpp)
 target_link_libraries(physics_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
 target_compile_definitions(physics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
-# The tests that run once per pressure method: the default run holds the position method's; the
-# pressure method's are label "pressure", `ctest -L pressure` (docs/validation.md has their results).
+# The tests that run once per pressure method: the default run holds the position method's (its
+# physics tests take 3 minutes) and those of the pressure method (the default) that take seconds; the
+# pressure method's others are label "pressure", `ctest -L pressure`, 16 minutes at -j2
+# (docs/validation.md has their results).
+set(physics_pressure_quick "Method/Tank.*/pressure:Method/Jet.PaperNozzleParticleCounts/pressure")
 gtest_discover_tests(physics_tests TEST_FILTER "-*/pressure:ColumnPressureMethod.*:DropPressureMethod.*" TEST_LIST physics_position
   PROPERTIES LABELS physics TIMEOUT 900)
-gtest_discover_tests(physics_tests TEST_FILTER "*/pressure:ColumnPressureMethod.*:DropPressureMethod.*" TEST_LIST physics_pressure
-  PROPERTIES LABELS "pressure;physics-pressure" TIMEOUT 900)
+gtest_discover_tests(physics_tests TEST_FILTER "${physics_pressure_quick}" TEST_LIST physics_pressure_quick
+  PROPERTIES LABELS physics TIMEOUT 900)
+gtest_discover_tests(physics_tests TEST_FILTER "*/pressure:ColumnPressureMethod.*:DropPressureMethod.*-${physics_pressure_quick}"
+  TEST_LIST physics_pressure PROPERTIES LABELS "pressure;physics-pressure" TIMEOUT 900)
 
 add_executable(cli_tests cli/test_cli.cpp cli/test_checkpoint.cpp)
 target_link_libraries(cli_tests PRIVATE scratch_dir jetsph_core GTest::gtest_main)
@@ -83,7 +88,10 @@ target_link_libraries(stability_tests PRIVATE scratch_dir jetsph_core GTest::gte
 target_compile_definitions(stability_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE_DIR}/studies/scenes")
 gtest_discover_tests(stability_tests TEST_FILTER "-*/pressure:ColumnPressureMethod.*" TEST_LIST stability_position
   PROPERTIES LABELS stability TIMEOUT 900)
-gtest_discover_tests(stability_tests TEST_FILTER "*/pressure" TEST_LIST stability_pressure
+set(stability_pressure_quick "Method/Stability.TooLargeACflIsRefused/pressure:Method/Stability.SatelliteDropletsOfOneAndSevenParticles/pressure:Method/Stability.TwoDropsCollidingHeadOn/pressure:Method/Stability.AForcedDivergenceStopsWithADiagnosticAndKeepsTheCheckpoint/pressure")
+gtest_discover_tests(stability_tests TEST_FILTER "${stability_pressure_quick}" TEST_LIST stability_pressure_quick
+  PROPERTIES LABELS stability TIMEOUT 900)
+gtest_discover_tests(stability_tests TEST_FILTER "*/pressure-${stability_pressure_quick}" TEST_LIST stability_pressure
   PROPERTIES LABELS "pressure;stability-pressure" TIMEOUT 900)
 
 # jetsweep on a real single-node SLURM (label "slurm", in the default run): the fixture starts

@@ -1,11 +1,13 @@
 #include "runner/store/case_store.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
 
 #include "solver/io/output.hpp"
 #include "solver/io/scene.hpp"
+#include "solver/io/schema_document.hpp"
 #include "runner/local/process.hpp"
 #include "runner/store/staleness.hpp"
 #include "runner/build_commit.hpp"
@@ -36,13 +38,29 @@ namespace fs = std::filesystem;
 
 CaseStore::CaseStore(Database& db, std::string study_dir) : db_(db), study_dir_(std::move(study_dir)) {}
 
+// The case's overrides as the version of a row resolved by `row_resolved` saw them: without those
+// that set a key that version did not have to the value that reproduces it (KeySpec::before), so
+// that a study pinning the behaviour of an older version keeps that version's rows.
+std::string overrides_seen_by(const Case& c, const std::string& row_resolved) {
+  const auto was = jetsph::scene_lines(row_resolved), now = jetsph::scene_lines(c.resolved);
+  std::vector<std::string> kept;
+  for (const auto& o : c.overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    const auto it = now.find(key);
+    const auto before = jetsph::value_before_key(key);
+    const bool pins_the_old = !was.empty() && !was.count(key) && it != now.end() && before && *before == it->second;
+    if (!pins_the_old) kept.push_back(o);
+  }
+  return nlohmann::json(kept).dump();
+}
+
 std::optional<CaseRow> row_for(const Case& c, const std::vector<CaseRow>& rows) {
   const CaseRow* found = nullptr;
   for (const auto& r : rows)
     if (r.id == c.id) found = &r;
-  const std::string overrides = nlohmann::json(c.overrides).dump();
   for (const auto& r : rows)
-    if (!found && r.identity == "resolved" && r.label == c.label && nlohmann::json(r.overrides).dump() == overrides)
+    if (!found && r.identity == "resolved" && r.label == c.label &&
+        nlohmann::json(r.overrides).dump() == overrides_seen_by(c, r.resolved))
       found = &r;
   if (!found) return std::nullopt;
   CaseRow r = *found;
@@ -65,15 +83,20 @@ bool rerun_chosen(const CaseRow& r, const RerunChoice& choice, const std::string
 // id. The folder is renamed first: killed between the two, the next sync finds the new folder and
 // only the rows left to re-key.
 void CaseStore::adopt_older_rows(const Study& st) {
-  std::map<std::pair<std::string, std::string>, std::string> older;  // (label, overrides) -> id
-  auto s = db_.prepare("SELECT id, label, overrides FROM cases WHERE identity = 'resolved' AND study = ?");
+  struct Older {
+    std::string id, label, overrides, resolved;
+  };
+  std::vector<Older> older;
+  auto s = db_.prepare("SELECT id, label, overrides, resolved FROM cases WHERE identity = 'resolved' AND study = ?");
   s.bind(1, st.name);
-  while (s.step()) older[{s.text(1), s.text(2)}] = s.text(0);
+  while (s.step()) older.push_back({s.text(0), s.text(1), s.text(2), s.text(3)});
   if (older.empty()) return;
   for (const auto& c : st.cases) {
-    const auto it = older.find({c.label, nlohmann::json(c.overrides).dump()});
-    if (it == older.end() || it->second == c.id || get(c.id)) continue;
-    const std::string from = it->second;
+    const auto it = std::find_if(older.begin(), older.end(), [&](const Older& o) {
+      return o.label == c.label && o.overrides == overrides_seen_by(c, o.resolved);
+    });
+    if (it == older.end() || it->id == c.id || get(c.id)) continue;
+    const std::string from = it->id;
     std::error_code ec;
     if (fs::exists(folder(from)) && !fs::exists(folder(c.id))) fs::rename(folder(from), folder(c.id));
     db_.transaction([&] {

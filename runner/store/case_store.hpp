@@ -64,7 +64,9 @@ inline bool outdated(const CaseRow& r, bool rerun_outdated, const std::string& v
 bool rerun_chosen(const CaseRow& r, const RerunChoice& choice, const std::string& version);
 
 // The row of study case `c` among `rows`: by its id, or a row of 0.12.0 or older (identity
-// "resolved") with the same label and overrides; its staleness against `c` computed (plan, status).
+// "resolved") with the same label and overrides (an override that pins a key the row's version did
+// not have to its value before the key, KeySpec::before, aside); its staleness against `c` computed
+// (plan, status).
 std::optional<CaseRow> row_for(const Case& c, const std::vector<CaseRow>& rows);
 
 // The one work selection (local runs and SLURM submissions): a case needs work when it is new,

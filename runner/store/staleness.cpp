@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "solver/io/scene.hpp"
+#include "solver/io/schema_document.hpp"
 
 namespace jetsweep {
 
@@ -24,8 +25,12 @@ ResolvedDifference compare_resolved(const std::string& was, const std::string& n
     if (it == b.end()) d.changed.push_back(fmt::format("{}: {} -> (none)", k, v));
     else if (it->second != v) d.changed.push_back(fmt::format("{}: {} -> {}", k, v, it->second));
   }
-  for (const auto& [k, v] : b)
-    if (!a.count(k)) d.added.push_back(fmt::format("{} = {}", k, v));
+  for (const auto& [k, v] : b) {
+    if (a.count(k)) continue;
+    d.added.push_back(fmt::format("{} = {}", k, v));
+    const auto before = jetsph::value_before_key(k);
+    if (before && *before != v) d.added_unlike_before.push_back(fmt::format("{} = {} (before the key: {})", k, v, *before));
+  }
   return d;
 }
 
@@ -38,7 +43,9 @@ std::string stale_reason(const std::string& state, const std::string& was, const
     return all.empty() ? "" : "its checkpoint is of another resolved scene: " + joined(all);
   }
   if (state != "done" && state != "failed") return "";
-  return joined(d.changed);
+  std::vector<std::string> all = d.changed;
+  for (const auto& a : d.added_unlike_before) all.push_back("added " + a);
+  return joined(all);
 }
 
 bool stale_in_key(const std::string& reason, const std::string& key) {

@@ -45,7 +45,7 @@ const std::vector<std::string>& method_names() {
 }
 
 const std::string& default_method() {
-  static const std::string name = "position";
+  static const std::string name = "pressure";
   return name;
 }
 

@@ -190,7 +190,8 @@ const std::vector<KeySpec>& common_schema() {
       {"incompressibility.method", Type::String, Value{default_method()}, one_of(method_names()),
        "how the liquid is kept incompressible: position (the paper's position correction, v from the corrected "
        "displacement) or pressure (velocity from a pressure solve, drift corrected by a shift); each has keys of "
-       "its own (below)"},
+       "its own (below)",
+       Value{std::string("position")}},
       {"incompressibility.tolerance", Type::Real, Value{0.01}, in_range(0.0, 0.2, true),
        "largest allowed |rho - rho0|/rho0 of every non-surface particle (paper: 1 %)"},
       {"incompressibility.max_iterations", Type::Integer, Value{std::int64_t{100}},

@@ -32,6 +32,9 @@ struct KeySpec {
   std::optional<Value> fallback;   // default; none means required
   Check check;                     // check(v): "" if fine, else what is allowed
   std::string help;
+  // The value that reproduces the versions before this key existed, where it is not the default: a
+  // case those versions finished is stale when its key resolves to anything else (jetsweep).
+  std::optional<Value> before = std::nullopt;
 };
 
 Check positive();

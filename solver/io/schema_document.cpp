@@ -47,7 +47,11 @@ std::string cell(std::string text) {  // a Markdown table cell: '|' would end it
   return out;
 }
 
-std::string default_text(const KeySpec& k) { return k.fallback ? format_value(*k.fallback) : "required"; }
+std::string default_text(const KeySpec& k) {
+  std::string text = k.fallback ? format_value(*k.fallback) : "required";
+  if (k.before) text += fmt::format(" (before the key existed: {})", format_value(*k.before));
+  return text;
+}
 std::string allowed_text(const KeySpec& k) { return k.check ? k.check.allowed : type_name(k.type); }
 
 }  // namespace
@@ -76,6 +80,17 @@ std::string schema_document(bool markdown) {
     }
   }
   return out;
+}
+
+std::optional<std::string> value_before_key(const std::string& key) {
+  for (const auto& s : sections())
+    for (const auto& k : s.keys)
+      if (k.key == key) {
+        if (k.before) return format_value(*k.before);
+        if (k.fallback) return format_value(*k.fallback);
+        return std::nullopt;
+      }
+  return std::nullopt;
 }
 
 }  // namespace jetsph

@@ -62,16 +62,17 @@ TEST(Checkpoint, ResumeIsBitIdenticalForEveryKind) {
     std::string kind, scene, set;
     int steps;
   };
+  const std::string position = "--set incompressibility.method=position";
   const std::vector<Case> cases = {
-      {"tank", "tank.toml", "", 20},
-      {"channel", "channel.toml", "", 20},
-      {"drop", "drop.toml", "", 15},
-      {"column", "column.toml", "", 10},
-      {"jet", "jet-steady-coarse.toml", "", 60},
-      {"collision", "collision.toml", "", 20},
+      {"tank", "tank.toml", position, 20},
+      {"channel", "channel.toml", position, 20},
+      {"drop", "drop.toml", position, 15},
+      {"column", "column.toml", position, 10},
+      {"jet", "jet-steady-coarse.toml", position, 60},
+      {"collision", "collision.toml", position, 20},
       // A relaxation before t = 0 happens once, in the first segment; the resumed one starts from the checkpoint.
-      {"tank-relaxed", "tank.toml", "--set scene.relaxation_time=0.01", 20},
-      {"drop-relaxed", "drop.toml", "--set scene.relaxation_time=0.001 --set drop.amplitude=0", 15},
+      {"tank-relaxed", "tank.toml", position + " --set scene.relaxation_time=0.01", 20},
+      {"drop-relaxed", "drop.toml", position + " --set scene.relaxation_time=0.001 --set drop.amplitude=0", 15},
       // The pressure method's state (its pressure, the solve's warm start) goes through the checkpoint:
       // every kind with it, the jet's emitted and removed particles included.
       {"tank-pressure", "tank.toml", "--set incompressibility.method=pressure", 20},

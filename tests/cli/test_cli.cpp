@@ -152,11 +152,12 @@ TEST(Cli, MaxStepsStopsEarlyWithACheckpointAndExitsFour) {
 }
 
 TEST(Cli, NonConvergenceIsANumericalFailure) {
-  // One homogenisation sweep per step cannot hold a falling liquid inside 0.1 %: exit 3 with a
-  // diagnostic naming the step.
+  // The position method: one homogenisation sweep per step cannot hold a falling liquid inside
+  // 0.1 %: exit 3 with a diagnostic naming the step.
   const fs::path out = fresh("diverge");
   EXPECT_EQ(run("run " + kTank + " --out " + out.string() +
-                " --set incompressibility.max_iterations=1 --set incompressibility.tolerance=0.001 --quiet"),
+                " --set incompressibility.method=position --set incompressibility.max_iterations=1"
+                " --set incompressibility.tolerance=0.001 --quiet"),
             3);
   const auto m = metrics(out);
   EXPECT_EQ(m["stop_reason"], "numerical_failure");

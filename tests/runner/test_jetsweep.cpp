@@ -90,7 +90,8 @@ TEST(Jetsweep, ACrashingCaseIsRecordedAndRetriedUpToTheLimitTheRestCompletes) {
   const fs::path study = dir / "crash.toml";
   // One position-correction sweep cannot hold a falling liquid within 0.1 %: exit 3 at step 3.
   std::ofstream(study) << "[study]\nname = \"crash\"\nscene = \"" << kScenes << "/tank.toml\"\nmax_attempts = 2\n"
-                       << "[set]\n\"scene.end_time\" = 0.02\n\"incompressibility.tolerance\" = 0.001\n"
+                       << "[set]\n\"incompressibility.method\" = \"position\"\n\"scene.end_time\" = 0.02\n"
+                          "\"incompressibility.tolerance\" = 0.001\n"
                           "[axes]\n\"incompressibility.max_iterations\" = [100, 1, 50]\n";
   const std::string results = " --results " + (dir / "results").string();
   EXPECT_EQ(sweep("run " + study.string() + results, out), 1) << slurp(out);

@@ -33,6 +33,16 @@ fs::path copy_fixture(const std::string& version, const std::string& name) {
   return dir;
 }
 
+// Adds `"incompressibility.method" = "<method>"` to the study's [set] table.
+void pin_method(const fs::path& study, const std::string& method) {
+  std::ifstream in(study);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  s.replace(s.find("[set]\n"), 6, "[set]\n\"incompressibility.method\" = \"" + method + "\"\n");
+  std::ofstream(study) << s;
+}
+
 fs::path db_of(const fs::path& dir) { return dir / "results" / "upgrade" / "study.sqlite"; }
 
 // Every row of the tables a user's results live in, in a fixed order.
@@ -49,9 +59,11 @@ std::string schema_of(const fs::path& db) {
 }  // namespace
 
 // The 0.12.0 database is migrated on first use, with a backup, every row kept; its done cases keep
-// their results and are not run again; the interrupted one resumes only if its checkpoint's scene
-// is the scene of today, and is stale otherwise, with the reason.
-TEST(Upgrade, ADatabaseOf0120IsMigratedItsDoneCasesKeptAndNothingRunsUnlessAsked) {
+// their results and are not run again: stale under today's default method (pressure; 0.12.0 had only
+// the position method, the value of incompressibility.method before the key existed), current once
+// the study pins "position"; the interrupted one resumes only if its checkpoint's scene is the scene
+// of today, and is stale otherwise, with the reason.
+TEST(Upgrade, ADatabaseOf0120IsMigratedItsDoneCasesStaleUnlessTheStudyPinsItsMethodAndNothingRuns) {
   const fs::path dir = copy_fixture("0.12.0", "upgrade-0120"), out = dir / "out.txt";
   const fs::path db = db_of(dir), study = dir / "upgrade.toml";
   const std::string results = " --results " + (dir / "results").string();
@@ -59,6 +71,16 @@ TEST(Upgrade, ADatabaseOf0120IsMigratedItsDoneCasesKeptAndNothingRunsUnlessAsked
   ASSERT_EQ(sql(db, "SELECT state, count(*) FROM cases GROUP BY state ORDER BY state"), "done|2\ninterrupted|1\n");
   ASSERT_EQ(sql(db, "PRAGMA user_version"), "0\n") << "0.12.0 did not version its schema";
 
+  // The default pressure method is not 0.12.0's: its done cases are stale, with the key to re-run by.
+  ASSERT_EQ(sweep("plan " + study.string() + results, out), 0) << slurp(out);
+  const std::string upgraded = slurp(out);
+  EXPECT_EQ(count_of(upgraded, "added incompressibility.method = \"pressure\" (before the key: \"position\")"), 2)
+      << upgraded;
+  EXPECT_NE(upgraded.find("3 stale cases"), std::string::npos) << upgraded;
+  EXPECT_NE(upgraded.find("0 of 3 cases would run"), std::string::npos) << upgraded;
+
+  // The study pins 0.12.0's method: its done cases are kept as they are.
+  pin_method(study, "position");
   ASSERT_EQ(sweep("plan " + study.string() + results, out), 0) << slurp(out);
   const std::string plan = slurp(out);
   EXPECT_EQ(count_of(plan, "done by jetsph 0.12.0 (this is " JETSPH_VERSION "): kept"), 2) << plan;

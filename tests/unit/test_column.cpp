@@ -86,6 +86,7 @@ kinematic_viscosity = 1e-6
 surface_tension = 0.07
 [particles]
 diameter = 0.1e-3
+arrangement = "lattice"   # the eigenmode's displacement of the lattice (a relaxed column: seconds)
 [column]
 radius = 1.0e-3
 wavenumber = 0.6
