@@ -172,6 +172,7 @@ void Solver::save(Archive& ar) const {
   ar.put_bytes("solver/fluid/driven", f.driven);
   ar.put_vec3s("solver/walls/x", s_.walls.x);
   ar.put_vec3s("solver/walls/v", s_.walls.v);
+  ar.put_real("solver/particle_mass", s_.m);
   ar.put_real("solver/t", s_.t);
   ar.put_real("solver/dt", s_.dt);
   ar.put_int("solver/step", s_.step);
@@ -186,6 +187,7 @@ void Solver::save(Archive& ar) const {
 
 void Solver::load(const Archive& ar) {
   auto& f = s_.fluid;
+  if (holds_particle_mass(ar)) s_.m = ar.real("solver/particle_mass");
   const auto x = ar.vec3s("solver/fluid/x");
   f.resize(x.size());
   f.x = x;

@@ -59,8 +59,11 @@ class Solver {
 
   // Everything step() depends on: particle arrays, time, step, ids, neighbour lists' reference,
   // and every effect's own state (under "effects/<name>/"); see archive.hpp.
+  // The particle mass goes with them (a relaxed arrangement rescales it): a build that resumes from
+  // a checkpoint holding it needs no relaxation (older checkpoints keep the build's mass).
   void save(Archive& ar) const;
   void load(const Archive& ar);  // after initialise(); throws CheckpointError
+  static bool holds_particle_mass(const Archive& ar) { return ar.has("solver/particle_mass"); }
 
  private:
   double choose_dt(double t_stop);

@@ -125,9 +125,13 @@ struct Schedule {
 
 class RunLoop {
  public:
-  RunLoop(const RunOptions& o, Log& log, Setup& u, int threads)
+  // `from`: with --resume, the checkpoint chosen before the build (and the log lines of the newer
+  // ones skipped), none to start from t = 0.
+  RunLoop(const RunOptions& o, Log& log, Setup& u, int threads, std::optional<Resumable> from,
+          std::vector<std::string> skipped)
       : o_(o), dir_(o.out + "/"), log_(log), scene_(u.scene), kind_(*u.kind), solver_(*u.solver),
-        s_(u.solver->state()), threads_(threads), when_(u.scene, *u.kind) {
+        s_(u.solver->state()), threads_(threads), when_(u.scene, *u.kind), from_(std::move(from)),
+        skipped_(std::move(skipped)) {
     p_.particles_max = p_.fluid_initial = static_cast<std::int64_t>(s_.fluid.size());
     if (when_.frame_interval > 0) frames_.emplace(o.out);
     last_.method.max_error = std::nan("");
@@ -166,6 +170,7 @@ class RunLoop {
   std::optional<FrameWriter> frames_;
   std::optional<SeriesWriter> series_;
   std::optional<Resumable> from_;
+  std::vector<std::string> skipped_;
   std::string stop_reason_ = "end_time";
   std::optional<RunFailure> failure_;
   std::chrono::steady_clock::time_point wall0_, last_print_;
@@ -191,9 +196,9 @@ int RunLoop::run() {
   return finish(step_until_stopped());
 }
 
-// The newest valid checkpoint, of the same scene.
+// The newest valid checkpoint (chosen by run_scene), of the same scene.
 bool RunLoop::resume() {
-  from_ = newest_valid_checkpoint(o_.out, [&](const std::string& line) { log_.line(line); });
+  for (const auto& line : skipped_) log_.line(line);
   if (!from_) {
     log_.line(fmt::format("resume: no usable checkpoint in {}: starting from t = 0", checkpoint_folder(o_.out)));
     return true;
@@ -217,6 +222,8 @@ bool RunLoop::resume() {
   warn_about_origin(ar);
   log_.line(fmt::format("resumed from {} (t = {:.6g} s, step {}, {} fluid particles)", from_->path, s_.t, s_.step,
                         s_.fluid.size()));
+  if (kind_.arrangement() && Solver::holds_particle_mass(ar))
+    log_.line("the relaxed arrangement and its particle mass from the checkpoint: no relaxation");
   last_checkpoint_ = from_->path;
   return true;
 }
@@ -484,15 +491,20 @@ int run_scene(const RunOptions& o) {
   }
   Log log(o.out + "/log.txt", o.echo);
   if (o.threads > 0) omp_set_num_threads(o.threads);
+  // The checkpoint a resume continues from, before the build: one that holds the particle mass also
+  // holds the relaxed arrangement's outcome, so the build skips the relaxation (seconds to minutes).
+  std::optional<Resumable> from;
+  std::vector<std::string> skipped;
+  if (o.resume) from = newest_valid_checkpoint(o.out, [&](const std::string& line) { skipped.push_back(line); });
   Setup u;
   try {
-    u = set_up(with_extended_schedule(o));
+    u = set_up(with_extended_schedule(o), !(from && Solver::holds_particle_mass(from->archive)));
   } catch (const InputError& e) {
     log.line(std::string("error: ") + e.what());
     return kBadInput;
   }
   try {
-    return RunLoop(o, log, u, omp_get_max_threads()).run();
+    return RunLoop(o, log, u, omp_get_max_threads(), std::move(from), std::move(skipped)).run();
   } catch (const InputError& e) {  // a series.csv shorter than its checkpoint says
     log.line(std::string("error: ") + e.what());
     return kBadInput;

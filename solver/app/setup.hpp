@@ -19,7 +19,8 @@ struct Setup {
 };
 
 // relax = false: a relaxed arrangement is left as the kind's lattice (Kind::skip_relaxation), for
-// estimates that need the particle count and the limits, not the arrangement.
+// estimates that need the particle count and the limits, not the arrangement, and for a resume
+// whose checkpoint holds the arrangement (Solver::holds_particle_mass).
 Setup set_up(const RunOptions& o, bool relax = true);
 
 // The solver's limits on the kind's expected developed state, landed on the output times (the

@@ -81,7 +81,7 @@ TEST(Checkpoint, ResumeIsBitIdenticalForEveryKind) {
       {"column-pressure", "column.toml", "--set incompressibility.method=pressure", 10},
       {"jet-pressure", "jet-steady-coarse.toml", "--set incompressibility.method=pressure", 60},
       {"collision-pressure", "collision.toml", "--set incompressibility.method=pressure", 20},
-      // The relaxed arrangement is made again by build() on a resume, identically (R = 4 d0: seconds).
+      // The relaxed arrangement (and its particle mass) comes from the checkpoint on a resume.
       {"column-relaxed-arrangement", "column.toml",
        "--set incompressibility.method=pressure --set particles.arrangement=relaxed --set particles.diameter=0.375e-3", 10},
   };
@@ -96,6 +96,9 @@ TEST(Checkpoint, ResumeIsBitIdenticalForEveryKind) {
     EXPECT_EQ(metrics(parts)["resumes"].get<int>(), 1) << c.kind;
     expect_same_run(whole, parts, c.kind);
     EXPECT_NE(slurp(parts / "log.txt").find("resumed from"), std::string::npos) << c.kind;
+    const bool relaxed = c.kind == "drop-pressure" || c.kind == "column-pressure" || c.kind == "column-relaxed-arrangement";
+    EXPECT_EQ(slurp(parts / "log.txt").find("from the checkpoint: no relaxation") != std::string::npos, relaxed)
+        << c.kind << ": a relaxed arrangement is not made again on a resume";
   }
 }
 
