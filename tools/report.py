@@ -17,7 +17,8 @@ the database names) and writes into DIR/STUDY/:
     the inviscid dispersion relation; jet: pinch_off_length_mean against the run with the
     smallest particles of the same numerics) over wall seconds, log-log, a panel per scene, a
     curve per numerical setting (tolerance, time.cfl, capillary_factor) over the particle sizes,
-    the Pareto front (no other run both cheaper and more accurate) as a black line, and the fronts
+    the Pareto front of each pressure method (no other run of it both cheaper and more accurate) as
+    a black line (solid: position, dotted: pressure), and the fronts
     of accuracy-VERSION.csv files beside it (the study as an earlier version ran it) dashed;
   * noise-floor studies (scenes at rest, unperturbed columns): noise-floor.csv, each noise metric
     of each case against its target (the targets of the quiet-method work, docs/validation.md),
@@ -408,9 +409,13 @@ def accuracy(out, cs):
                       alpha=0.7, color=colours[n % len(colours)],
                       label=(f"tol {100 * tol:g} %, cfl {cfl:g}, cap {cap:g}" + ("" if how == "paper" else f", {how}"))
                       if None not in setting else None)
-        front = pareto([(r[6], r[7]) for r in pts])
-        ax.loglog([w for w, _ in front], [e for _, e in front], "-", color="black", lw=2, alpha=0.5,
-                  label="Pareto front")
+        # One front per pressure method: "paper" (the position method's options) or "pressure method, ...".
+        families = sorted({r[5].split(",")[0] for r in pts if r[5]}, key=lambda f: f != "paper")
+        for f, family in enumerate(families):
+            front = pareto([(r[6], r[7]) for r in pts if r[5] and r[5].split(",")[0] == family])
+            ax.loglog([w for w, _ in front], [e for _, e in front], "-" if f == 0 else ":", color="black", lw=2,
+                      alpha=0.5, label="Pareto front" + ("" if len(families) == 1 else
+                                                         f", {'position' if family == 'paper' else 'pressure'} method"))
         for version, ref in references.items():
             ref_pts = [(num(r["wall_seconds"]), num(r["relative_error"])) for r in ref if r["scene"] == k]
             ref_front = pareto([(w, e) for w, e in ref_pts if w and e and e > 0])
