@@ -7,7 +7,9 @@
 // each. Successive events of one jet are correlated (r1 = 0.4-0.6), and the plain test, which
 // assumes independent events, then rejects far more often than 5 % (SampleStatistics.
 // KolmogorovSmirnovOfCorrelatedEventsNeedsTheirEffectiveSizes): the test uses the effective sizes
-// n (1 - r1) / (1 + r1); the plain p is printed too.
+// n (1 - r1) / (1 + r1); the plain p is printed too. The position method: with the pressure method
+// (the default) this jet does not turn the nudge into other events within 1 s (measured: 111 and 111
+// events, both means 54.71 mm, D = 0.009), so its two runs would pass without testing anything.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -27,7 +29,8 @@ std::vector<double> lengths_after_the_head(const nlohmann::json& m) {
 }  // namespace
 
 TEST(Determinism, ANanoNudgeOfOneParticleChangesTheEventsNotTheirDistribution) {
-  const std::vector<std::string> jet = {"particles.diameter=0.5e-3", "jet.mean_velocity=0.52", "scene.end_time=1.0"};
+  const std::vector<std::string> jet = {"particles.diameter=0.5e-3", "jet.mean_velocity=0.52", "scene.end_time=1.0",
+                                       "incompressibility.method=position"};
   auto nudged = jet;
   nudged.push_back("particles.perturbation_seed=1");
   nudged.push_back("particles.perturbed_particles=1");
