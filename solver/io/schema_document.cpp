@@ -1,6 +1,7 @@
 #include "solver/io/schema_document.hpp"
 
 #include <fmt/format.h>
+#include <map>
 
 #include "solver/effects/registry.hpp"
 #include "solver/incompressibility/registry.hpp"
@@ -83,14 +84,19 @@ std::string schema_document(bool markdown) {
 }
 
 std::optional<std::string> value_before_key(const std::string& key) {
-  for (const auto& s : sections())
-    for (const auto& k : s.keys)
-      if (k.key == key) {
-        if (k.before) return format_value(*k.before);
-        if (k.fallback) return format_value(*k.fallback);
-        return std::nullopt;
-      }
-  return std::nullopt;
+  // Every key's value before it, read from the schema once (the runner asks per override and case).
+  static const std::map<std::string, std::optional<std::string>> before = [] {
+    std::map<std::string, std::optional<std::string>> m;
+    for (const auto& s : sections())
+      for (const auto& k : s.keys)
+        if (!m.count(k.key))
+          m[k.key] = k.before     ? std::optional<std::string>(format_value(*k.before))
+                     : k.fallback ? std::optional<std::string>(format_value(*k.fallback))
+                                  : std::nullopt;
+    return m;
+  }();
+  const auto it = before.find(key);
+  return it == before.end() ? std::nullopt : it->second;
 }
 
 }  // namespace jetsph
