@@ -111,11 +111,12 @@ Solver::Relaxation Solver::relax(double duration) {
 }
 
 void Solver::run_stage(std::size_t slot, unsigned stage) {
+  double effects = 0;  // effects' own time is reported under their names; the stage keeps the rest
   timer_.time(slot, [&] {
     for (std::size_t e = 0; e < effects_.size(); ++e) {
       Effect& eff = *effects_[e];
       if (!(eff.stages() & stage)) continue;
-      // Effects' own time is reported under their names; the stage keeps the rest.
+      const double before = timer_.seconds()[effect_slot_[e]];
       timer_.time(effect_slot_[e], [&] {
         if (stage == kEmit) eff.emit(s_);
         else if (stage == kPrepare) eff.prepare(s_, nb_);
@@ -123,8 +124,10 @@ void Solver::run_stage(std::size_t slot, unsigned stage) {
         else if (stage == kFinishVelocity) eff.finish_velocity(s_, nb_);
         else if (stage == kRemove) eff.remove(s_, nb_, keep_);
       });
+      effects += timer_.seconds()[effect_slot_[e]] - before;
     }
   });
+  timer_.add(slot, -effects);
 }
 
 StepReport Solver::step(double t_stop) {

@@ -24,6 +24,7 @@ class StageTimer {
     f();
     seconds_[slot] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
+  void add(std::size_t slot, double seconds) { seconds_[slot] += seconds; }
   // For checkpoints: the seconds of every slot, in slot order.
   const std::vector<double>& seconds() const { return seconds_; }
   void restore(const std::vector<double>& seconds) {

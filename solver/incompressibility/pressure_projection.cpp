@@ -35,17 +35,18 @@ std::vector<KeySpec> PressureProjection::schema() {
 
 // One principal plane pair: with two pairs, whose 45-degree planes read 65 % of a column's varicose
 // response, the coarse Rayleigh-Plateau column stalls in this method (R = 5 d0: -92 % against +6 % with
-// one pair, measured). The capillary time-step factor 0.3: the Laplace pressure is imposed explicitly,
-// so the step must resolve the particle-scale capillary wave, dt <= 0.25 sqrt(rho h^3 / (2 pi gamma))
-// (Morris 2000), 0.37 sqrt(rho d0^3 / (2 pi gamma)) at h = 1.3 d0 (the sharp cube ejects a corner at
-// 0.45 and 0.5; at 0.4 it relaxes, but the coarse steady jet's profile no longer agrees with its
-// pinch-off length, +41 %; measured; the position method's displacement update damps the wave). The viscosity as the stress's
+// one pair, measured). The capillary time-step factor 0.37: the Laplace pressure is imposed
+// explicitly, so the step must resolve the particle-scale capillary wave, dt <= 0.25 sqrt(rho h^3 /
+// (2 pi gamma)) (Morris 2000), which is 0.37 sqrt(rho d0^3 / (2 pi gamma)) at the default h = 1.3 d0
+// (another smoothing_ratio moves the bound as (h/d0)^1.5; the sharp cube ejects a corner at 0.45 and
+// 0.5 and relaxes at 0.4; the coarse steady jet over four seeds at 0.37 as at 0.3, measured; the
+// position method's displacement update damps the wave). The viscosity as the stress's
 // divergence: with the surface's boundary value it carries the free surface's viscous stresses,
 // normal and tangential (transposed_viscous_stress.hpp; the mode-2 drop at R = 8 d0 decays at 3.64 1/s
 // against 2.94 with momentum diffusion at the capillary factor 0.3, Lamb's 5, measured).
 std::vector<std::pair<std::string, Value>> PressureProjection::effect_defaults() {
   return {{"effects.surface_tension.plane_pairs", Value{std::int64_t{1}}},
-          {"effects.surface_tension.capillary_factor", Value{0.3}},
+          {"effects.surface_tension.capillary_factor", Value{0.37}},
           {"effects.viscosity.form", Value{std::string("stress")}}};
 }
 
@@ -71,6 +72,7 @@ void PressureProjection::attach(StageTimer& timer) {
   t_predict_ = timer.slot("predict");
   t_solve_ = timer.slot("pressure_solve");
   t_project_ = timer.slot("project");
+  t_shift_ = timer.slot("shift");
   t_advect_ = timer.slot("advect");
   t_drift_ = timer.slot("drift_correction");
 }
@@ -93,14 +95,23 @@ void PressureProjection::advance(State& s, Neighbours& nb, double dt, const std:
       if (!f.driven[i]) f.v[i] -= g_[i];
     surface_velocity_.extend(s, nb);
   });
+  timer_->time(t_shift_, [&] {  // on the arrangement the solve saw, its pairs and surface
+    dx_.assign(n, Vec3::Zero());
+    if (settings_.shifting > 0) {
+      particle_shift(s, nb, dt, settings_.shifting, dx_);
+      carry_velocity(s, nb, ops_.correction(), dx_, dv_);
+    }
+  });
   timer_->time(t_advect_, [&] {
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) f.x[i] += dt * f.v[i];
+    for (std::size_t i = 0; i < n; ++i) f.x[i] += dx_[i] + dt * f.v[i];
   });
 }
 
 // psi = psi_fixed (boundary values, extrapolation constants) + x (the rows' unknowns): the rows
-// solve A x = b, b = dt [D u0 - alpha S psi_fixed], u0 = v* - G psi_fixed.
+// solve A x = b, b = dt [D u0 - alpha S psi_fixed], u0 = v* - G psi_fixed. The operators are linear,
+// so the residual of the warm start x0, b - A x0 = dt [D (v* - G psi0) - alpha S psi0] with
+// psi0 = psi_fixed + x0, is one evaluation of the constraint.
 void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const std::vector<double>* surface_pressure) {
   const auto& f = s.fluid;
   const std::size_t n = f.size();
@@ -114,47 +125,38 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes,
                             settings_.surface_pressure_twiced, boundary_, boundary_work_);
   psi_.resize(n);
+  x_.resize(n);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) psi_[i] = c * boundary_[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    x_[i] = ops_.row(i) ? c * p_[i] : 0.0;  // warm start: the last step's pressure
+    psi_[i] = ops_.row(i) ? x_[i] : c * boundary_[i];
+  }
   ops_.extrapolate(s, nb, psi_, psi_w_, true);
   ops_.gradient(s, nb, psi_, psi_w_, g_);
   u_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) u_[i] = f.driven[i] ? f.v[i] : Vec3(f.v[i] - g_[i]);
   ops_.constraint(s, nb, u_, true, &psi_, &g_, &psi_w_, r_);
-  x_.resize(n);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    r_[i] *= dt;                                 // b
-    x_[i] = ops_.row(i) ? c * p_[i] : 0.0;       // warm start: the last step's pressure
-  }
+  for (std::size_t i = 0; i < n; ++i) r_[i] *= dt;  // r = b - A x0
   const LinearOperator A = [&](const std::vector<double>& x, std::vector<double>& y) { ops_.apply(s, nb, x, y); };
-  A(x_, scratch_);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) r_[i] -= scratch_[i];  // r = b - A x0
   // |dt D v| <= tol dt / dt_flow: the same divergence rate, so the same velocity error, at any step
   const double tolerance = settings_.divergence_tolerance * std::min(1.0, dt / s.dt_flow);
   const KrylovResult k = krylov_.bicgstab(A, ops_.diagonal(), x_, r_, tolerance, settings_.max_solver_iterations);
   report_.iterations = k.iterations;
-  report_.products = k.products + 1;
+  report_.products = k.products;
   report_.max_divergence = k.residual;
   report_.converged = k.converged;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    psi_[i] += ops_.row(i) ? x_[i] : 0.0;
+    psi_[i] = ops_.row(i) ? x_[i] : c * boundary_[i];
     p_[i] = psi_[i] / c;
   }
 }
 
-void PressureProjection::correct(State& s, Neighbours& nb, double dt) {
+void PressureProjection::correct(State& s, Neighbours& nb, double) {
   auto& f = s.fluid;
   timer_->time(t_drift_, [&] {
-    if (settings_.shifting > 0) {  // the arrangement evened out, then the densities held
-      particle_shift(s, nb, dt, settings_.shifting, dx_);
-      for (std::size_t i = 0; i < f.size(); ++i) f.x[i] += dx_[i];
-      nb.refresh(s);
-      carry_velocity(s, nb, dx_, dv_);
-    }
     x_before_ = f.x;
     const PositionCorrectionResult r = correction_.run(s, nb);
     report_.corrections = r.corrections;

@@ -17,9 +17,9 @@
 // the same period and decay as unbounded).
 // Measured (docs/known-weaknesses.md#the-pressure-method): static water drop R = 9 d0, spurious speed
 // 0.035 (average, m = 2) against 0.0055 (twiced, m = 6) sqrt(gamma/(rho R)); mode-2 drop R = 8 / 10 d0
-// period +4.0 / +1.6 % against +2.2 / +1.0 %. The average stays the default: the breaking column's
-// lattice layers part into discs with either filter, and with the twiced one they fall back into one
-// drop.
+// period +4.0 / +1.6 % against +2.2 / +1.0 %. The twiced filter is the default with the relaxed
+// arrangement; from the lattice the breaking column's layers part into discs with either filter, and
+// with the twiced one they fall back into one drop (docs/known-weaknesses.md).
 // Free particles without a row (a support too lopsided for a consistent gradient, in a thread)
 // take the mean of their surface neighbours' values.
 #pragma once
