@@ -425,10 +425,17 @@ def accuracy(out, cs):
         ax.set_title(titles[k], fontsize=9)
         ax.set_xlabel("wall seconds (2-core machine, one case per core)")
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=6)
+    # One legend for the panels, below them: inside, it covered the curves.
+    handles = {}
+    for ax in axes[0]:
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, h)
+    fig.legend(list(handles.values()), list(handles.keys()), loc="upper center", bbox_to_anchor=(0.5, 0.02), ncol=3,
+               fontsize=7, frameon=False)
     axes[0][0].set_ylabel("relative error")
     fig.suptitle("what accuracy costs: each curve one numerical setting over the particle sizes", fontsize=10)
-    save(fig, os.path.join(out, "accuracy.png"))
+    fig.tight_layout()
+    save(fig, os.path.join(out, "accuracy.png"), tight=False)  # the box takes the legend below the panels
 
 
 def noise_rows(c):

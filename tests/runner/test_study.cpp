@@ -140,7 +140,7 @@ TEST(Study, ThePapersStudiesExpandAsDocumented) {
   const auto quick = jetsweep::load_study(JETSPH_STUDIES "/quick.toml");
   EXPECT_GE(quick.cases.size(), 2u);
   const auto accuracy = jetsweep::load_study(JETSPH_STUDIES "/accuracy.toml");
-  EXPECT_EQ(accuracy.cases.size(), 12u * 8u) << "three scenes at four sizes, eight numerical settings";
+  EXPECT_EQ(accuracy.cases.size(), 12u * 11u) << "three scenes at four sizes, eleven numerical settings of two methods";
   const auto noise = jetsweep::load_study(JETSPH_STUDIES "/noise-floor.toml");
   EXPECT_EQ(noise.cases.size(), 22u) << "the noise-floor study's eleven scenes, once per pressure method";
 }
