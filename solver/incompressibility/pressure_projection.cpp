@@ -72,7 +72,6 @@ void PressureProjection::attach(StageTimer& timer) {
   t_predict_ = timer.slot("predict");
   t_solve_ = timer.slot("pressure_solve");
   t_project_ = timer.slot("project");
-  t_shift_ = timer.slot("shift");
   t_advect_ = timer.slot("advect");
   t_drift_ = timer.slot("drift_correction");
 }
@@ -95,16 +94,9 @@ void PressureProjection::advance(State& s, Neighbours& nb, double dt, const std:
       if (!f.driven[i]) f.v[i] -= g_[i];
     surface_velocity_.extend(s, nb);
   });
-  timer_->time(t_shift_, [&] {  // on the arrangement the solve saw, its pairs and surface
-    dx_.assign(n, Vec3::Zero());
-    if (settings_.shifting > 0) {
-      particle_shift(s, nb, dt, settings_.shifting, dx_);
-      carry_velocity(s, nb, ops_.correction(), dx_, dv_);
-    }
-  });
   timer_->time(t_advect_, [&] {
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) f.x[i] += dx_[i] + dt * f.v[i];
+    for (std::size_t i = 0; i < n; ++i) f.x[i] += dt * f.v[i];
   });
 }
 
@@ -154,9 +146,15 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   }
 }
 
-void PressureProjection::correct(State& s, Neighbours& nb, double) {
+void PressureProjection::correct(State& s, Neighbours& nb, double dt) {
   auto& f = s.fluid;
   timer_->time(t_drift_, [&] {
+    if (settings_.shifting > 0) {  // the arrangement evened out, then the densities held
+      particle_shift(s, nb, dt, settings_.shifting, dx_);
+      for (std::size_t i = 0; i < f.size(); ++i) f.x[i] += dx_[i];
+      nb.refresh(s);
+      carry_velocity(s, nb, dx_, dv_);
+    }
     x_before_ = f.x;
     const PositionCorrectionResult r = correction_.run(s, nb);
     report_.corrections = r.corrections;

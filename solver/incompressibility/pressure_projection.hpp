@@ -11,14 +11,13 @@
 //                    divergence_tolerance, dt_flow the step of the flow's own limits (a rate: a step cut
 //                    by max_dt or an output time is not allowed more divergence per unit time)
 //   project          v = v* - G psi; surface particles take the liquid beneath them (surface_velocity.hpp)
-//   shift            dx, the particle shift towards an even arrangement (particle_shifting.hpp), from the
-//                    pairs and the surface the solve used, and v carried to x + dx (taylor_shift.hpp)
-//   advect           x += dx + dt v      (the shift and the motion in one move, as in delta+-SPH)
+//   advect           x += dt v
 //   (emit, neighbours)
-//   drift_correction the paper's position correction where a density passed the tolerance
-//                    (position_correction.hpp), along the free surface only (Lind et al. 2012), the
-//                    velocity carried to the corrected positions.
-// Both corrections are zero for liquid at rest on a relaxed lattice.
+//   drift_correction the particle shift towards an even arrangement (particle_shifting.hpp), then the
+//                    paper's position correction where a density passed the tolerance
+//                    (position_correction.hpp), along the free surface only (Lind et al. 2012), and the
+//                    velocity carried to the shifted positions (taylor_shift.hpp): zero for liquid at
+//                    rest on a relaxed lattice.
 // The velocity changes only by accelerations and the pressure gradient; no artificial sound speed, so
 // the time step is that of the flow (time_step.hpp) and of the effects.
 #pragma once
@@ -74,7 +73,7 @@ class PressureProjection final : public PressureMethod {
   SurfacePressureWork boundary_work_;
   std::vector<Vec3> g_, u_, dx_, dv_, x_before_;
   StageTimer* timer_ = nullptr;
-  std::size_t t_predict_ = 0, t_solve_ = 0, t_project_ = 0, t_shift_ = 0, t_advect_ = 0, t_drift_ = 0;
+  std::size_t t_predict_ = 0, t_solve_ = 0, t_project_ = 0, t_advect_ = 0, t_drift_ = 0;
 };
 
 }  // namespace jetsph

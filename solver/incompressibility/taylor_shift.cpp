@@ -5,9 +5,7 @@
 
 namespace jetsph {
 
-namespace {
-template <class Correction>
-void carry(State& s, const Neighbours& nb, const Correction& L, const std::vector<Vec3>& dx, std::vector<Vec3>& dv) {
+void carry_velocity(State& s, const Neighbours& nb, const std::vector<Vec3>& dx, std::vector<Vec3>& dv) {
   auto& f = s.fluid;
   const SupportPairs& P = nb.support();
   const double V = s.m / s.rho0;
@@ -16,7 +14,7 @@ void carry(State& s, const Neighbours& nb, const Correction& L, const std::vecto
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     if (f.driven[i] || dx[i].squaredNorm() == 0) continue;
-    const Vec3 Ldx = L(i).transpose() * dx[i];  // grad W . (L^T dx) = (L grad W) . dx
+    const Vec3 Ldx = kernel_correction(s, P, i).transpose() * dx[i];  // grad W . (L^T dx) = (L grad W) . dx
     Vec3 sum = Vec3::Zero();
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k)
       sum += (V * P.g(k) * P.x(k).dot(Ldx)) * (f.v[P.j(k)] - f.v[i]);
@@ -26,16 +24,6 @@ void carry(State& s, const Neighbours& nb, const Correction& L, const std::vecto
   }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) f.v[i] += dv[i];
-}
-}  // namespace
-
-void carry_velocity(State& s, const Neighbours& nb, const std::vector<Vec3>& dx, std::vector<Vec3>& dv) {
-  carry(s, nb, [&](std::size_t i) { return kernel_correction(s, nb.support(), i); }, dx, dv);
-}
-
-void carry_velocity(State& s, const Neighbours& nb, const std::vector<Eigen::Matrix3d>& L, const std::vector<Vec3>& dx,
-                    std::vector<Vec3>& dv) {
-  carry(s, nb, [&](std::size_t i) -> const Eigen::Matrix3d& { return L[i]; }, dx, dv);
 }
 
 }  // namespace jetsph

@@ -4,7 +4,6 @@
 // kernel-corrected (kernel_correction.hpp), walls with their velocity. Never v = dx / dt: the shift
 // corrects the particles' arrangement, it does not move the liquid.
 #pragma once
-#include <Eigen/Core>
 #include <vector>
 
 #include "solver/core/neighbours.hpp"
@@ -12,11 +11,7 @@
 
 namespace jetsph {
 
-// dx: one shift per fluid particle (zero: untouched); the support pairs of the shifted positions or
-// of the unshifted ones (both first order in dx; the unshifted ones are exact for a linear field).
+// dx: one shift per fluid particle (zero: untouched); the support pairs of the shifted positions.
 void carry_velocity(State& s, const Neighbours& nb, const std::vector<Vec3>& dx, std::vector<Vec3>& scratch);
-// The same with L_i given (the corrections of these support pairs, as the pressure solve has them).
-void carry_velocity(State& s, const Neighbours& nb, const std::vector<Eigen::Matrix3d>& L, const std::vector<Vec3>& dx,
-                    std::vector<Vec3>& scratch);
 
 }  // namespace jetsph

@@ -9,7 +9,9 @@
 // KolmogorovSmirnovOfCorrelatedEventsNeedsTheirEffectiveSizes): the test uses the effective sizes
 // n (1 - r1) / (1 + r1); the plain p is printed too. The position method: with the pressure method
 // (the default) this jet does not turn the nudge into other events within 1 s (measured: 111 and 111
-// events, both means 54.71 mm, D = 0.009), so its two runs would pass without testing anything.
+// events, both means 54.71 mm, D = 0.009), so its two runs would pass without testing anything; nor
+// two perturbation seeds, every initial particle moved by 1e-9 d0 (measured at 1818a74: 124 and 124
+// events, both means 40.68 mm, D = 0.008).
 #include <gtest/gtest.h>
 
 #include <cstdio>
