@@ -6,6 +6,10 @@
 //  - the inflow's volume (nozzle_inflow.hpp): injected volume against integral ubar pi R^2 dt
 //    within 1 %, steady and pulsating, Poiseuille and uniform; the release plane; its removal at
 //    the domain end (whole detached pieces);
+//  - the ring cross-section (ring_layout.hpp): its areas add up to pi R^2, its azimuthal moments
+//    sum_c A_c exp(i m theta_c) vanish for m = 1, 2, 3 (exactly: a ring of n points has none below
+//    m = n), where the clipped lattice's m = 4 moment does not; it is mirror-symmetric in x and y;
+//    its inflow injects the volume;
 //  - the pulsation integral against its closed form, and dominant_frequency on a sampled sine.
 #include <gtest/gtest.h>
 
@@ -16,6 +20,7 @@
 #include "solver/core/clusters.hpp"
 #include "solver/kinds/jet/nozzle_inflow.hpp"
 #include "solver/kinds/jet/pinch_off.hpp"
+#include "solver/kinds/jet/ring_layout.hpp"
 #include "tests/unit/lattice.hpp"
 #include "solver/core/neighbours.hpp"
 #include "solver/kinds/series_analysis.hpp"
@@ -35,6 +40,17 @@ Clusters sets_of(State& s) {
   Neighbours nb(s, kSkinRatio * s.d0);
   nb.build(s);
   return find_clusters(s, nb, kClusterLink * s.d0);
+}
+
+// 2000 steps of dt = 50 us of the driven liquid and the inflow, as Solver::step orders them.
+void run_inflow(State& s, NozzleInflow& inflow) {
+  const double dt = 50e-6;
+  for (int step = 0; step < 2000; ++step) {
+    for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.x[i] += dt * s.fluid.v[i];  // predict()
+    s.dt = dt;
+    inflow.emit(s);
+    s.t += dt;
+  }
 }
 }  // namespace
 
@@ -121,13 +137,7 @@ TEST(NozzleInflow, InjectsTheVolumeOfTheMeanVelocity) {
         if (c.norm() < R) columns.push_back(c);
       }
     NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, 0.1, columns);
-    const double dt = 50e-6;
-    for (int step = 0; step < 2000; ++step) {  // as Solver::step orders them
-      for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.x[i] += dt * s.fluid.v[i];  // predict()
-      s.dt = dt;
-      inflow.emit(s);
-      s.t += dt;
-    }
+    run_inflow(s, inflow);
     const double expected = p.integral(0, s.t) * std::numbers::pi * R * R;
     EXPECT_NEAR(inflow.injected_volume(s) / expected, 1.0, 0.01) << "amplitude " << p.amplitude;
     EXPECT_NEAR(inflow.expected_volume() / expected, 1.0, 1e-3) << "the left Riemann sum of the steps";
@@ -213,13 +223,8 @@ TEST(NozzleInflow, UniformProfileCarriesTheSameFluxAndTheReleasePlaneFreesTheLiq
   EXPECT_DOUBLE_EQ(inflow.axial_speed(0.0, 0.0), inflow.axial_speed(0.9 * R, 0.0));
   EXPECT_NEAR(inflow.axial_speed(0.0, 0.0) * static_cast<double>(columns.size()) * d0 * d0,
               0.38 * std::numbers::pi * R * R, 1e-12);
+  run_inflow(s, inflow);
   const double dt = 50e-6;
-  for (int step = 0; step < 2000; ++step) {
-    for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.x[i] += dt * s.fluid.v[i];
-    s.dt = dt;
-    inflow.emit(s);
-    s.t += dt;
-  }
   EXPECT_NEAR(inflow.injected_volume(s) / (p.integral(0, s.t) * std::numbers::pi * R * R), 1.0, 0.01);
   std::size_t free_above = 0, driven_below = 0, released = 0;
   for (std::size_t i = 0; i < s.fluid.size(); ++i) {
@@ -230,4 +235,74 @@ TEST(NozzleInflow, UniformProfileCarriesTheSameFluxAndTheReleasePlaneFreesTheLiq
   EXPECT_EQ(free_above, 0u);
   EXPECT_EQ(driven_below, 0u);
   EXPECT_GT(released, 100u);
+}
+
+namespace {
+// |sum_c A_c exp(i m theta_c)| / sum_c A_c: the share of the azimuthal mode m in the cross-section.
+double azimuthal_moment(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& areas, int m) {
+  double re = 0, im = 0, total = 0;
+  for (std::size_t c = 0; c < points.size(); ++c) {
+    const double theta = std::atan2(points[c].y(), points[c].x());
+    re += areas[c] * std::cos(m * theta);
+    im += areas[c] * std::sin(m * theta);
+    total += areas[c];
+  }
+  return std::hypot(re, im) / total;
+}
+}  // namespace
+
+TEST(RingLayout, CoversTheDiscWithoutLowAzimuthalModes) {
+  // Radii the studies use (3.75 and 5 d0) and others; reference: pi R^2, and the discrete Fourier
+  // sums of equally spaced points (zero for every m that no ring's point count divides).
+  for (const double radii : {2.2, 3.75, 5.0, 6.4, 7.5}) {
+    const double d0 = 1e-4, R = radii * d0;
+    const RingLayout rings = disc_rings(R, d0);
+    double area = 0, closest = 1e9;
+    for (std::size_t c = 0; c < rings.points.size(); ++c) {
+      area += rings.areas[c];
+      EXPECT_LT(rings.points[c].norm(), R);
+      for (std::size_t e = 0; e < c; ++e) closest = std::min(closest, (rings.points[c] - rings.points[e]).norm());
+    }
+    EXPECT_NEAR(area / (std::numbers::pi * R * R), 1.0, 1e-12) << radii;
+    EXPECT_GT(closest, 0.8 * d0) << radii << ": no two columns closer than 0.8 d0";
+    for (int m : {1, 2, 3}) EXPECT_LT(azimuthal_moment(rings.points, rings.areas, m), 1e-12) << radii << " m " << m;
+    for (const auto& p : rings.points) {  // the mirror images of every column are columns too
+      auto has = [&](const Eigen::Vector2d& q) {
+        return std::any_of(rings.points.begin(), rings.points.end(), [&](const auto& o) { return (o - q).norm() < 1e-9 * d0; });
+      };
+      EXPECT_TRUE(has({-p.x(), p.y()}) && has({p.x(), -p.y()})) << radii;
+    }
+    std::vector<Eigen::Vector2d> lattice;
+    for (int j = -10; j < 10; ++j)
+      for (int i = -10; i < 10; ++i)
+        if (Eigen::Vector2d c((i + 0.5) * d0, (j + 0.5) * d0); c.norm() < R) lattice.push_back(c);
+    const std::vector<double> square(lattice.size(), d0 * d0);
+    EXPECT_LT(azimuthal_moment(lattice, square, 1), 1e-12) << "the lattice is symmetric under a half turn";
+    EXPECT_GT(azimuthal_moment(lattice, square, 4), 1e-3) << radii << ": the clipped lattice forces m = 4";
+    for (const auto& w : annulus_rings(R, d0, 3)) {
+      EXPECT_GT(w.norm(), R);
+      EXPECT_LT(w.norm(), R + 3 * d0);
+    }
+  }
+}
+
+TEST(NozzleInflow, RingsInjectTheVolumeOfTheMeanVelocity) {
+  // The rings of a 3 mm nozzle at d0 = 0.2 mm, Poiseuille and uniform, steady 0.38 m/s for 0.1 s:
+  // the discrete flux sum_c u_c A_c is ubar pi R^2 to rounding and the injected volume within 1 %
+  // (reference: the integral in closed form), each column's particles d0^3 / A_c apart.
+  for (const InflowProfile profile : {InflowProfile::poiseuille, InflowProfile::uniform}) {
+    State s = test::empty_state(0.2e-3);
+    const double R = 1.5e-3, d0 = s.d0;
+    const RingLayout rings = disc_rings(R, d0);
+    const Pulsation p{0.38, 0.0, 0.05};
+    NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, 0.1, rings.points, profile, 0.0, rings.areas);
+    double flux = 0;
+    for (std::size_t c = 0; c < rings.points.size(); ++c) {
+      flux += inflow.axial_speed(rings.points[c].norm(), 0.0) * rings.areas[c];
+      EXPECT_NEAR(inflow.spacing(c) * rings.areas[c], d0 * d0 * d0, 1e-24);
+    }
+    EXPECT_NEAR(flux / (0.38 * std::numbers::pi * R * R), 1.0, 1e-12);
+    run_inflow(s, inflow);
+    EXPECT_NEAR(inflow.injected_volume(s) / (p.integral(0, s.t) * std::numbers::pi * R * R), 1.0, 0.01);
+  }
 }

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "solver/kinds/column.hpp"
+#include "solver/kinds/jet/ring_layout.hpp"
 #include "solver/kinds/series_analysis.hpp"
 #include "solver/statistics/sample_statistics.hpp"
 
@@ -19,6 +20,9 @@ std::vector<KeySpec> Jet::schema() {
           {"jet.inflow_profile", Type::String, Value{std::string("poiseuille")}, one_of({"poiseuille", "uniform"}),
            "the driven liquid's velocity across the nozzle: poiseuille 2 ubar (1 - r^2/R^2) (the paper) or uniform "
            "ubar (plug inflow)"},
+          {"jet.inflow_layout", Type::String, Value{std::string("lattice")}, one_of({"lattice", "rings"}),
+           "the nozzle's cross-section, its liquid and its wall: lattice (the square lattice clipped to the circle, "
+           "the paper's) or rings (concentric rings one particle diameter apart: axisymmetric, ring_layout.hpp)"},
           {"jet.release_depth", Type::Real, Value{0.0}, non_negative(),
            "the driven liquid becomes free this far above the exit, inside the nozzle [m]; 0: at the exit plane"},
           {"jet.domain_length", Type::Real, Value{0.1}, positive(),
@@ -54,16 +58,45 @@ void Jet::build(const Scene& scene, State& s) {
   (void)across;
   const double drop = scene.real("jet.min_drop_diameter") > 0 ? scene.real("jet.min_drop_diameter") : R_;
   observer_ = PinchOffObserver(std::numbers::pi / 6 * drop * drop * drop);
-  // Lattice columns of the cross-section (r < R), then the wall (R <= r < R + layers d0).
+  inlet_z_ = cell_centre(nz - 1, d0);
+  if (scene.string("jet.inflow_layout") == "rings") build_rings(s, nz);
+  else build_lattice(s, nz);
+}
+
+// Rings (ring_layout.hpp): each column filled from the inlet layer down to the exit at its spacing
+// dz_c = d0^3 / A_c, the wall's rings in layers d0 apart.
+void Jet::build_rings(State& s, long nz) {
+  const double d0 = s.d0;
+  RingLayout disc = disc_rings(R_, d0);
+  columns_ = disc.points;
+  areas_ = disc.areas;
+  NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_, inflow_profile_, release_z_,
+                     areas_);
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    const double u = shape.axial_speed(columns_[c].norm(), 0.0);
+    for (double z = inlet_z_; z > 0; z -= shape.spacing(c)) {
+      s.fluid.add(Vec3(columns_[c].x(), columns_[c].y(), z), Vec3(0, 0, -u), s.next_id++);
+      s.fluid.driven.back() = 1;
+    }
+  }
+  const auto wall = annulus_rings(R_, d0, wall_layers(s));
+  for (long k = 0; k < nz; ++k)
+    for (const auto& w : wall) s.walls.add(Vec3(w.x(), w.y(), cell_centre(k, d0)));
+}
+
+// The lattice: its columns inside r < R, then the wall (R <= r < R + layers d0).
+void Jet::build_lattice(State& s, long nz) {
+  const double d0 = s.d0;
   const long layers = wall_layers(s);
   const long reach = static_cast<long>(std::ceil(R_ / d0)) + layers + 1;
   const double wall_outer = R_ + static_cast<double>(layers) * d0;
+  columns_.clear();
+  areas_.clear();
   for (long j = -reach; j < reach; ++j)
     for (long i = -reach; i < reach; ++i) {
       const Eigen::Vector2d c(cell_centre(i, d0), cell_centre(j, d0));
       if (c.norm() < R_) columns_.push_back(c);
     }
-  inlet_z_ = cell_centre(nz - 1, d0);
   NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_, inflow_profile_, release_z_);
   for (long k = 0; k < nz; ++k)
     for (long j = -reach; j < reach; ++j)
@@ -82,7 +115,7 @@ void Jet::build(const Scene& scene, State& s) {
 std::vector<std::unique_ptr<Effect>> Jet::own_effects(const Scene&, const State& s) {
   std::vector<std::unique_ptr<Effect>> out;
   out.push_back(std::make_unique<NozzleInflow>(R_, s.d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_,
-                                               inflow_profile_, release_z_));
+                                               inflow_profile_, release_z_, areas_));
   return out;
 }
 

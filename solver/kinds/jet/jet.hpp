@@ -2,6 +2,8 @@
 // nozzle_length, exit plane at z = 0, the jet pointing down (-z). The nozzle starts full of liquid
 // moving with the Poiseuille profile (or uniformly: jet.inflow_profile); the inflow (nozzle_inflow.hpp) keeps it so, with the mean
 // velocity ubar(t) = mean_velocity + pulsation_amplitude sin(2 pi t / pulsation_period) (eq. 4).
+// The cross-section (jet.inflow_layout): the paper's square lattice clipped to the circle, or
+// concentric rings (ring_layout.hpp), the wall likewise.
 // A detached piece is removed once it is drop_removal_distance below the attached column's end,
 // and any liquid farther than domain_length below the exit. Gravity, viscosity and surface
 // tension are the scene's [effects]; gravity acts only outside the nozzle.
@@ -49,11 +51,14 @@ class Jet final : public Kind {
   void load(const Archive& ar, const std::string& prefix) override;
 
  private:
+  void build_lattice(State& s, long nz);
+  void build_rings(State& s, long nz);
   double R_ = 0, length_ = 0, domain_ = 0, drop_removal_ = 0, nu_ = 0, gamma_ = 0, rho_ = 0, inlet_z_ = 0;
   InflowProfile inflow_profile_ = InflowProfile::poiseuille;
   double release_z_ = 0;  // jet.release_depth
   Pulsation pulsation_;
   std::vector<Eigen::Vector2d> columns_;
+  std::vector<double> areas_;  // of each column; empty on the lattice (d0^2 each)
   PinchOffObserver observer_{0.0};
   ColumnProfile profile_;
   std::vector<double> t_, H_;

@@ -18,13 +18,23 @@ double Pulsation::integral(double t0, double t1) const {
 
 NozzleInflow::NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,
                            double drop_removal_distance, std::vector<Eigen::Vector2d> columns,
-                           InflowProfile profile, double release_z)
+                           InflowProfile profile, double release_z, std::vector<double> areas)
     : R_(radius), d0_(d0), inlet_z_(inlet_z), domain_length_(domain_length),
       drop_removal_distance_(drop_removal_distance), profile_(profile), release_z_(release_z),
       pulsation_(pulsation), columns_(std::move(columns)) {
-  double sum = 0;
-  for (const auto& c : columns_) sum += profile_shape(c.norm());
-  scale_ = std::numbers::pi * R_ * R_ / (d0_ * d0_ * sum);
+  if (areas.empty()) {  // the lattice: d0^2 each
+    double sum = 0;
+    for (const auto& c : columns_) sum += profile_shape(c.norm());
+    scale_ = std::numbers::pi * R_ * R_ / (d0_ * d0_ * sum);
+    spacing_.assign(columns_.size(), d0_);
+  } else {
+    double sum = 0;
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      sum += areas[c] * profile_shape(columns_[c].norm());
+      spacing_.push_back(d0_ * d0_ * d0_ / areas[c]);
+    }
+    scale_ = std::numbers::pi * R_ * R_ / sum;
+  }
   top_z_.assign(columns_.size(), inlet_z_);
 }
 
@@ -48,12 +58,12 @@ void NozzleInflow::emit(State& s) {
   // Free the particles that crossed the release plane; spawn where a column's top has moved a diameter down.
   for (std::size_t i = 0; i < f.size(); ++i)
     if (f.driven[i] && f.x[i].z() < release_z_) f.driven[i] = 0;
-  // A column spawns once its top has moved half a diameter: it then holds round(displacement / d0)
+  // A column spawns once its top has moved half its spacing: it then holds round(displacement / dz)
   // particles rather than floor(...), so the injected volume has no lag of half a particle per
-  // column on average (the new particle sits d0 above the old top, at most d0/2 above the inlet).
+  // column on average (the new particle sits dz above the old top, at most dz/2 above the inlet).
   for (std::size_t c = 0; c < columns_.size(); ++c)
-    while (top_z_[c] <= inlet_z_ - 0.5 * d0_) {
-      top_z_[c] += d0_;
+    while (top_z_[c] <= inlet_z_ - 0.5 * spacing_[c]) {
+      top_z_[c] += spacing_[c];
       f.add(Vec3(columns_[c].x(), columns_[c].y(), top_z_[c]), Vec3::Zero(), s.next_id++);
       f.driven.back() = 1;
       f.rho.back() = s.rho0;  // until the next density sum: forces divide by it

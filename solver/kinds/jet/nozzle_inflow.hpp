@@ -2,11 +2,13 @@
 // moves with the Poiseuille profile
 //   u(r, t) = 2 ubar(t) (1 - r^2 / R^2) (downwards, -z),  ubar(t) = U + A sin(2 pi t / T),
 // or, with jet.inflow_profile = "uniform" (the plug inflow of many VOF jet studies), u = ubar(t),
-// prescribed: these particles are `driven` (state.hpp). The cross-section is the set of lattice
-// columns inside r < R; their speeds are scaled by s = pi R^2 / (d0^2 sum_c f(r_c)), f the profile
-// (2 (1 - r^2/R^2) or 1), so that the discrete flux sum_c u_c d0^2 is exactly ubar pi R^2. Each column spawns a particle one
-// diameter above its top particle whenever that has moved half a diameter below the inlet layer, so
-// the injected volume follows integral ubar pi R^2 dt to within half a particle per column. A
+// prescribed: these particles are `driven` (state.hpp). The cross-section is a set of columns, each
+// standing for the area A_c: the lattice columns inside r < R (A_c = d0^2) or the rings of
+// ring_layout.hpp. Their speeds are scaled by s = pi R^2 / sum_c A_c f(r_c), f the profile
+// (2 (1 - r^2/R^2) or 1), so that the discrete flux sum_c u_c A_c is exactly ubar pi R^2. A column's
+// particles are dz_c = d0^3 / A_c apart (each carries the volume d0^3); it spawns a particle dz_c above
+// its top particle whenever that has moved dz_c / 2 below the inlet layer, so the injected volume
+// follows integral ubar pi R^2 dt to within half a particle per column. A
 // particle that crosses the release plane z = release_z becomes free and keeps its velocity (the
 // exit plane z = 0 by default; jet.release_depth > 0 frees it inside the nozzle, where the wall
 // holds the free liquid until the exit); from there on the
@@ -32,10 +34,12 @@ struct Pulsation {
 
 class NozzleInflow final : public Effect {
  public:
-  // columns: lattice (x, y) of the cross-section; inlet_z: the centre of the top lattice layer.
+  // columns: (x, y) of the cross-section; areas: the area each stands for (empty: d0^2 each, the
+  // lattice); inlet_z: the centre of the top layer.
   NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,
                double drop_removal_distance, std::vector<Eigen::Vector2d> columns,
-               InflowProfile profile = InflowProfile::poiseuille, double release_z = 0.0);
+               InflowProfile profile = InflowProfile::poiseuille, double release_z = 0.0,
+               std::vector<double> areas = {});
   std::string name() const override { return "nozzle_inflow"; }
   unsigned stages() const override { return kEmit | kRemove; }
   void emit(State& s) override;
@@ -48,6 +52,7 @@ class NozzleInflow final : public Effect {
   double expected_volume() const { return expected_volume_; }  // integral ubar pi R^2 dt
   double removed_volume(const State& s) const { return static_cast<double>(removed_) * s.m / s.rho0; }
   double flux_scale() const { return scale_; }
+  double spacing(std::size_t column) const { return spacing_[column]; }  // dz_c
   std::int64_t emitted() const { return emitted_; }  // particles injected so far
   std::int64_t removed() const { return removed_; }  // particles removed past domain_length
 
@@ -59,6 +64,7 @@ class NozzleInflow final : public Effect {
   double column_bottom_ = 0;   // z of the attached column's lower end when the sets were last found
   Pulsation pulsation_;
   std::vector<Eigen::Vector2d> columns_;
+  std::vector<double> spacing_;  // dz_c = d0^3 / A_c (d0 on the lattice)
   std::vector<double> top_z_;  // z of each column's top particle
   double t_last_ = 0;          // time up to which the columns have been advanced
   std::int64_t emitted_ = 0, removed_ = 0;
