@@ -22,7 +22,7 @@ std::vector<KeySpec> Jet::schema() {
            "ubar (plug inflow)"},
           {"jet.inflow_layout", Type::String, Value{std::string("lattice")}, one_of({"lattice", "rings"}),
            "the nozzle's cross-section, its liquid and its wall: lattice (the square lattice clipped to the circle, "
-           "the paper's) or rings (concentric rings one particle diameter apart: axisymmetric, ring_layout.hpp)"},
+           "the paper's) or rings (concentric rings about one particle diameter apart: axisymmetric, ring_layout.hpp)"},
           {"jet.release_depth", Type::Real, Value{0.0}, non_negative(),
            "the driven liquid becomes free this far above the exit, inside the nozzle [m]; 0: at the exit plane"},
           {"jet.domain_length", Type::Real, Value{0.1}, positive(),
