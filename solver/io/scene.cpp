@@ -183,7 +183,8 @@ const std::vector<KeySpec>& common_schema() {
        "the lattice elsewhere (a cube, walls, an inflow; the position method, the paper's: the lattice)"},
       {"particles.perturbation_seed", Type::Integer, Value{std::int64_t{0}}, in_range(0, 2147483647),
        "0: none; else every initial fluid particle is displaced by a random 1e-9 d0 from this seed (another "
-       "realisation of the same case, for statistics)"},
+       "realisation of the same case, for statistics); a jet's jet.inflow_noise draws its signal from it too (a "
+       "quiet jet without that noise repeats its events from seed to seed)"},
       {"particles.perturbed_particles", Type::Integer, Value{std::int64_t{0}}, in_range(0, 2147483647),
        "with particles.perturbation_seed: how many initial fluid particles are displaced (drawn from the seed); "
        "0: every one"},

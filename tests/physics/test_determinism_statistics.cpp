@@ -7,11 +7,14 @@
 // each. Successive events of one jet are correlated (r1 = 0.4-0.6), and the plain test, which
 // assumes independent events, then rejects far more often than 5 % (SampleStatistics.
 // KolmogorovSmirnovOfCorrelatedEventsNeedsTheirEffectiveSizes): the test uses the effective sizes
-// n (1 - r1) / (1 + r1); the plain p is printed too. The position method: with the pressure method
-// (the default) this jet does not turn the nudge into other events within 1 s (measured: 111 and 111
-// events, both means 54.71 mm, D = 0.009), so its two runs would pass without testing anything; nor
-// two perturbation seeds, every initial particle moved by 1e-9 d0 (measured at 1818a74: 124 and 124
-// events, both means 40.68 mm, D = 0.008).
+// n (1 - r1) / (1 + r1); the plain p is printed too. The first test: the position method. With the
+// pressure method (the default) this jet does not turn the nudge into other events within 1 s
+// (measured: 111 and 111 events, both means 54.71 mm, D = 0.009), nor two perturbation seeds, every
+// initial particle moved by 1e-9 d0 (115 and 115 events, 51.4 mm both): the quiet jet is seeded by
+// its nozzle alone, the same at every seed, and its initial particles leave the domain. The second
+// test: the pressure method with the nozzle's random noise (jet.inflow_noise = 1e-3, inflow_noise.hpp),
+// whose realisation each seed draws: seeds 1 and 2 must give other events from the same
+// distribution (measured: 109 and 106 events, 51.5 and 50.5 mm).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -50,6 +53,29 @@ TEST(Determinism, ANanoNudgeOfOneParticleChangesTheEventsNotTheirDistribution) {
               a.size(), b.size(), 1e3 * sa.mean, 1e3 * sa.ci95_low, 1e3 * sa.ci95_high, 1e3 * sb.mean, 1e3 * sb.ci95_low,
               1e3 * sb.ci95_high, sa.lag1_autocorrelation, sb.lag1_autocorrelation, ks.statistic, ks.p_value,
               plain.p_value);
+  EXPECT_GT(ks.p_value, 0.05);
+  EXPECT_LT(std::max(sa.batch_ci95_low, sb.batch_ci95_low), std::min(sa.batch_ci95_high, sb.batch_ci95_high))
+      << "the batch-means intervals overlap";
+}
+
+TEST(Determinism, TwoSeedsOfTheNozzlesNoiseGiveOtherEventsFromTheSameDistribution) {
+  const std::vector<std::string> jet = {"particles.diameter=0.5e-3", "jet.mean_velocity=0.52", "scene.end_time=1.0",
+                                       "incompressibility.method=pressure", "jet.inflow_noise=1e-3"};
+  auto first = jet, second = jet;
+  first.push_back("particles.perturbation_seed=1");
+  second.push_back("particles.perturbation_seed=2");
+  const auto a = lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-noise-1", first));
+  const auto b = lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-noise-2", second));
+  ASSERT_GE(a.size(), 30u);
+  ASSERT_GE(b.size(), 30u);
+  EXPECT_NE(a, b) << "each seed draws another realisation of the nozzle's noise";
+  const auto sa = jetsph::summarise(a), sb = jetsph::summarise(b);
+  const auto ks = jetsph::kolmogorov_smirnov(a, b, jetsph::effective_size(a.size(), sa.lag1_autocorrelation),
+                                             jetsph::effective_size(b.size(), sb.lag1_autocorrelation));
+  std::printf("noise seeds: %zu and %zu events, L = %.2f [%.2f, %.2f] and %.2f [%.2f, %.2f] mm, lag-1 autocorrelation "
+              "%.2f and %.2f; Kolmogorov-Smirnov D = %.3f, p = %.3f (effective sizes)\n",
+              a.size(), b.size(), 1e3 * sa.mean, 1e3 * sa.ci95_low, 1e3 * sa.ci95_high, 1e3 * sb.mean, 1e3 * sb.ci95_low,
+              1e3 * sb.ci95_high, sa.lag1_autocorrelation, sb.lag1_autocorrelation, ks.statistic, ks.p_value);
   EXPECT_GT(ks.p_value, 0.05);
   EXPECT_LT(std::max(sa.batch_ci95_low, sb.batch_ci95_low), std::min(sa.batch_ci95_high, sb.batch_ci95_high))
       << "the batch-means intervals overlap";

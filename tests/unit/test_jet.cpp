@@ -10,7 +10,11 @@
 //    sum_c A_c exp(i m theta_c) vanish for m = 1, 2, 3 (exactly: a ring of n points has none below
 //    m = n), where the clipped lattice's m = 4 moment does not; it is mirror-symmetric in x and y;
 //    its inflow injects the volume;
-//  - the pulsation integral against its closed form, and dominant_frequency on a sampled sine.
+//  - the pulsation integral against its closed form, and dominant_frequency on a sampled sine;
+//  - the inflow noise (inflow_noise.hpp): unit mean square of xi over many periods (within 5 %: 32
+//    modes of random frequency), no power above the cut-off f_c, its integral against the trapezoidal
+//    rule of at(t), the same signal from the same seed and another from another, and the inflow's
+//    injected volume following the noisy flux.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -123,11 +127,48 @@ TEST(Pulsation, IntegralMatchesTheClosedForm) {
   EXPECT_NEAR(p.at(0.0125), 0.49, 1e-15);
 }
 
+TEST(InflowNoise, HasTheRequestedMeanSquareBelowTheCutoffAndItsExactIntegral) {
+  const double eps = 0.01, fc = 40.0, T = 20.0, dt = 1e-4;
+  const InflowNoise a(eps, fc, 7), b(eps, fc, 7), c(eps, fc, 8);
+  double square = 0, trapezoid = 0;
+  const int n = static_cast<int>(T / dt);
+  for (int k = 0; k < n; ++k) {
+    const double t = k * dt;
+    square += a.at(t) * a.at(t) / n;
+    trapezoid += 0.5 * dt * (a.at(t) + a.at(t + dt));
+  }
+  // Over T = 800 / f_c the cross terms of the 32 modes average out: mean square eps^2 within 5 %.
+  EXPECT_NEAR(square / (eps * eps), 1.0, 0.05);
+  // Trapezoidal rule error dt^2 T max|xi''| / 12 <= 1e-8 T (2 pi f_c)^2 eps sqrt(64) / 12, far below 1e-6.
+  EXPECT_NEAR(a.integral(0, T), trapezoid, 1e-6);
+  EXPECT_EQ(a.at(1.2345), b.at(1.2345)) << "the same seed gives the same signal";
+  EXPECT_NE(a.at(1.2345), c.at(1.2345)) << "another seed another";
+  // No mode above f_c: sampled at 4 f_c, the periodogram above f_c holds no more than leakage.
+  const double ds = 1 / (4 * fc);
+  std::vector<double> xs;
+  for (double t = 0; t < T; t += ds) xs.push_back(a.at(t));
+  double below = 0, above = 0;
+  for (double f = 1.0; f < 2 * fc; f += 0.5) {
+    double re = 0, im = 0;
+    for (std::size_t k = 0; k < xs.size(); ++k) {
+      re += xs[k] * std::cos(2 * std::numbers::pi * f * k * ds);
+      im += xs[k] * std::sin(2 * std::numbers::pi * f * k * ds);
+    }
+    (f <= fc ? below : above) += re * re + im * im;
+  }
+  EXPECT_LT(above, 0.01 * below);
+  EXPECT_LE(std::abs(a.at(3.0)), a.bound());
+  EXPECT_EQ(InflowNoise().at(1.0), 0.0);
+}
+
 TEST(NozzleInflow, InjectsTheVolumeOfTheMeanVelocity) {
   // A 3 mm nozzle at d0 = 0.2 mm; columns as the jet builds them. Steady 0.38 m/s and pulsating
   // 0.39 + 0.1 sin(2 pi t / 0.05) for 0.1 s with dt = 50 us: injected volume (particles x m/rho0)
   // against integral ubar pi R^2 dt within 1 % (reference: the integral in closed form).
-  for (const Pulsation p : {Pulsation{0.38, 0.0, 0.05}, Pulsation{0.39, 0.1, 0.05}}) {
+  // With the inflow noise (eps = 0.05, f_c = 40 Hz) the same against the noisy ubar's integral.
+  Pulsation noisy{0.38, 0.0, 0.05};
+  noisy.noise = InflowNoise(0.05, 40.0, 3);
+  for (const Pulsation& p : {Pulsation{0.38, 0.0, 0.05}, Pulsation{0.39, 0.1, 0.05}, noisy}) {
     State s = test::empty_state(0.2e-3);
     const double R = 1.5e-3, d0 = s.d0;
     std::vector<Eigen::Vector2d> columns;

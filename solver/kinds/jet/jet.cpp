@@ -17,6 +17,10 @@ std::vector<KeySpec> Jet::schema() {
           {"jet.mean_velocity", Type::Real, std::nullopt, positive(), "U in ubar(t) = U + A sin(2 pi t / T) [m/s]"},
           {"jet.pulsation_amplitude", Type::Real, Value{0.0}, non_negative(), "A [m/s]; 0: a steady jet"},
           {"jet.pulsation_period", Type::Real, Value{0.05}, positive(), "T [s] (paper: 0.05 s)"},
+          {"jet.inflow_noise", Type::Real, Value{0.0}, in_range(0.0, 0.1),
+           "eps, the r.m.s. of a random modulation of U, ubar = U (1 + eps xi(t)) + ...: 32 modes of random phase "
+           "below Rayleigh's cut-off U / (2 pi R), drawn from particles.perturbation_seed (each seed another "
+           "realisation of the nozzle's noise); 0: none"},
           {"jet.inflow_profile", Type::String, Value{std::string("poiseuille")}, one_of({"poiseuille", "uniform"}),
            "the driven liquid's velocity across the nozzle: poiseuille 2 ubar (1 - r^2/R^2) (the paper) or uniform "
            "ubar (plug inflow)"},
@@ -45,7 +49,15 @@ void Jet::build(const Scene& scene, State& s) {
   nu_ = scene.real("fluid.kinematic_viscosity");
   gamma_ = scene.real("fluid.surface_tension");
   rho_ = scene.real("fluid.density");
-  pulsation_ = {scene.real("jet.mean_velocity"), scene.real("jet.pulsation_amplitude"), scene.real("jet.pulsation_period")};
+  pulsation_.mean = scene.real("jet.mean_velocity");
+  pulsation_.amplitude = scene.real("jet.pulsation_amplitude");
+  pulsation_.period = scene.real("jet.pulsation_period");
+  pulsation_.noise = InflowNoise(scene.real("jet.inflow_noise"), pulsation_.mean / (2 * std::numbers::pi * R_),
+                                 static_cast<std::uint64_t>(scene.integer("particles.perturbation_seed")));
+  if (pulsation_.amplitude + pulsation_.mean * pulsation_.noise.bound() >= pulsation_.mean && pulsation_.noise.bound() > 0)
+    scene.fail("jet.inflow_noise", fmt::format("with jet.pulsation_amplitude = {} m/s must keep ubar above 0: eps sqrt(64) "
+                                               "U + A < U (at most {:.3g})", pulsation_.amplitude,
+                                               (1 - pulsation_.amplitude / pulsation_.mean) / std::sqrt(64.0)));
   if (pulsation_.amplitude >= pulsation_.mean)
     scene.fail("jet.pulsation_amplitude", fmt::format("must be below jet.mean_velocity = {} m/s: the nozzle only "
                                                       "injects, it cannot draw the liquid back", pulsation_.mean));
@@ -120,8 +132,10 @@ std::vector<std::unique_ptr<Effect>> Jet::own_effects(const Scene&, const State&
 }
 
 double Jet::velocity_scale(const Scene& scene) const {
-  // Free fall from the exit to the end of the domain, on top of the Poiseuille peak speed.
-  const double u = 2 * (scene.real("jet.mean_velocity") + scene.real("jet.pulsation_amplitude"));
+  // Free fall from the exit to the end of the domain, on top of the Poiseuille peak speed (the noise's
+  // largest excursion included).
+  const double U = scene.real("jet.mean_velocity");
+  const double u = 2 * (U * (1 + pulsation_.noise.bound()) + scene.real("jet.pulsation_amplitude"));
   const double g = scene.has_effect("gravity") ? scene.vec3("effects.gravity.acceleration").norm() : 0.0;
   return std::sqrt(u * u + 2 * g * scene.real("jet.domain_length"));
 }

@@ -9,11 +9,13 @@
 
 namespace jetsph {
 
-double Pulsation::at(double t) const { return mean + amplitude * std::sin(2 * std::numbers::pi * t / period); }
+double Pulsation::at(double t) const {
+  return mean * (1 + noise.at(t)) + amplitude * std::sin(2 * std::numbers::pi * t / period);
+}
 
 double Pulsation::integral(double t0, double t1) const {
   const double w = 2 * std::numbers::pi / period;
-  return mean * (t1 - t0) + amplitude / w * (std::cos(w * t0) - std::cos(w * t1));
+  return mean * (t1 - t0 + noise.integral(t0, t1)) + amplitude / w * (std::cos(w * t0) - std::cos(w * t1));
 }
 
 NozzleInflow::NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,

@@ -1,6 +1,7 @@
 // Inflow through the jet's nozzle (paper §3, eq. 4): inside the nozzle (release_z < z) the liquid
 // moves with the Poiseuille profile
-//   u(r, t) = 2 ubar(t) (1 - r^2 / R^2) (downwards, -z),  ubar(t) = U + A sin(2 pi t / T),
+//   u(r, t) = 2 ubar(t) (1 - r^2 / R^2) (downwards, -z),  ubar(t) = U [1 + eps xi(t)] + A sin(2 pi t / T),
+// eps xi the random inflow noise of inflow_noise.hpp (jet.inflow_noise; 0 by default),
 // or, with jet.inflow_profile = "uniform" (the plug inflow of many VOF jet studies), u = ubar(t),
 // prescribed: these particles are `driven` (state.hpp). The cross-section is a set of columns, each
 // standing for the area A_c: the lattice columns inside r < R (A_c = d0^2) or the rings of
@@ -21,6 +22,7 @@
 // drops whose homogenisation stalled: measured as exit 3 at the domain end.)
 #pragma once
 #include "solver/effects/effect.hpp"
+#include "solver/kinds/jet/inflow_noise.hpp"
 
 namespace jetsph {
 
@@ -28,6 +30,7 @@ enum class InflowProfile { poiseuille, uniform };
 
 struct Pulsation {
   double mean = 0, amplitude = 0, period = 1;
+  InflowNoise noise;
   double at(double t) const;                    // ubar(t)
   double integral(double t0, double t1) const;  // integral of ubar dt
 };
