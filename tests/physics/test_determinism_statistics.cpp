@@ -31,19 +31,13 @@ std::vector<double> lengths_after_the_head(const nlohmann::json& m) {
   for (std::size_t k = 1; k < ev.size(); ++k) out.push_back(ev[k][1].get<double>());
   return out;
 }
-}  // namespace
-
-TEST(Determinism, ANanoNudgeOfOneParticleChangesTheEventsNotTheirDistribution) {
-  const std::vector<std::string> jet = {"particles.diameter=0.5e-3", "jet.mean_velocity=0.52", "scene.end_time=1.0",
-                                       "incompressibility.method=position"};
-  auto nudged = jet;
-  nudged.push_back("particles.perturbation_seed=1");
-  nudged.push_back("particles.perturbed_particles=1");
-  const auto a = lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-a", jet));
-  const auto b = lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-b", nudged));
+// The two runs' events: at least 30 each, other single events, one distribution (Kolmogorov-Smirnov
+// with the effective sizes, p > 0.05), overlapping batch-means intervals of the means.
+void expect_other_events_from_one_distribution(const std::vector<double>& a, const std::vector<double>& b,
+                                               const char* why_they_differ) {
   ASSERT_GE(a.size(), 30u);
   ASSERT_GE(b.size(), 30u);
-  EXPECT_NE(a, b) << "one particle moved by 1e-9 d0 changes the single events (the jet is chaotic)";
+  EXPECT_NE(a, b) << why_they_differ;
   const auto sa = jetsph::summarise(a), sb = jetsph::summarise(b);
   const auto plain = jetsph::kolmogorov_smirnov(a, b);
   const auto ks = jetsph::kolmogorov_smirnov(a, b, jetsph::effective_size(a.size(), sa.lag1_autocorrelation),
@@ -57,6 +51,19 @@ TEST(Determinism, ANanoNudgeOfOneParticleChangesTheEventsNotTheirDistribution) {
   EXPECT_LT(std::max(sa.batch_ci95_low, sb.batch_ci95_low), std::min(sa.batch_ci95_high, sb.batch_ci95_high))
       << "the batch-means intervals overlap";
 }
+}  // namespace
+
+TEST(Determinism, ANanoNudgeOfOneParticleChangesTheEventsNotTheirDistribution) {
+  const std::vector<std::string> jet = {"particles.diameter=0.5e-3", "jet.mean_velocity=0.52", "scene.end_time=1.0",
+                                       "incompressibility.method=position"};
+  auto nudged = jet;
+  nudged.push_back("particles.perturbation_seed=1");
+  nudged.push_back("particles.perturbed_particles=1");
+  expect_other_events_from_one_distribution(
+      lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-a", jet)),
+      lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-b", nudged)),
+      "one particle moved by 1e-9 d0 changes the single events (the jet is chaotic)");
+}
 
 TEST(Determinism, TwoSeedsOfTheNozzlesNoiseGiveOtherEventsFromTheSameDistribution) {
   const std::vector<std::string> jet = {"particles.diameter=0.5e-3", "jet.mean_velocity=0.52", "scene.end_time=1.0",
@@ -64,19 +71,8 @@ TEST(Determinism, TwoSeedsOfTheNozzlesNoiseGiveOtherEventsFromTheSameDistributio
   auto first = jet, second = jet;
   first.push_back("particles.perturbation_seed=1");
   second.push_back("particles.perturbation_seed=2");
-  const auto a = lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-noise-1", first));
-  const auto b = lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-noise-2", second));
-  ASSERT_GE(a.size(), 30u);
-  ASSERT_GE(b.size(), 30u);
-  EXPECT_NE(a, b) << "each seed draws another realisation of the nozzle's noise";
-  const auto sa = jetsph::summarise(a), sb = jetsph::summarise(b);
-  const auto ks = jetsph::kolmogorov_smirnov(a, b, jetsph::effective_size(a.size(), sa.lag1_autocorrelation),
-                                             jetsph::effective_size(b.size(), sb.lag1_autocorrelation));
-  std::printf("noise seeds: %zu and %zu events, L = %.2f [%.2f, %.2f] and %.2f [%.2f, %.2f] mm, lag-1 autocorrelation "
-              "%.2f and %.2f; Kolmogorov-Smirnov D = %.3f, p = %.3f (effective sizes)\n",
-              a.size(), b.size(), 1e3 * sa.mean, 1e3 * sa.ci95_low, 1e3 * sa.ci95_high, 1e3 * sb.mean, 1e3 * sb.ci95_low,
-              1e3 * sb.ci95_high, sa.lag1_autocorrelation, sb.lag1_autocorrelation, ks.statistic, ks.p_value);
-  EXPECT_GT(ks.p_value, 0.05);
-  EXPECT_LT(std::max(sa.batch_ci95_low, sb.batch_ci95_low), std::min(sa.batch_ci95_high, sb.batch_ci95_high))
-      << "the batch-means intervals overlap";
+  expect_other_events_from_one_distribution(
+      lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-noise-1", first)),
+      lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-noise-2", second)),
+      "each seed draws another realisation of the nozzle's noise");
 }

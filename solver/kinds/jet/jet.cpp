@@ -55,9 +55,9 @@ void Jet::build(const Scene& scene, State& s) {
   pulsation_.noise = InflowNoise(scene.real("jet.inflow_noise"), pulsation_.mean / (2 * std::numbers::pi * R_),
                                  static_cast<std::uint64_t>(scene.integer("particles.perturbation_seed")));
   if (pulsation_.amplitude + pulsation_.mean * pulsation_.noise.bound() >= pulsation_.mean && pulsation_.noise.bound() > 0)
-    scene.fail("jet.inflow_noise", fmt::format("with jet.pulsation_amplitude = {} m/s must keep ubar above 0: eps sqrt(64) "
-                                               "U + A < U (at most {:.3g})", pulsation_.amplitude,
-                                               (1 - pulsation_.amplitude / pulsation_.mean) / std::sqrt(64.0)));
+    scene.fail("jet.inflow_noise", fmt::format("with jet.pulsation_amplitude = {} m/s must keep ubar above 0: eps sqrt({}) "
+                                               "U + A < U (at most {:.3g})", pulsation_.amplitude, 2 * InflowNoise::kModes,
+                                               (1 - pulsation_.amplitude / pulsation_.mean) / std::sqrt(2.0 * InflowNoise::kModes)));
   if (pulsation_.amplitude >= pulsation_.mean)
     scene.fail("jet.pulsation_amplitude", fmt::format("must be below jet.mean_velocity = {} m/s: the nozzle only "
                                                       "injects, it cannot draw the liquid back", pulsation_.mean));
