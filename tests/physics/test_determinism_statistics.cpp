@@ -25,7 +25,9 @@
 namespace {
 const std::string kJet = std::string(JETSPH_SCENES) + "/jet-steady.toml";
 
-std::vector<double> lengths_after_the_head(const nlohmann::json& m) {
+// The pinch-off lengths of the jet run with these overrides, after its start-up head.
+std::vector<double> lengths_after_the_head(const std::string& name, const std::vector<std::string>& overrides) {
+  const nlohmann::json m = jetsph::test::run_and_read(kJet, name, overrides);
   std::vector<double> out;
   const auto& ev = m["pinch_off_events"];
   for (std::size_t k = 1; k < ev.size(); ++k) out.push_back(ev[k][1].get<double>());
@@ -60,8 +62,7 @@ TEST(Determinism, ANanoNudgeOfOneParticleChangesTheEventsNotTheirDistribution) {
   nudged.push_back("particles.perturbation_seed=1");
   nudged.push_back("particles.perturbed_particles=1");
   expect_other_events_from_one_distribution(
-      lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-a", jet)),
-      lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-b", nudged)),
+      lengths_after_the_head("determinism-a", jet), lengths_after_the_head("determinism-b", nudged),
       "one particle moved by 1e-9 d0 changes the single events (the jet is chaotic)");
 }
 
@@ -72,7 +73,6 @@ TEST(Determinism, TwoSeedsOfTheNozzlesNoiseGiveOtherEventsFromTheSameDistributio
   first.push_back("particles.perturbation_seed=1");
   second.push_back("particles.perturbation_seed=2");
   expect_other_events_from_one_distribution(
-      lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-noise-1", first)),
-      lengths_after_the_head(jetsph::test::run_and_read(kJet, "determinism-noise-2", second)),
+      lengths_after_the_head("determinism-noise-1", first), lengths_after_the_head("determinism-noise-2", second),
       "each seed draws another realisation of the nozzle's noise");
 }

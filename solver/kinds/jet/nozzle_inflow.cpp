@@ -45,16 +45,19 @@ double NozzleInflow::profile_shape(double r) const {
   return 2 * std::max(0.0, 1 - r * r / (R_ * R_));
 }
 
-double NozzleInflow::axial_speed(double r, double t) const { return scale_ * pulsation_.at(t) * profile_shape(r); }
+double NozzleInflow::axial_speed(double r, double t) const { return speed(r, pulsation_.at(t)); }
+
+double NozzleInflow::speed(double r, double ubar) const { return scale_ * ubar * profile_shape(r); }
 
 void NozzleInflow::emit(State& s) {
   auto& f = s.fluid;
   // Called after predict(): the driven particles have just moved by dt u(r, t) (explicit Euler).
   // Advance the column tops the same way, and count the flux of that step.
   const double dt = s.dt, t_new = s.t + s.dt;
-  if (dt > 0) {
-    for (std::size_t c = 0; c < columns_.size(); ++c) top_z_[c] -= dt * axial_speed(columns_[c].norm(), t_last_);
-    expected_volume_ += dt * pulsation_.at(t_last_) * std::numbers::pi * R_ * R_;
+  if (dt > 0) {  // ubar once per step: with the noise it is a sum of 32 modes
+    const double ubar = pulsation_.at(t_last_);
+    for (std::size_t c = 0; c < columns_.size(); ++c) top_z_[c] -= dt * speed(columns_[c].norm(), ubar);
+    expected_volume_ += dt * ubar * std::numbers::pi * R_ * R_;
     t_last_ = t_new;
   }
   // Free the particles that crossed the release plane; spawn where a column's top has moved a diameter down.
@@ -72,9 +75,10 @@ void NozzleInflow::emit(State& s) {
       ++emitted_;
     }
   // The velocity of the next step, downwards.
+  const double ubar_new = pulsation_.at(t_new);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < f.size(); ++i)
-    if (f.driven[i]) f.v[i] = Vec3(0, 0, -axial_speed(std::hypot(f.x[i].x(), f.x[i].y()), t_new));
+    if (f.driven[i]) f.v[i] = Vec3(0, 0, -speed(std::hypot(f.x[i].x(), f.x[i].y()), ubar_new));
 }
 
 // Removes, each as a whole: a detached piece (a connected set without driven particles) that has

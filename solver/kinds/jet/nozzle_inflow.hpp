@@ -61,6 +61,7 @@ class NozzleInflow final : public Effect {
 
  private:
   double profile_shape(double r) const;  // f(r): 2 (1 - r^2/R^2) or 1
+  double speed(double r, double ubar) const;  // u at r for the mean velocity ubar
   double R_, d0_, inlet_z_, domain_length_, drop_removal_distance_, scale_ = 1;
   InflowProfile profile_;
   double release_z_;
