@@ -155,6 +155,7 @@ StepReport Solver::step(double t_stop) {
       f.compact(keep_);
       nb_.compact(keep_);  // the lists without the removed particles: still valid, no rebuild
       method_->compact(keep_);
+      for (auto& e : effects_) e->compact_frame_fields(keep_);
     }
   }
   s_.t += dt;

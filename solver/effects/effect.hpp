@@ -66,8 +66,11 @@ class Effect {
 
   virtual TimeStepLimit time_step_limit(const State&) const { return {}; }
 
-  // The fields this effect writes into frames (frames.hpp), by name.
+  // The fields this effect writes into frames (frames.hpp), by name: computed in prepare(), one
+  // value per particle then; the step's removals compact them (compact_frame_fields), and the
+  // particles emitted after prepare() come after them.
   virtual std::vector<FrameField> frame_fields() const { return {}; }
+  virtual void compact_frame_fields(const std::vector<std::uint8_t>& /*keep*/) {}
 };
 
 // The field `name` of the first effect that has one, or nullptr.

@@ -278,6 +278,13 @@ void SurfaceTension::finish_velocity(State& s, const Neighbours& nb) {
   for (std::size_t i = 0; i < v.size(); ++i) v[i] = v_unfiltered_[i] + dv[i];
 }
 
+void SurfaceTension::compact_frame_fields(const std::vector<std::uint8_t>& keep) {
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < PL_.size() && i < keep.size(); ++i)
+    if (keep[i]) PL_[out++] = PL_[i];
+  PL_.resize(out);
+}
+
 std::vector<KeySpec> SurfaceTension::schema() {
   return {{"effects.surface_tension.capillary_factor", Type::Real, Value{0.5}, in_range(0.0, 1.0, true),
            "C in dt <= C sqrt(rho0 d0^3 / (2 pi gamma))"},

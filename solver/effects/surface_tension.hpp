@@ -73,6 +73,7 @@ class SurfaceTension final : public Effect {
   void finish_velocity(State& s, const Neighbours& nb) override;
   TimeStepLimit time_step_limit(const State& s) const override;  // "capillary"
   std::vector<FrameField> frame_fields() const override { return {{"laplace_pressure", &PL_}}; }
+  void compact_frame_fields(const std::vector<std::uint8_t>& keep) override;
 
   // Per-particle fields this effect owns (zero away from the surface).
   const std::vector<double>& laplace_pressure() const { return PL_; }

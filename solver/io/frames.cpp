@@ -96,10 +96,11 @@ void FrameWriter::write(const State& s, const std::vector<std::unique_ptr<Effect
     write_hdf5_array(file, "surface", f.surface, 1, H5::PredType::NATIVE_UINT8);
     write_hdf5_array(file, "id", f.id, 1, H5::PredType::NATIVE_INT64);
     for (const auto& field : fields_) {
-      // The effect's values of the last step; after a removal the indices moved: zeros then.
+      // The effect's values of the last step (compacted with its removals); the particles emitted
+      // since come last and get 0.
       std::vector<float> values(n, 0.0f);
-      if (const auto* v = effect_field(effects, field); v && v->size() == n)
-        for (std::size_t i = 0; i < n; ++i) values[i] = static_cast<float>((*v)[i]);
+      if (const auto* v = effect_field(effects, field); v && v->size() <= n)
+        for (std::size_t i = 0; i < v->size(); ++i) values[i] = static_cast<float>((*v)[i]);
       write_hdf5_array(file, field, values, 1, H5::PredType::NATIVE_FLOAT);
     }
     const double t = s.t;

@@ -3,6 +3,7 @@
 // (equal state_checksum: FNV-1a over ids, positions, velocities, densities), write the same
 // series.csv byte for byte, and the same metrics except those that measure the process (wall
 // times, memory, the resume count).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <H5Cpp.h>
@@ -281,4 +282,27 @@ TEST(Frames, XdmfIndexIsWellFormedAndPointsAtExistingDatasets) {
   ASSERT_EQ(std::system(("h5dump -H " + (out / "frames" / "frame_000004.h5").string() + " > " + dump.string()).c_str()), 0);
   EXPECT_NE(slurp(dump).find("DATASET \"position\""), std::string::npos) << slurp(dump);
   EXPECT_FALSE(fs::exists(out / "frames" / "frame_000005.h5"));
+  // Every frame carries the Laplace pressure of its surface particles, also when the nozzle emitted
+  // particles after the surface tension computed it (every step of a jet): those few come last.
+  for (int k = 1; k <= 4; ++k) {
+    H5::H5File h5((out / "frames" / fmt::format("frame_{:06d}.h5", k)).string(), H5F_ACC_RDONLY);
+    auto read = [&](const char* name, auto& values, const H5::PredType& type) {
+      const H5::DataSet ds = h5.openDataSet(name);
+      hsize_t dims[2] = {0, 0};
+      ds.getSpace().getSimpleExtentDims(dims);
+      values.resize(dims[0]);
+      ds.read(values.data(), type);
+    };
+    std::vector<std::uint8_t> surface;
+    std::vector<float> PL;
+    read("surface", surface, H5::PredType::NATIVE_UINT8);
+    read("laplace_pressure", PL, H5::PredType::NATIVE_FLOAT);
+    std::size_t flagged = 0, carrying = 0;
+    for (std::size_t i = 0; i < surface.size(); ++i) {
+      flagged += surface[i];
+      carrying += surface[i] && PL[i] != 0.0f;
+    }
+    EXPECT_GT(flagged, 50u) << k;
+    EXPECT_GT(static_cast<double>(carrying), 0.9 * static_cast<double>(flagged)) << "frame " << k;
+  }
 }
