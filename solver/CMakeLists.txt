@@ -10,7 +10,7 @@ add_library(jetsph_core STATIC
   solver.cpp time_step.cpp
   effects/registry.cpp effects/viscosity.cpp effects/transposed_viscous_stress.cpp effects/surface_tension.cpp effects/surface_velocity_filter.cpp
   kinds/kind.cpp kinds/registry.cpp kinds/tank.cpp kinds/channel.cpp kinds/drop.cpp kinds/column.cpp
-  kinds/collision.cpp kinds/series_analysis.cpp kinds/noise_floor.cpp kinds/jet/jet.cpp kinds/jet/nozzle_inflow.cpp kinds/jet/inflow_noise.cpp kinds/jet/ring_layout.cpp kinds/jet/pinch_off.cpp kinds/jet/column_profile.cpp statistics/sample_statistics.cpp
+  kinds/collision.cpp kinds/series_analysis.cpp kinds/noise_floor.cpp kinds/jet/jet.cpp kinds/jet/nozzle_inflow.cpp kinds/jet/inflow_noise.cpp kinds/jet/ring_layout.cpp kinds/jet/cross_section_mean.cpp kinds/jet/pinch_off.cpp kinds/jet/column_profile.cpp statistics/sample_statistics.cpp
   io/scene.cpp io/schema_document.cpp io/archive.cpp io/checkpoint.cpp io/resume.cpp io/frames.cpp io/output.cpp
   app/setup.cpp app/check.cpp app/progress.cpp app/failure.cpp app/metrics.cpp app/run.cpp app/signals.cpp)
 target_include_directories(jetsph_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -11,8 +11,33 @@
 
 namespace jetsph {
 
-SurfaceTension::SurfaceTension(double gamma, double capillary_factor, int plane_pairs, VelocityFilter velocity_filter)
-    : gamma_(gamma), capillary_factor_(capillary_factor), plane_pairs_(plane_pairs), velocity_filter_(velocity_filter) {}
+SurfaceTension::SurfaceTension(double gamma, double capillary_factor, int plane_pairs, VelocityFilter velocity_filter,
+                               bool liquid_normals)
+    : gamma_(gamma), capillary_factor_(capillary_factor), plane_pairs_(plane_pairs), velocity_filter_(velocity_filter),
+      liquid_normals_(liquid_normals) {}
+
+// The raw normal of the curvature: the surface detection's (surface.hpp: over fluid and wall
+// neighbours), or, with liquid_normals, for a surface particle with walls in its support the
+// weighted centre's over its liquid neighbours alone, n_i = -s_i / |s_i|, s_i = sum_j W_ij x_ji /
+// sum_j W_ij. A wall is solid, not liquid: counted as liquid it turns the normal of the surface that
+// leaves its edge towards the wall's face (at a nozzle's lip, downwards, along the tip's face), and
+// the azimuthal curvature there vanishes (measured, R = 5 d0 jet: P_L from -0.2 to 0.65 gamma/R
+// within 1.5 d0 below the exit against 1.0 further down; with the liquid's normals 0.6-0.8).
+const std::vector<Vec3>& SurfaceTension::raw_normals(const State& s, const Neighbours& nb) {
+  const auto& f = s.fluid;
+  const SupportPairs& P = nb.support();
+  if (!liquid_normals_ || s.walls.size() == 0) return f.n;
+  n_raw_.assign(f.n.begin(), f.n.end());
+#pragma omp parallel for schedule(static, kPairChunk)
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (!f.surface[i] || f.n[i].squaredNorm() == 0.0 || P.wall_begin(i) == P.wall_end(i)) continue;
+    Vec3 shift = Vec3::Zero();  // sum_j W_ij (x_j - x_i), liquid neighbours only
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) shift -= P.W(k) * P.x(k);
+    const double len = shift.norm();
+    if (len > 0) n_raw_[i] = -shift / len;
+  }
+  return n_raw_;
+}
 
 namespace {
 // Any unit vector orthogonal to n.
@@ -121,15 +146,16 @@ void SurfaceTension::prepare(State& s, const Neighbours& nb) {
   const double kappa_max = 2.0 / s.d0;
 
   // 1. Smoothed normals.
+  const std::vector<Vec3>& raw = raw_normals(s, nb);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     if (!f.surface[i] || f.n[i].squaredNorm() == 0.0) {
       n_smooth_[i] = Vec3::Zero();
       continue;
     }
-    Vec3 sum = s.kernel.W(0.0) * f.n[i];
+    Vec3 sum = s.kernel.W(0.0) * raw[i];
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k)
-      if (f.surface[P.j(k)]) sum += P.W(k) * f.n[P.j(k)];
+      if (f.surface[P.j(k)]) sum += P.W(k) * raw[P.j(k)];
     const double len = sum.norm();
     n_smooth_[i] = len > 0 ? Vec3(sum / len) : Vec3::Zero();
   }
@@ -291,6 +317,10 @@ std::vector<KeySpec> SurfaceTension::schema() {
           {"effects.surface_tension.plane_pairs", Type::Integer, Value{std::int64_t{2}}, in_range(1, kMaxPlanePairs),
            "pairs of orthogonal curvature planes per surface particle (1: the paper's two planes, along the principal "
            "directions)"},
+          {"effects.surface_tension.curvature_normals", Type::String, Value{std::string("liquid_and_walls")},
+           one_of({"liquid_and_walls", "liquid"}),
+           "the normals the curvature is taken from next to a wall: liquid_and_walls (the surface detection's, walls "
+           "counted as liquid) or liquid (the weighted centre of the liquid neighbours alone: a wall is not liquid)"},
           {"effects.surface_tension.velocity_filter", Type::Real, Value{0.3}, in_range(0.0, 1.0),
            "eps2 of the surface band's velocity filter towards its quadratic fit (0: off)"},
           {"effects.surface_tension.velocity_filter_linear", Type::Real, Value{0.06}, in_range(0.0, 1.0),
@@ -308,7 +338,8 @@ std::unique_ptr<Effect> SurfaceTension::make(const Scene& scene, const State&) {
   return std::make_unique<SurfaceTension>(scene.real("fluid.surface_tension"),
                                           scene.real("effects.surface_tension.capillary_factor"),
                                           static_cast<int>(scene.integer("effects.surface_tension.plane_pairs")),
-                                          VelocityFilter{eps2, eps1});
+                                          VelocityFilter{eps2, eps1},
+                                          scene.string("effects.surface_tension.curvature_normals") == "liquid");
 }
 
 TimeStepLimit SurfaceTension::time_step_limit(const State& s) const {

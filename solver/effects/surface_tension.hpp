@@ -1,6 +1,8 @@
 // Surface tension as the Laplace pressure (paper §2.3, eqs. 2-3), after Hongo et al. and Morris.
-//  1. Surface particles and raw normals come from the weighted-centre shift (surface.hpp).
-//     Normals are first smoothed over the neighbouring surface particles,
+//  1. Surface particles and raw normals come from the weighted-centre shift (surface.hpp); with
+//     effects.surface_tension.curvature_normals = "liquid" the raw normal next to a wall is the
+//     liquid's own (walls left out of the weighted centre: raw_normals()).
+//     Normals are then smoothed over the neighbouring surface particles,
 //       n_i <- normalise(sum_j W_ij n_j)  (j = i and surface neighbours),
 //     which METHOD-NOTES measured to bring the mean curvature from +20..45 % to within ~4..9 %.
 //  2. Two orthogonal planes through x_i contain n_i (tangents t1, t2 = n_i x t1). For plane k,
@@ -57,7 +59,8 @@ class SurfaceTension final : public Effect {
   // Bound of the area ratio J (a sphere of radius 1.2 d0 reaches it): finer features than that are
   // no longer a surface with a parallel surface d0/2 outside.
   static constexpr double kMaxAreaRatio = 2.0;
-  SurfaceTension(double gamma, double capillary_factor, int plane_pairs, VelocityFilter velocity_filter);
+  SurfaceTension(double gamma, double capillary_factor, int plane_pairs, VelocityFilter velocity_filter,
+                 bool liquid_normals = false);
   // [effects.surface_tension]: its keys, and the effect built from a scene (checks them together).
   static std::vector<KeySpec> schema();
   static std::unique_ptr<Effect> make(const Scene& scene, const State& s);
@@ -84,11 +87,14 @@ class SurfaceTension final : public Effect {
  private:
   std::pair<Vec3, Vec3> principal_tangents(const SupportPairs& P, std::size_t i) const;
   std::array<double, 2> plane_curvatures(const SupportPairs& P, std::size_t i, double h) const;
+  // The normals the curvature smooths: f.n, or n_raw_ with the liquid's own next to walls.
+  const std::vector<Vec3>& raw_normals(const State& s, const Neighbours& nb);
   double gamma_, capillary_factor_;
   int plane_pairs_;
   VelocityFilter velocity_filter_;
   std::vector<Vec3> v_unfiltered_;
-  std::vector<Vec3> n_smooth_;
+  bool liquid_normals_;
+  std::vector<Vec3> n_raw_, n_smooth_;
   std::vector<double> kappa_, area_ratio_, PL_, J_surface_, psi_, J_band_;
   std::vector<Vec3> a_capillary_;  // this step's capillary acceleration; then the filter's velocity change
   LiquidBodies bodies_;

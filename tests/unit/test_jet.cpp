@@ -24,6 +24,7 @@
 #include "solver/core/clusters.hpp"
 #include "solver/kinds/jet/nozzle_inflow.hpp"
 #include "solver/kinds/jet/pinch_off.hpp"
+#include "solver/kinds/jet/cross_section_mean.hpp"
 #include "solver/kinds/jet/ring_layout.hpp"
 #include "tests/unit/lattice.hpp"
 #include "solver/core/neighbours.hpp"
@@ -261,8 +262,8 @@ TEST(NozzleInflow, UniformProfileCarriesTheSameFluxAndTheReleasePlaneFreesTheLiq
     }
   const Pulsation p{0.38, 0.0, 0.05};
   NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, 0.1, columns, InflowProfile::uniform, release);
-  EXPECT_DOUBLE_EQ(inflow.axial_speed(0.0, 0.0), inflow.axial_speed(0.9 * R, 0.0));
-  EXPECT_NEAR(inflow.axial_speed(0.0, 0.0) * static_cast<double>(columns.size()) * d0 * d0,
+  EXPECT_DOUBLE_EQ(inflow.column_speed(0, 0.0), inflow.column_speed(columns.size() / 2, 0.0));
+  EXPECT_NEAR(inflow.column_speed(0, 0.0) * static_cast<double>(columns.size()) * d0 * d0,
               0.38 * std::numbers::pi * R * R, 1e-12);
   run_inflow(s, inflow);
   const double dt = 50e-6;
@@ -339,11 +340,34 @@ TEST(NozzleInflow, RingsInjectTheVolumeOfTheMeanVelocity) {
     NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, 0.1, rings.points, profile, 0.0, rings.areas);
     double flux = 0;
     for (std::size_t c = 0; c < rings.points.size(); ++c) {
-      flux += inflow.axial_speed(rings.points[c].norm(), 0.0) * rings.areas[c];
+      flux += inflow.column_speed(c, 0.0) * rings.areas[c];
       EXPECT_NEAR(inflow.spacing(c) * rings.areas[c], d0 * d0 * d0, 1e-24);
     }
     EXPECT_NEAR(flux / (0.38 * std::numbers::pi * R * R), 1.0, 1e-12);
     run_inflow(s, inflow);
     EXPECT_NEAR(inflow.injected_volume(s) / (p.integral(0, s.t) * std::numbers::pi * R * R), 1.0, 0.01);
   }
+}
+
+TEST(CrossSectionMean, PoiseuilleMeansOverCellsAndAnnuliMatchTheirClosedForms) {
+  // f = 2 (1 - r^2/R^2). Over a square cell of side d0 wholly inside the nozzle its mean is
+  // 2 (1 - (r_c^2 + d0^2/6) / R^2) (the cell's second moment d0^2/12 per axis); over the annulus
+  // r1 <= r < r2 it is 2 (1 - (r1^2 + r2^2) / (2 R^2)); the annuli of the ring layout times their
+  // means add up to the profile's integral over the disc, pi R^2 (ubar = 1). Tolerances: the midpoint
+  // rules' errors, on a cell 4 (d0 / R)^2 / (12 n^2) = 3.3e-6 (n = 64 per axis), on an annulus below 1e-5.
+  const double d0 = 1e-4, R = 5 * d0;
+  const auto f = [R](double r) { return profile_shape(InflowProfile::poiseuille, r, R); };
+  for (const Eigen::Vector2d c : {Eigen::Vector2d(0.5 * d0, 0.5 * d0), Eigen::Vector2d(2.5 * d0, 1.5 * d0),
+                                  Eigen::Vector2d(-3.5 * d0, 0.5 * d0)})
+    EXPECT_NEAR(cell_mean(f, c, d0, R), 2 * (1 - (c.squaredNorm() + d0 * d0 / 6) / (R * R)), 4e-6);
+  EXPECT_NEAR(annulus_mean(f, 2 * d0, 3 * d0), 2 * (1 - (4.0 + 9.0) / (2 * 25.0)), 1e-5);
+  const RingLayout rings = disc_rings(R, d0);
+  double flux = 0;
+  for (std::size_t c = 0; c < rings.points.size(); ++c)
+    flux += rings.areas[c] * annulus_mean(f, rings.bands[c].x(), rings.bands[c].y());
+  EXPECT_NEAR(flux / (std::numbers::pi * R * R), 1.0, 1e-5);
+  // A lattice column whose cell the wall cuts: (3.5, 3.5) d0 at R = 5 d0 has f = 0.04 at its centre;
+  // the part of its cell inside the nozzle (55 %) reaches in to r = 4.24 d0, where f = 0.56: its mean
+  // lies between, at 0.196 (the same mean on a 1024^2 grid).
+  EXPECT_NEAR(cell_mean(f, Eigen::Vector2d(3.5 * d0, 3.5 * d0), d0, R), 0.196, 0.002);
 }

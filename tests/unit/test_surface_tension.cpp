@@ -230,3 +230,50 @@ TEST(SurfaceVelocityFilter, SmoothFieldsPassAndParticleNoiseIsRemoved) {
   for (std::size_t i = 0; i < s.fluid.size(); ++i) after += s.fluid.v[i].squaredNorm();
   EXPECT_LT(std::sqrt(after / before), 1.0 - 0.5 * (blend.quadratic + blend.linear));
 }
+
+// A nozzle's lip: a lattice column of radius R = 6 d0 inside a wall tube (3 layers, z > 0) and free
+// below it (z < 0). Just below the lip (0 > z > -2 d0) the surface is the same cylinder as further
+// down, so the azimuthal curvature 1/R is there too. Reference: the same column's P_L 4-7 d0 below the
+// exit, away from the lip and from the column's lower end; the lip band must read it within 35 %
+// with the liquid's own normals (curvature_normals = "liquid"). With the walls counted as liquid in
+// the normal (the default) it turns towards the tip's face there: measured 0.55 against 1.19 (both printed).
+TEST(SurfaceTension, TheLipOfANozzleKeepsTheAzimuthalCurvature) {
+  const double gamma = 0.0728, R = 6.0;
+  State s = test::empty_state();
+  for (int i = -10; i < 10; ++i)
+    for (int j = -10; j < 10; ++j)
+      for (int k = -10; k < 10; ++k) {
+        const Vec3 x(i + 0.5, j + 0.5, k + 0.5);
+        const double r = std::hypot(x.x(), x.y());
+        if (r < R) s.fluid.add(s.d0 * x, Vec3::Zero(), s.next_id++);
+        else if (r < R + 3 && x.z() > 0) s.walls.add(s.d0 * x);
+      }
+  double band[2][2] = {{0, 0}, {0, 0}};  // [liquid normals?][lip, far]: mean P_L / (gamma / R)
+  for (const bool liquid : {false, true}) {
+    State t = s;
+    Neighbours nb(t, kSkinRatio * t.d0);
+    nb.build(t);
+    detect_surface(t, nb);
+    compute_density(t, nb);
+    SurfaceTension st(gamma, 0.5, 2, VelocityFilter{}, liquid);
+    st.prepare(t, nb);
+    double sum[2] = {0, 0};
+    int count[2] = {0, 0};
+    for (std::size_t i = 0; i < t.fluid.size(); ++i) {
+      const double z = t.fluid.x[i].z() / t.d0, P = st.laplace_pressure()[i];
+      if (!t.fluid.surface[i] || std::hypot(t.fluid.x[i].x(), t.fluid.x[i].y()) < (R - 1.5) * t.d0) continue;
+      const int b = z < 0 && z > -2 ? 0 : (z < -4 && z > -7 ? 1 : -1);
+      if (b < 0) continue;
+      sum[b] += P;
+      ++count[b];
+    }
+    for (int b : {0, 1}) {
+      ASSERT_GT(count[b], 20) << b;
+      band[liquid][b] = sum[b] / count[b] / (gamma / (R * t.d0));
+    }
+    std::printf("lip of a R = 6 d0 nozzle, %s normals: P_L / (gamma/R) %.2f just below the lip, %.2f 4-7 d0 below\n",
+                liquid ? "liquid" : "liquid-and-wall", band[liquid][0], band[liquid][1]);
+  }
+  EXPECT_NEAR(band[1][1], 1.0, 0.2) << "the column's own P_L (the cylinder test's tolerance)";
+  EXPECT_NEAR(band[1][0] / band[1][1], 1.0, 0.35);
+}

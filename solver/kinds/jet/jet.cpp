@@ -1,10 +1,12 @@
 #include "solver/kinds/jet/jet.hpp"
 
 #include <cmath>
+#include <map>
 #include <fmt/format.h>
 #include <numbers>
 
 #include "solver/kinds/column.hpp"
+#include "solver/kinds/jet/cross_section_mean.hpp"
 #include "solver/kinds/jet/ring_layout.hpp"
 #include "solver/kinds/series_analysis.hpp"
 #include "solver/statistics/sample_statistics.hpp"
@@ -24,6 +26,10 @@ std::vector<KeySpec> Jet::schema() {
           {"jet.inflow_profile", Type::String, Value{std::string("poiseuille")}, one_of({"poiseuille", "uniform"}),
            "the driven liquid's velocity across the nozzle: poiseuille 2 ubar (1 - r^2/R^2) (the paper) or uniform "
            "ubar (plug inflow)"},
+          {"jet.inflow_sampling", Type::String, Value{std::string("centre")}, one_of({"centre", "cell"}),
+           "how each column of the nozzle samples the profile: centre (its value at the column's centre, the paper's "
+           "lattice) or cell (its mean over the cross-section the column stands for, so that each column carries its "
+           "own flux: cross_section_mean.hpp)"},
           {"jet.inflow_layout", Type::String, Value{std::string("lattice")}, one_of({"lattice", "rings"}),
            "the nozzle's cross-section, its liquid and its wall: lattice (the square lattice clipped to the circle, "
            "the paper's) or rings (concentric rings about one particle diameter apart: axisymmetric, ring_layout.hpp)"},
@@ -63,6 +69,7 @@ void Jet::build(const Scene& scene, State& s) {
                                                       "injects, it cannot draw the liquid back", pulsation_.mean));
   if (domain_ < 4 * d0) scene.fail("jet.domain_length", "must be at least 4 particle diameters");
   inflow_profile_ = scene.string("jet.inflow_profile") == "uniform" ? InflowProfile::uniform : InflowProfile::poiseuille;
+  cell_sampling_ = scene.string("jet.inflow_sampling") == "cell";
   release_z_ = scene.real("jet.release_depth");
   if (release_z_ > length_ - 2 * d0)
     scene.fail("jet.release_depth", fmt::format("must leave at least two particle layers of driven liquid in the "
@@ -82,10 +89,13 @@ void Jet::build_rings(State& s, long nz) {
   RingLayout disc = disc_rings(R_, d0);
   columns_ = disc.points;
   areas_ = disc.areas;
+  shapes_.clear();
+  if (cell_sampling_)
+    for (const auto& band : disc.bands) shapes_.push_back(annulus_mean(profile(), band.x(), band.y()));
   NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_, inflow_profile_, release_z_,
-                     areas_);
+                     areas_, shapes_);
   for (std::size_t c = 0; c < columns_.size(); ++c) {
-    const double u = shape.axial_speed(columns_[c].norm(), 0.0);
+    const double u = shape.column_speed(c, 0.0);
     for (double z = inlet_z_; z > 0; z -= shape.spacing(c)) {
       s.fluid.add(Vec3(columns_[c].x(), columns_[c].y(), z), Vec3(0, 0, -u), s.next_id++);
       s.fluid.driven.back() = 1;
@@ -109,14 +119,21 @@ void Jet::build_lattice(State& s, long nz) {
       const Eigen::Vector2d c(cell_centre(i, d0), cell_centre(j, d0));
       if (c.norm() < R_) columns_.push_back(c);
     }
-  NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_, inflow_profile_, release_z_);
+  shapes_.clear();
+  if (cell_sampling_)
+    for (const auto& c : columns_) shapes_.push_back(cell_mean(profile(), c, d0, R_));
+  NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_, inflow_profile_, release_z_,
+                     {}, shapes_);
+  std::map<std::pair<long, long>, std::size_t> column_of;  // (i, j) -> column
+  for (std::size_t c = 0; c < columns_.size(); ++c)
+    column_of[{std::lround(columns_[c].x() / d0 - 0.5), std::lround(columns_[c].y() / d0 - 0.5)}] = c;
   for (long k = 0; k < nz; ++k)
     for (long j = -reach; j < reach; ++j)
       for (long i = -reach; i < reach; ++i) {
         const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
         const double r = std::hypot(x.x(), x.y());
         if (r < R_) {
-          s.fluid.add(x, Vec3(0, 0, -shape.axial_speed(r, 0.0)), s.next_id++);
+          s.fluid.add(x, Vec3(0, 0, -shape.column_speed(column_of.at({i, j}), 0.0)), s.next_id++);
           s.fluid.driven.back() = 1;
         } else if (r < wall_outer) {
           s.walls.add(x);
@@ -127,7 +144,7 @@ void Jet::build_lattice(State& s, long nz) {
 std::vector<std::unique_ptr<Effect>> Jet::own_effects(const Scene&, const State& s) {
   std::vector<std::unique_ptr<Effect>> out;
   out.push_back(std::make_unique<NozzleInflow>(R_, s.d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_,
-                                               inflow_profile_, release_z_, areas_));
+                                               inflow_profile_, release_z_, areas_, shapes_));
   return out;
 }
 

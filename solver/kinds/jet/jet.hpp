@@ -24,6 +24,7 @@
 //   the column's shape along the jet after the start-up (column_profile.hpp): axis_deviation_rms,
 //   column_growth_rate_spatial, disturbance_at_exit, column_profile.
 #pragma once
+#include <functional>
 #include "solver/kinds/kind.hpp"
 #include "solver/kinds/jet/nozzle_inflow.hpp"
 #include "solver/kinds/jet/column_profile.hpp"
@@ -59,6 +60,11 @@ class Jet final : public Kind {
   Pulsation pulsation_;
   std::vector<Eigen::Vector2d> columns_;
   std::vector<double> areas_;  // of each column; empty on the lattice (d0^2 each)
+  bool cell_sampling_ = false;  // jet.inflow_sampling = "cell"
+  std::vector<double> shapes_;  // the profile's mean over each column's cross-section; empty: "centre"
+  std::function<double(double)> profile() const {
+    return [p = inflow_profile_, R = R_](double r) { return profile_shape(p, r, R); };
+  }
   PinchOffObserver observer_{0.0};
   ColumnProfile profile_;
   std::vector<double> t_, H_;

@@ -18,36 +18,47 @@ double Pulsation::integral(double t0, double t1) const {
   return mean * (t1 - t0 + noise.integral(t0, t1)) + amplitude / w * (std::cos(w * t0) - std::cos(w * t1));
 }
 
+double profile_shape(InflowProfile profile, double r, double R) {
+  if (r >= R) return 0.0;
+  return profile == InflowProfile::uniform ? 1.0 : 2 * (1 - r * r / (R * R));
+}
+
+namespace {
+// A column's key: its (x, y) in units of d0 / 4096, rounded (driven particles keep their column's x, y).
+std::pair<std::int64_t, std::int64_t> column_key(double x, double y, double d0) {
+  return {std::llround(x / d0 * 4096), std::llround(y / d0 * 4096)};
+}
+}  // namespace
+
 NozzleInflow::NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,
                            double drop_removal_distance, std::vector<Eigen::Vector2d> columns,
-                           InflowProfile profile, double release_z, std::vector<double> areas)
+                           InflowProfile profile, double release_z, std::vector<double> areas,
+                           std::vector<double> shapes)
     : R_(radius), d0_(d0), inlet_z_(inlet_z), domain_length_(domain_length),
       drop_removal_distance_(drop_removal_distance), profile_(profile), release_z_(release_z),
-      pulsation_(pulsation), columns_(std::move(columns)) {
-  if (areas.empty()) {  // the lattice: d0^2 each
-    double sum = 0;
-    for (const auto& c : columns_) sum += profile_shape(c.norm());
-    scale_ = std::numbers::pi * R_ * R_ / (d0_ * d0_ * sum);
-    spacing_.assign(columns_.size(), d0_);
-  } else {
-    double sum = 0;
-    for (std::size_t c = 0; c < columns_.size(); ++c) {
-      sum += areas[c] * profile_shape(columns_[c].norm());
-      spacing_.push_back(d0_ * d0_ * d0_ / areas[c]);
-    }
-    scale_ = std::numbers::pi * R_ * R_ / sum;
+      pulsation_(pulsation), columns_(std::move(columns)), shape_(std::move(shapes)) {
+  if (shape_.empty())
+    for (const auto& c : columns_) shape_.push_back(profile_shape(profile_, c.norm(), R_));
+  const bool lattice = areas.empty();  // d0^2 each, d0 apart
+  if (lattice) areas.assign(columns_.size(), d0_ * d0_);
+  double sum = 0;
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    sum += areas[c] * shape_[c];
+    spacing_.push_back(lattice ? d0_ : d0_ * d0_ * d0_ / areas[c]);
+    column_index_[column_key(columns_[c].x(), columns_[c].y(), d0_)] = c;
   }
+  scale_ = std::numbers::pi * R_ * R_ / sum;
   top_z_.assign(columns_.size(), inlet_z_);
 }
 
-double NozzleInflow::profile_shape(double r) const {
-  if (profile_ == InflowProfile::uniform) return r < R_ ? 1.0 : 0.0;
-  return 2 * std::max(0.0, 1 - r * r / (R_ * R_));
+double NozzleInflow::column_speed(std::size_t column, double t) const {
+  return scale_ * pulsation_.at(t) * shape_[column];
 }
 
-double NozzleInflow::axial_speed(double r, double t) const { return speed(r, pulsation_.at(t)); }
-
-double NozzleInflow::speed(double r, double ubar) const { return scale_ * ubar * profile_shape(r); }
+double NozzleInflow::driven_shape(const Vec3& x) const {
+  const auto it = column_index_.find(column_key(x.x(), x.y(), d0_));
+  return it != column_index_.end() ? shape_[it->second] : profile_shape(profile_, std::hypot(x.x(), x.y()), R_);
+}
 
 void NozzleInflow::emit(State& s) {
   auto& f = s.fluid;
@@ -56,7 +67,7 @@ void NozzleInflow::emit(State& s) {
   const double dt = s.dt, t_new = s.t + s.dt;
   if (dt > 0) {  // ubar once per step: with the noise it is a sum of 32 modes
     const double ubar = pulsation_.at(t_last_);
-    for (std::size_t c = 0; c < columns_.size(); ++c) top_z_[c] -= dt * speed(columns_[c].norm(), ubar);
+    for (std::size_t c = 0; c < columns_.size(); ++c) top_z_[c] -= dt * scale_ * ubar * shape_[c];
     expected_volume_ += dt * ubar * std::numbers::pi * R_ * R_;
     t_last_ = t_new;
   }
@@ -78,7 +89,7 @@ void NozzleInflow::emit(State& s) {
   const double ubar_new = pulsation_.at(t_new);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < f.size(); ++i)
-    if (f.driven[i]) f.v[i] = Vec3(0, 0, -speed(std::hypot(f.x[i].x(), f.x[i].y()), ubar_new));
+    if (f.driven[i]) f.v[i] = Vec3(0, 0, -scale_ * ubar_new * driven_shape(f.x[i]));
 }
 
 // Removes, each as a whole: a detached piece (a connected set without driven particles) that has

@@ -5,8 +5,10 @@
 // or, with jet.inflow_profile = "uniform" (the plug inflow of many VOF jet studies), u = ubar(t),
 // prescribed: these particles are `driven` (state.hpp). The cross-section is a set of columns, each
 // standing for the area A_c: the lattice columns inside r < R (A_c = d0^2) or the rings of
-// ring_layout.hpp. Their speeds are scaled by s = pi R^2 / sum_c A_c f(r_c), f the profile
-// (2 (1 - r^2/R^2) or 1), so that the discrete flux sum_c u_c A_c is exactly ubar pi R^2. A column's
+// ring_layout.hpp. Column c moves at u_c = s ubar f_c, f_c the profile f (2 (1 - r^2/R^2) or 1) as
+// the kind samples it: its mean over the column's cross-section (jet.inflow_sampling = "cell",
+// cross_section_mean.hpp) or its value at the column's centre ("centre"); s = pi R^2 / sum_c A_c f_c,
+// so that the discrete flux sum_c u_c A_c is exactly ubar pi R^2. A column's
 // particles are dz_c = d0^3 / A_c apart (each carries the volume d0^3); it spawns a particle dz_c above
 // its top particle whenever that has moved dz_c / 2 below the inlet layer, so the injected volume
 // follows integral ubar pi R^2 dt to within half a particle per column. A
@@ -21,12 +23,15 @@
 // particles past domain_length. (Cutting drops by the plane left one-particle sheets and half
 // drops whose homogenisation stalled: measured as exit 3 at the domain end.)
 #pragma once
+#include <map>
 #include "solver/effects/effect.hpp"
 #include "solver/kinds/jet/inflow_noise.hpp"
 
 namespace jetsph {
 
 enum class InflowProfile { poiseuille, uniform };
+
+double profile_shape(InflowProfile profile, double r, double R);  // f(r): 2 (1 - r^2/R^2) or 1 inside r < R
 
 struct Pulsation {
   double mean = 0, amplitude = 0, period = 1;
@@ -38,11 +43,11 @@ struct Pulsation {
 class NozzleInflow final : public Effect {
  public:
   // columns: (x, y) of the cross-section; areas: the area each stands for (empty: d0^2 each, the
-  // lattice); inlet_z: the centre of the top layer.
+  // lattice); shapes: f_c of each column (empty: f at its centre); inlet_z: the centre of the top layer.
   NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,
                double drop_removal_distance, std::vector<Eigen::Vector2d> columns,
                InflowProfile profile = InflowProfile::poiseuille, double release_z = 0.0,
-               std::vector<double> areas = {});
+               std::vector<double> areas = {}, std::vector<double> shapes = {});
   std::string name() const override { return "nozzle_inflow"; }
   unsigned stages() const override { return kEmit | kRemove; }
   void emit(State& s) override;
@@ -50,7 +55,7 @@ class NozzleInflow final : public Effect {
   void save(Archive& ar, const std::string& prefix) const override;
   void load(const Archive& ar, const std::string& prefix) override;
 
-  double axial_speed(double r, double t) const;  // u(r, t) with the flux scale, > 0 downwards
+  double column_speed(std::size_t column, double t) const;  // u_c(t), > 0 downwards
   double injected_volume(const State& s) const { return static_cast<double>(emitted_) * s.m / s.rho0; }
   double expected_volume() const { return expected_volume_; }  // integral ubar pi R^2 dt
   double removed_volume(const State& s) const { return static_cast<double>(removed_) * s.m / s.rho0; }
@@ -60,8 +65,8 @@ class NozzleInflow final : public Effect {
   std::int64_t removed() const { return removed_; }  // particles removed past domain_length
 
  private:
-  double profile_shape(double r) const;  // f(r): 2 (1 - r^2/R^2) or 1
-  double speed(double r, double ubar) const;  // u at r for the mean velocity ubar
+  // f_c of the column a driven particle at x moves in (they keep its x, y exactly; f(r) otherwise).
+  double driven_shape(const Vec3& x) const;
   double R_, d0_, inlet_z_, domain_length_, drop_removal_distance_, scale_ = 1;
   InflowProfile profile_;
   double release_z_;
@@ -69,6 +74,8 @@ class NozzleInflow final : public Effect {
   Pulsation pulsation_;
   std::vector<Eigen::Vector2d> columns_;
   std::vector<double> spacing_;  // dz_c = d0^3 / A_c (d0 on the lattice)
+  std::vector<double> shape_;    // f_c
+  std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> column_index_;  // driven_shape()'s lookup
   std::vector<double> top_z_;  // z of each column's top particle
   double t_last_ = 0;          // time up to which the columns have been advanced
   std::int64_t emitted_ = 0, removed_ = 0;

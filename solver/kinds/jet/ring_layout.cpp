@@ -31,6 +31,8 @@ RingLayout disc_rings(double R, double d0) {
     add_ring(r, n, k % 2 ? 0.5 : 0.0, out.points);
     out.areas.insert(out.areas.end(), static_cast<std::size_t>(n),
                      2 * std::numbers::pi * middle * a / static_cast<double>(n));  // its share of the annulus
+    out.bands.insert(out.bands.end(), static_cast<std::size_t>(n),
+                     Eigen::Vector2d(static_cast<double>(k) * a, static_cast<double>(k + 1) * a));
   }
   return out;
 }

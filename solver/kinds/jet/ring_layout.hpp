@@ -19,6 +19,7 @@ namespace jetsph {
 struct RingLayout {
   std::vector<Eigen::Vector2d> points;  // (x, y) of each column
   std::vector<double> areas;            // the cross-section each column stands for [m^2]
+  std::vector<Eigen::Vector2d> bands;   // the annulus (r_in, r_out) that cross-section lies in [m]
 };
 
 RingLayout disc_rings(double R, double d0);
