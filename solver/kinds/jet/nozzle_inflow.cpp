@@ -36,18 +36,24 @@ NozzleInflow::NozzleInflow(double radius, double d0, Pulsation pulsation, double
                            std::vector<double> shapes)
     : R_(radius), d0_(d0), inlet_z_(inlet_z), domain_length_(domain_length),
       drop_removal_distance_(drop_removal_distance), profile_(profile), release_z_(release_z),
-      pulsation_(pulsation), columns_(std::move(columns)), shape_(std::move(shapes)) {
-  if (shape_.empty())
+      pulsation_(pulsation), columns_(std::move(columns)), shape_(std::move(shapes)), sampled_(!shape_.empty()) {
+  if (!sampled_)
     for (const auto& c : columns_) shape_.push_back(profile_shape(profile_, c.norm(), R_));
-  const bool lattice = areas.empty();  // d0^2 each, d0 apart
-  if (lattice) areas.assign(columns_.size(), d0_ * d0_);
-  double sum = 0;
-  for (std::size_t c = 0; c < columns_.size(); ++c) {
-    sum += areas[c] * shape_[c];
-    spacing_.push_back(lattice ? d0_ : d0_ * d0_ * d0_ / areas[c]);
-    column_index_[column_key(columns_[c].x(), columns_[c].y(), d0_)] = c;
+  if (areas.empty()) {  // the lattice: d0^2 each, d0 apart
+    double sum = 0;
+    for (const double f : shape_) sum += f;
+    scale_ = std::numbers::pi * R_ * R_ / (d0_ * d0_ * sum);
+    spacing_.assign(columns_.size(), d0_);
+  } else {
+    double sum = 0;
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      sum += areas[c] * shape_[c];
+      spacing_.push_back(d0_ * d0_ * d0_ / areas[c]);
+    }
+    scale_ = std::numbers::pi * R_ * R_ / sum;
   }
-  scale_ = std::numbers::pi * R_ * R_ / sum;
+  if (sampled_)
+    for (std::size_t c = 0; c < columns_.size(); ++c) column_index_[column_key(columns_[c].x(), columns_[c].y(), d0_)] = c;
   top_z_.assign(columns_.size(), inlet_z_);
 }
 
@@ -56,6 +62,7 @@ double NozzleInflow::column_speed(std::size_t column, double t) const {
 }
 
 double NozzleInflow::driven_shape(const Vec3& x) const {
+  if (!sampled_) return profile_shape(profile_, std::hypot(x.x(), x.y()), R_);
   const auto it = column_index_.find(column_key(x.x(), x.y(), d0_));
   return it != column_index_.end() ? shape_[it->second] : profile_shape(profile_, std::hypot(x.x(), x.y()), R_);
 }

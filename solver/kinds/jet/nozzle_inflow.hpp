@@ -65,7 +65,8 @@ class NozzleInflow final : public Effect {
   std::int64_t removed() const { return removed_; }  // particles removed past domain_length
 
  private:
-  // f_c of the column a driven particle at x moves in (they keep its x, y exactly; f(r) otherwise).
+  // f_c of the column a driven particle at x moves in (they keep its x, y exactly); f(r) at x when
+  // the columns sample f at their centres, or x is on none.
   double driven_shape(const Vec3& x) const;
   double R_, d0_, inlet_z_, domain_length_, drop_removal_distance_, scale_ = 1;
   InflowProfile profile_;
@@ -75,6 +76,7 @@ class NozzleInflow final : public Effect {
   std::vector<Eigen::Vector2d> columns_;
   std::vector<double> spacing_;  // dz_c = d0^3 / A_c (d0 on the lattice)
   std::vector<double> shape_;    // f_c
+  bool sampled_;                 // f_c given (jet.inflow_sampling = "cell"); else f at the centres
   std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> column_index_;  // driven_shape()'s lookup
   std::vector<double> top_z_;  // z of each column's top particle
   double t_last_ = 0;          // time up to which the columns have been advanced
