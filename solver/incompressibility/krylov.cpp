@@ -125,4 +125,114 @@ KrylovResult Krylov::bicgstab(const LinearOperator& A, const std::vector<double>
   return out;
 }
 
+// Right-preconditioned GMRES(m) with modified Gram-Schmidt and Givens rotations (Saad 2003, alg.
+// 6.10 and 9.5): A M^-1 u = r0, x = x0 + M^-1 V y. After every product the residual
+// r = V (beta e1 - H y) is formed from the basis (no product) and its max norm tested.
+KrylovResult Krylov::gmres(const LinearOperator& A, const std::vector<double>& diag, std::vector<double>& x,
+                           std::vector<double>& r, double target, int max_iterations) {
+  KrylovResult out;
+  out.residual = max_abs(r);
+  while (out.residual > target && out.products < max_iterations) {
+    const int before = out.products;
+    if (gmres_cycle(A, diag, x, r, target, std::min(kRestart, max_iterations - out.products), out)) break;
+    if (out.products == before) break;  // breakdown: the iterate so far stands
+  }
+  out.converged = out.residual <= target;
+  return out;
+}
+
+bool Krylov::gmres_cycle(const LinearOperator& A, const std::vector<double>& diag, std::vector<double>& x,
+                         std::vector<double>& r, double target, int products, KrylovResult& out) {
+  const std::size_t n = x.size();
+  z_.resize(n);
+  const double beta = std::sqrt(block_dot(r, r));
+  if (!(beta > 0)) return true;
+  if (basis_.size() < 1) basis_.emplace_back();
+  basis_[0].resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) basis_[0][i] = r[i] / beta;
+  const int m = products;
+  std::vector<double> H(static_cast<std::size_t>((m + 1) * m), 0.0), cs(m), sn(m), g(m + 1, 0.0), y(m), c(m + 1);
+  auto h = [&](int row, int col) -> double& { return H[static_cast<std::size_t>(col * (m + 1) + row)]; };
+  g[0] = beta;
+  int k = 0;
+  bool converged = false;
+  // y from the rotated H (upper triangular, k columns), then c = beta e1 - H y over the k + 1 vectors
+  auto solve_small = [&](int cols) {
+    for (int row = cols - 1; row >= 0; --row) {
+      double sum = g[row];
+      for (int col = row + 1; col < cols; ++col) sum -= h(row, col) * y[col];
+      y[row] = sum / h(row, row);
+    }
+  };
+  while (k < m) {
+    const std::vector<double>& v = basis_[k];
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) z_[i] = v[i] / diag[i];
+    if (basis_.size() < static_cast<std::size_t>(k + 2)) basis_.emplace_back();
+    std::vector<double>& w = basis_[k + 1];
+    w.resize(n);
+    A(z_, w);
+    ++out.products;
+    ++out.iterations;
+    for (int j = 0; j <= k; ++j) {
+      const double hj = block_dot(w, basis_[j]);
+      h(j, k) = hj;
+      const std::vector<double>& vj = basis_[j];
+#pragma omp parallel for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) w[i] -= hj * vj[i];
+    }
+    const double hk = std::sqrt(block_dot(w, w));
+    h(k + 1, k) = hk;
+    if (hk > 0) {
+#pragma omp parallel for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) w[i] /= hk;
+    }
+    for (int j = 0; j < k; ++j) {  // the earlier rotations on the new column
+      const double a = h(j, k), b = h(j + 1, k);
+      h(j, k) = cs[j] * a + sn[j] * b;
+      h(j + 1, k) = -sn[j] * a + cs[j] * b;
+    }
+    const double a = h(k, k), b = h(k + 1, k), rho = std::hypot(a, b);
+    if (!(rho > 0)) break;
+    cs[k] = a / rho, sn[k] = b / rho;
+    h(k, k) = rho, h(k + 1, k) = 0;
+    g[k + 1] = -sn[k] * g[k];
+    g[k] = cs[k] * g[k];
+    ++k;
+    // The residual r0 - A M^-1 V_k y = V_{k+1} Q^T (0, ..., 0, g_k): in the rotated frame only its
+    // last entry remains; unrotated, c_j = g_k times the rotations' products.
+    c.assign(static_cast<std::size_t>(k + 1), 0.0);
+    c[k] = g[k];
+    for (int j = k - 1; j >= 0; --j) {
+      c[j] = -sn[j] * c[j + 1];
+      c[j + 1] = cs[j] * c[j + 1];
+    }
+    double worst = 0;
+#pragma omp parallel for schedule(static) reduction(max : worst)
+    for (std::size_t i = 0; i < n; ++i) {
+      double ri = 0;
+      for (int j = 0; j <= k; ++j) ri += c[j] * basis_[j][i];
+      worst = std::max(worst, std::abs(ri));
+    }
+    out.residual = worst;
+    if (worst <= target || hk == 0) {
+      converged = worst <= target;
+      break;
+    }
+  }
+  if (k == 0) return converged;
+  solve_small(k);
+  // x += M^-1 V_k y, r = V_{k+1} c (c as last formed)
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    double u = 0, ri = 0;
+    for (int j = 0; j < k; ++j) u += y[j] * basis_[j][i];
+    for (int j = 0; j <= k; ++j) ri += c[j] * basis_[j][i];
+    x[i] += u / diag[i];
+    r[i] = ri;
+  }
+  return converged;
+}
+
 }  // namespace jetsph

@@ -3,7 +3,10 @@
 // rows are per-particle errors: a density, a divergence, and the largest one is what is bounded).
 //   conjugate_gradients: symmetric positive definite A (Hestenes & Stiefel 1952; the position
 //     method's (J J^T) systems);
-//   bicgstab: general A (van der Vorst 1992; the pressure method's projection, not symmetric).
+//   bicgstab: general A (van der Vorst 1992), two products per iteration;
+//   gmres: general A (Saad & Schultz 1986), restarted, one product per iteration: its residual is the
+//     smallest in the 2-norm over the Krylov space the products span, so it reaches a tolerance in
+//     no more products than BiCGSTAB over the same space (the pressure method's projection).
 // Why not Eigen's solvers: their stopping rule is a relative 2-norm, and their reductions run in a
 // single thread; here every dot product is summed over 64 fixed blocks, so the iterates are the same
 // bits for any thread count, and the vector updates run in parallel.
@@ -34,10 +37,18 @@ class Krylov {
                                    std::vector<double>& r, double target, int max_products);
   KrylovResult bicgstab(const LinearOperator& A, const std::vector<double>& diag, std::vector<double>& x,
                         std::vector<double>& r, double target, int max_iterations);
+  // max_iterations counts products; the basis restarts every kRestart products.
+  KrylovResult gmres(const LinearOperator& A, const std::vector<double>& diag, std::vector<double>& x,
+                     std::vector<double>& r, double target, int max_iterations);
+  static constexpr int kRestart = 30;
 
  private:
   void size(std::size_t n);
+  // One restart cycle of gmres: at most `products` products from (x, r); true if max |r| <= target.
+  bool gmres_cycle(const LinearOperator& A, const std::vector<double>& diag, std::vector<double>& x,
+                   std::vector<double>& r, double target, int products, KrylovResult& out);
   std::vector<double> z_, p_, q_, rhat_, v_, s_, t_, y_;
+  std::vector<std::vector<double>> basis_;  // gmres: the orthonormal Arnoldi vectors
 };
 
 }  // namespace jetsph

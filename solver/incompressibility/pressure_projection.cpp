@@ -17,7 +17,10 @@ std::vector<KeySpec> PressureProjection::schema() {
   return {{"incompressibility.divergence_tolerance", Type::Real, Value{1e-4}, in_range(0.0, 0.1, true),
            "largest |dt_flow div v| the pressure solve leaves: a relative volume change per step of the flow's own limits, whatever max_dt or the output times cut the step to"},
           {"incompressibility.max_solver_iterations", Type::Integer, Value{std::int64_t{500}}, in_range(1, 100000),
-           "BiCGSTAB iterations per step before the step counts as unconverged"},
+           "Krylov iterations per step before the step counts as unconverged (GMRES: products; BiCGSTAB: two products each)"},
+          {"incompressibility.solver", Type::String, Value{std::string("gmres")}, one_of({"gmres", "bicgstab"}),
+           "the pressure solve's Krylov method, Jacobi-preconditioned: gmres (restarted every 30 products, the fewest "
+           "products to a tolerance) or bicgstab (two products per iteration, less memory)"},
           {"incompressibility.stabilisation", Type::Real, Value{1.0}, in_range(0.0, 100.0, true),
            "alpha of the stabiliser that holds the pressure's particle-scale modes (Rhie & Chow)"},
           {"incompressibility.surface_pressure_passes", Type::Integer, Value{std::int64_t{6}}, in_range(0, 16),
@@ -54,6 +57,7 @@ std::unique_ptr<PressureMethod> PressureProjection::make(const Scene& scene, con
   Settings c;
   c.divergence_tolerance = scene.real("incompressibility.divergence_tolerance");
   c.max_solver_iterations = static_cast<int>(scene.integer("incompressibility.max_solver_iterations"));
+  c.gmres = scene.string("incompressibility.solver") == "gmres";
   c.stabilisation = scene.real("incompressibility.stabilisation");
   c.surface_pressure_passes = static_cast<int>(scene.integer("incompressibility.surface_pressure_passes"));
   c.surface_pressure_twiced = scene.string("incompressibility.surface_pressure_filter") == "twiced";
@@ -109,6 +113,7 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   const std::size_t n = f.size();
   const double c = dt / s.rho0;
   ops_.prepare(s, nb, dt, settings_.stabilisation);
+  const bool first = p_.empty();
   p_.resize(n, 0.0);  // particles emitted since the last solve start from 0
   if (settings_.surface_viscous_stress) {
     add_surface_viscous_stress(s, nb, ops_.correction(), surface_pressure, viscous_given_);
@@ -116,6 +121,7 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   }
   surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes,
                             settings_.surface_pressure_twiced, boundary_, boundary_work_);
+  if (first) start_from_surface_mean(f, ops_.rows(), boundary_, p_);
   psi_.resize(n);
   x_.resize(n);
 #pragma omp parallel for schedule(static)
@@ -134,7 +140,9 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   const LinearOperator A = [&](const std::vector<double>& x, std::vector<double>& y) { ops_.apply(s, nb, x, y); };
   // |dt D v| <= tol dt / dt_flow: the same divergence rate, so the same velocity error, at any step
   const double tolerance = settings_.divergence_tolerance * std::min(1.0, dt / s.dt_flow);
-  const KrylovResult k = krylov_.bicgstab(A, ops_.diagonal(), x_, r_, tolerance, settings_.max_solver_iterations);
+  const KrylovResult k = settings_.gmres
+                             ? krylov_.gmres(A, ops_.diagonal(), x_, r_, tolerance, settings_.max_solver_iterations)
+                             : krylov_.bicgstab(A, ops_.diagonal(), x_, r_, tolerance, settings_.max_solver_iterations);
   report_.iterations = k.iterations;
   report_.products = k.products;
   report_.max_divergence = k.residual;
@@ -144,6 +152,20 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
     psi_[i] = ops_.row(i) ? x_[i] : c * boundary_[i];
     p_[i] = psi_[i] / c;
   }
+}
+
+// The first solve has no last pressure to start from: the rows start from the mean of the surface's
+// boundary values (a drop's or a column's Laplace pressure; 0 in a tank, as before). A start only:
+// the solve converges to the same tolerance (the collision's first solve 17 -> 3 products, measured).
+void PressureProjection::start_from_surface_mean(const FluidParticles& f, const std::vector<std::uint8_t>& rows,
+                                                 const std::vector<double>& boundary, std::vector<double>& p) {
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f.surface[i] && !f.driven[i]) sum += boundary[i], ++count;
+  const double mean = count > 0 ? sum / static_cast<double>(count) : 0.0;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (rows[i]) p[i] = mean;
 }
 
 void PressureProjection::correct(State& s, Neighbours& nb, double dt) {

@@ -7,7 +7,7 @@
 //                    the Laplace pressure, paper eq. 3, plus the viscous normal stress 2 mu n.(grad v*).n,
 //                    surface_viscous_stress.hpp; twiced; Fuerstenau et al. 2020, Nair & Poeschel 2018),
 //                    walls and driven particles by extrapolation (pressure_operators.hpp);
-//                    BiCGSTAB warm-started from the last step's pressure, to max |dt_flow D v| <=
+//                    GMRES (or BiCGSTAB) warm-started from the last step's pressure, to max |dt_flow D v| <=
 //                    divergence_tolerance, dt_flow the step of the flow's own limits (a rate: a step cut
 //                    by max_dt or an output time is not allowed more divergence per unit time)
 //   project          v = v* - G psi; surface particles take the liquid beneath them (surface_velocity.hpp)
@@ -38,6 +38,7 @@ class PressureProjection final : public PressureMethod {
   struct Settings {
     double divergence_tolerance = 1e-4;  // max |dt_flow D v| after the solve
     int max_solver_iterations = 500;
+    bool gmres = true;                   // the solve's Krylov method: GMRES, else BiCGSTAB
     double stabilisation = 1.0;          // alpha
     int surface_pressure_passes = 6;
     bool surface_pressure_twiced = true;  // 2 A^m p - A^2m p instead of A^m p
@@ -64,6 +65,8 @@ class PressureProjection final : public PressureMethod {
 
  private:
   void solve(State& s, const Neighbours& nb, double dt, const std::vector<double>* surface_pressure);
+  static void start_from_surface_mean(const FluidParticles& f, const std::vector<std::uint8_t>& rows,
+                                      const std::vector<double>& boundary, std::vector<double>& p);
   Settings settings_;
   PressureOperators ops_;
   Krylov krylov_;

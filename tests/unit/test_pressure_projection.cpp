@@ -162,7 +162,7 @@ TEST(PressureOperators, OneProjectionRemovesAnExpansionAndKeepsARotation) {
   for (auto& v : r) v *= dt;
   Krylov krylov;
   const LinearOperator A = [&](const std::vector<double>& xx, std::vector<double>& yy) { b.ops.apply(s, b.nb, xx, yy); };
-  const KrylovResult k = krylov.bicgstab(A, b.ops.diagonal(), x, r, 1e-8, 500);
+  const KrylovResult k = krylov.gmres(A, b.ops.diagonal(), x, r, 1e-8, 500);  // the method's default solver
   ASSERT_TRUE(k.converged) << k.residual;
   for (std::size_t i = 0; i < n; ++i) psi[i] = b.ops.row(i) ? x[i] : 0.0;
   b.ops.gradient(s, b.nb, psi, psi_w, g);
@@ -322,6 +322,44 @@ TEST(SurfacePressure, TheTwicedAverageKeepsASmoothModulationAndRemovesParticleSc
   EXPECT_GT(worst_average, worst_twiced) << "the plain average loses more of it";
   // The particle-scale part (amplitude 5): what is left is below 1 % of it.
   EXPECT_LT(worst_noise, 0.05) << "particle-scale modulation left";
+}
+
+TEST(Krylov, GmresSolvesAKnownSystemWithItsTrueResidualAndFewerProductsThanBicgstab) {
+  // A x = b for the non-symmetric tridiagonal A = tridiag(-1.2, 2.5, -0.8), n = 200, b = A x_true
+  // (x_true smooth plus a ramp), Jacobi-preconditioned: both methods converge; GMRES's residual is
+  // the 2-norm minimum over the space its products span, so it needs no more products than BiCGSTAB.
+  const std::size_t n = 200;
+  std::vector<double> xt(n), b(n), diag(n, 2.5);
+  for (std::size_t i = 0; i < n; ++i) xt[i] = std::sin(0.1 * static_cast<double>(i)) + 0.01 * static_cast<double>(i);
+  const LinearOperator A = [&](const std::vector<double>& x, std::vector<double>& y) {
+    y.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      y[i] = 2.5 * x[i] - (i > 0 ? 1.2 * x[i - 1] : 0.0) - (i + 1 < n ? 0.8 * x[i + 1] : 0.0);
+  };
+  A(xt, b);
+  Krylov krylov;
+  std::vector<double> x(n, 0.0), r = b;
+  const KrylovResult g = krylov.gmres(A, diag, x, r, 1e-10, 1000);
+  ASSERT_TRUE(g.converged) << g.residual;
+  for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(x[i], xt[i], 1e-8);
+  // The residual it returns is b - A x (formed from the basis, not by a product): to round-off.
+  std::vector<double> Ax;
+  A(x, Ax);
+  double worst = 0;
+  for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, std::abs(b[i] - Ax[i] - r[i]));
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_LE(max_abs(r), 1e-10);
+  EXPECT_GT(g.products, Krylov::kRestart) << "the case restarts at least once";
+  std::vector<double> xb(n, 0.0), rb = b;
+  const KrylovResult bi = krylov.bicgstab(A, diag, xb, rb, 1e-10, 1000);
+  ASSERT_TRUE(bi.converged);
+  EXPECT_LE(g.products, bi.products) << "GMRES " << g.products << ", BiCGSTAB " << bi.products;
+  // A product budget too small: not converged, the iterate still better than the start.
+  std::vector<double> x2(n, 0.0), r2 = b;
+  const KrylovResult few = krylov.gmres(A, diag, x2, r2, 1e-10, 5);
+  EXPECT_FALSE(few.converged);
+  EXPECT_EQ(few.products, 5);
+  EXPECT_LT(std::sqrt(block_dot(r2, r2)), std::sqrt(block_dot(b, b)));
 }
 
 TEST(Krylov, SolvesAKnownSystemAndSumsTheSameForAnyThreadCount) {

@@ -1,7 +1,6 @@
 #include "solver/kinds/jet/jet.hpp"
 
 #include <cmath>
-#include <map>
 #include <fmt/format.h>
 #include <numbers>
 
@@ -124,21 +123,18 @@ void Jet::build_lattice(State& s, long nz) {
     for (const auto& c : columns_) shapes_.push_back(cell_mean(profile(), c, d0, R_));
   NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_, inflow_profile_, release_z_,
                      {}, shapes_);
-  std::map<std::pair<long, long>, std::size_t> column_of;  // (i, j) -> column
-  for (std::size_t c = 0; c < columns_.size(); ++c)
-    column_of[{std::lround(columns_[c].x() / d0 - 0.5), std::lround(columns_[c].y() / d0 - 0.5)}] = c;
-  for (long k = 0; k < nz; ++k)
+  for (long k = 0; k < nz; ++k) {
+    const double z = cell_centre(k, d0);
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      s.fluid.add(Vec3(columns_[c].x(), columns_[c].y(), z), Vec3(0, 0, -shape.column_speed(c, 0.0)), s.next_id++);
+      s.fluid.driven.back() = 1;
+    }
     for (long j = -reach; j < reach; ++j)
       for (long i = -reach; i < reach; ++i) {
-        const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
-        const double r = std::hypot(x.x(), x.y());
-        if (r < R_) {
-          s.fluid.add(x, Vec3(0, 0, -shape.column_speed(column_of.at({i, j}), 0.0)), s.next_id++);
-          s.fluid.driven.back() = 1;
-        } else if (r < wall_outer) {
-          s.walls.add(x);
-        }
+        const Eigen::Vector2d c(cell_centre(i, d0), cell_centre(j, d0));
+        if (c.norm() >= R_ && c.norm() < wall_outer) s.walls.add(Vec3(c.x(), c.y(), z));
       }
+  }
 }
 
 std::vector<std::unique_ptr<Effect>> Jet::own_effects(const Scene&, const State& s) {
