@@ -113,7 +113,6 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   const std::size_t n = f.size();
   const double c = dt / s.rho0;
   ops_.prepare(s, nb, dt, settings_.stabilisation);
-  const bool first = p_.empty();
   p_.resize(n, 0.0);  // particles emitted since the last solve start from 0
   if (settings_.surface_viscous_stress) {
     add_surface_viscous_stress(s, nb, ops_.correction(), surface_pressure, viscous_given_);
@@ -121,7 +120,6 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   }
   surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes,
                             settings_.surface_pressure_twiced, boundary_, boundary_work_);
-  if (first) start_from_surface_mean(f, ops_.rows(), boundary_, p_);
   psi_.resize(n);
   x_.resize(n);
 #pragma omp parallel for schedule(static)
@@ -152,20 +150,6 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
     psi_[i] = ops_.row(i) ? x_[i] : c * boundary_[i];
     p_[i] = psi_[i] / c;
   }
-}
-
-// The first solve has no last pressure to start from: the rows start from the mean of the surface's
-// boundary values (a drop's or a column's Laplace pressure; 0 in a tank, as before). A start only:
-// the solve converges to the same tolerance (the collision's first solve 17 -> 3 products, measured).
-void PressureProjection::start_from_surface_mean(const FluidParticles& f, const std::vector<std::uint8_t>& rows,
-                                                 const std::vector<double>& boundary, std::vector<double>& p) {
-  double sum = 0;
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < f.size(); ++i)
-    if (f.surface[i] && !f.driven[i]) sum += boundary[i], ++count;
-  const double mean = count > 0 ? sum / static_cast<double>(count) : 0.0;
-  for (std::size_t i = 0; i < f.size(); ++i)
-    if (rows[i]) p[i] = mean;
 }
 
 void PressureProjection::correct(State& s, Neighbours& nb, double dt) {
