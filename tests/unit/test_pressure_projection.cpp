@@ -324,19 +324,30 @@ TEST(SurfacePressure, TheTwicedAverageKeepsASmoothModulationAndRemovesParticleSc
   EXPECT_LT(worst_noise, 0.05) << "particle-scale modulation left";
 }
 
+// A x = b for the non-symmetric tridiagonal A = tridiag(-1.2, 2.5, -0.8), n = 200, b = A x_true
+// (x_true smooth plus a ramp), with its Jacobi diagonal.
+struct Tridiagonal {
+  std::size_t n = 200;
+  std::vector<double> xt, b, diag;
+  LinearOperator A;
+  Tridiagonal() : xt(n), diag(n, 2.5) {
+    for (std::size_t i = 0; i < n; ++i) xt[i] = std::sin(0.1 * static_cast<double>(i)) + 0.01 * static_cast<double>(i);
+    A = [m = n](const std::vector<double>& x, std::vector<double>& y) {
+      y.resize(m);
+      for (std::size_t i = 0; i < m; ++i)
+        y[i] = 2.5 * x[i] - (i > 0 ? 1.2 * x[i - 1] : 0.0) - (i + 1 < m ? 0.8 * x[i + 1] : 0.0);
+    };
+    A(xt, b);
+  }
+};
+
 TEST(Krylov, GmresSolvesAKnownSystemWithItsTrueResidualAndFewerProductsThanBicgstab) {
-  // A x = b for the non-symmetric tridiagonal A = tridiag(-1.2, 2.5, -0.8), n = 200, b = A x_true
-  // (x_true smooth plus a ramp), Jacobi-preconditioned: both methods converge; GMRES's residual is
-  // the 2-norm minimum over the space its products span, so it needs no more products than BiCGSTAB.
-  const std::size_t n = 200;
-  std::vector<double> xt(n), b(n), diag(n, 2.5);
-  for (std::size_t i = 0; i < n; ++i) xt[i] = std::sin(0.1 * static_cast<double>(i)) + 0.01 * static_cast<double>(i);
-  const LinearOperator A = [&](const std::vector<double>& x, std::vector<double>& y) {
-    y.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-      y[i] = 2.5 * x[i] - (i > 0 ? 1.2 * x[i - 1] : 0.0) - (i + 1 < n ? 0.8 * x[i + 1] : 0.0);
-  };
-  A(xt, b);
+  // Both methods converge on the tridiagonal system; GMRES's residual is the 2-norm minimum over the
+  // space its products span, so it needs no more products than BiCGSTAB.
+  const Tridiagonal t;
+  const std::size_t n = t.n;
+  const std::vector<double>&xt = t.xt, &b = t.b, &diag = t.diag;
+  const LinearOperator& A = t.A;
   Krylov krylov;
   std::vector<double> x(n, 0.0), r = b;
   const KrylovResult g = krylov.gmres(A, diag, x, r, 1e-10, 1000);
@@ -363,16 +374,11 @@ TEST(Krylov, GmresSolvesAKnownSystemWithItsTrueResidualAndFewerProductsThanBicgs
 }
 
 TEST(Krylov, SolvesAKnownSystemAndSumsTheSameForAnyThreadCount) {
-  // A x = b for the non-symmetric tridiagonal A = tridiag(-1.2, 2.5, -0.8), n = 200, b = A x_true.
-  const std::size_t n = 200;
-  std::vector<double> xt(n), b(n), diag(n, 2.5);
-  for (std::size_t i = 0; i < n; ++i) xt[i] = std::sin(0.1 * static_cast<double>(i)) + 0.01 * static_cast<double>(i);
-  const LinearOperator A = [&](const std::vector<double>& x, std::vector<double>& y) {
-    y.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-      y[i] = 2.5 * x[i] - (i > 0 ? 1.2 * x[i - 1] : 0.0) - (i + 1 < n ? 0.8 * x[i + 1] : 0.0);
-  };
-  A(xt, b);
+  const Tridiagonal t;
+  const std::size_t n = t.n;
+  const std::vector<double>&xt = t.xt, &diag = t.diag;
+  std::vector<double> b = t.b;
+  const LinearOperator& A = t.A;
   std::vector<double> x(n, 0.0), r = b;
   Krylov krylov;
   const KrylovResult k = krylov.bicgstab(A, diag, x, r, 1e-10, 1000);
