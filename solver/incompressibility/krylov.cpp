@@ -152,7 +152,11 @@ bool Krylov::gmres_cycle(const LinearOperator& A, const std::vector<double>& dia
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) basis_[0][i] = r[i] / beta;
   const int m = products;
-  std::vector<double> H(static_cast<std::size_t>((m + 1) * m), 0.0), cs(m), sn(m), g(m + 1, 0.0), y(m), c(m + 1);
+  // The small problem's storage, sized for the longest cycle once (no allocation per step).
+  hessenberg_.assign(static_cast<std::size_t>((kRestart + 1) * kRestart), 0.0);
+  cs_.resize(kRestart), sn_.resize(kRestart), y_small_.resize(kRestart);
+  g_.assign(kRestart + 1, 0.0);
+  std::vector<double>&H = hessenberg_, &cs = cs_, &sn = sn_, &g = g_, &y = y_small_, &c = c_;
   auto h = [&](int row, int col) -> double& { return H[static_cast<std::size_t>(col * (m + 1) + row)]; };
   g[0] = beta;
   int k = 0;
@@ -208,11 +212,12 @@ bool Krylov::gmres_cycle(const LinearOperator& A, const std::vector<double>& dia
       c[j] = -sn[j] * c[j + 1];
       c[j + 1] = cs[j] * c[j + 1];
     }
-    double worst = 0;
+    double worst = 0;  // r itself is free after V_0 = r / beta: it takes this residual
 #pragma omp parallel for schedule(static) reduction(max : worst)
     for (std::size_t i = 0; i < n; ++i) {
       double ri = 0;
       for (int j = 0; j <= k; ++j) ri += c[j] * basis_[j][i];
+      r[i] = ri;
       worst = std::max(worst, std::abs(ri));
     }
     out.residual = worst;
@@ -223,14 +228,12 @@ bool Krylov::gmres_cycle(const LinearOperator& A, const std::vector<double>& dia
   }
   if (k == 0) return converged;
   solve_small(k);
-  // x += M^-1 V_k y, r = V_{k+1} c (c as last formed)
+  // x += M^-1 V_k y (r is the residual of the last c, formed above)
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    double u = 0, ri = 0;
+    double u = 0;
     for (int j = 0; j < k; ++j) u += y[j] * basis_[j][i];
-    for (int j = 0; j <= k; ++j) ri += c[j] * basis_[j][i];
     x[i] += u / diag[i];
-    r[i] = ri;
   }
   return converged;
 }

@@ -49,6 +49,7 @@ class Krylov {
                    std::vector<double>& r, double target, int products, KrylovResult& out);
   std::vector<double> z_, p_, q_, rhat_, v_, s_, t_, y_;
   std::vector<std::vector<double>> basis_;  // gmres: the orthonormal Arnoldi vectors
+  std::vector<double> hessenberg_, cs_, sn_, g_, y_small_, c_;  // gmres: its small least-squares problem
 };
 
 }  // namespace jetsph
