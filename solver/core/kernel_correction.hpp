@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "solver/core/neighbours.hpp"
+#include "solver/core/support_pairs.hpp"
 #include "solver/core/state.hpp"
 
 namespace jetsph {

@@ -2,6 +2,8 @@
 
 #include <omp.h>
 
+#include "solver/core/kernel_correction.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -84,6 +86,16 @@ void Neighbours::compact(const std::vector<std::uint8_t>& keep) {
     if (keep[i]) x_ref_[out++] = x_ref_[i];
   x_ref_.resize(out);
   support_.compact(keep);
+  corrections_current_ = false;  // a row that lost a neighbour has another moment
+}
+
+const std::vector<Eigen::Matrix3d>& Neighbours::corrections(const State& s) const {
+  if (corrections_current_) return corrections_;
+  corrections_.resize(support_.rows());
+#pragma omp parallel for schedule(static, kPairChunk)
+  for (std::size_t i = 0; i < support_.rows(); ++i) corrections_[i] = kernel_correction(s, support_, i);
+  corrections_current_ = true;
+  return corrections_;
 }
 
 bool Neighbours::valid_for(const State& s) const {

@@ -3,6 +3,7 @@
 // no fluid particle has moved more than skin/2 since they were built (Verlet lists), so the
 // homogenisation iterations of a step reuse them; valid_for() tells when to rebuild.
 #pragma once
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -51,7 +52,14 @@ class Neighbours {
   // The pairs inside the support with their kernel values (support_pairs.hpp), for the positions of
   // the last build() or update_support(); the solver refreshes them after every move.
   const SupportPairs& support() const { return support_; }
-  void update_support(const State& s) { support_.build(s, fluid_, wall_); }
+  void update_support(const State& s) {
+    support_.build(s, fluid_, wall_);
+    corrections_current_ = false;
+  }
+  // L_i of every fluid particle for the current support pairs (kernel_correction.hpp), computed the
+  // first time it is asked for after they changed: the stages of a step and the next step's start
+  // share one. Not from inside a parallel region.
+  const std::vector<Eigen::Matrix3d>& corrections(const State& s) const;
   // Wall-fluid lists (fluid neighbours of every wall particle), built only once requested.
   void request_wall_fluid() { want_wall_fluid_ = true; }
   const NeighbourList& wall_fluid() const { return wall_fluid_; }
@@ -73,6 +81,8 @@ class Neighbours {
   CellGrid fluid_grid_, wall_grid_;
   NeighbourList fluid_, wall_, wall_fluid_;
   SupportPairs support_;
+  mutable std::vector<Eigen::Matrix3d> corrections_;
+  mutable bool corrections_current_ = false;
   bool want_wall_fluid_ = false;
   std::vector<Vec3> x_ref_;
   std::size_t walls_gridded_ = static_cast<std::size_t>(-1);

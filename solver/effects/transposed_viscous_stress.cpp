@@ -1,6 +1,5 @@
 #include "solver/effects/transposed_viscous_stress.hpp"
 
-#include "solver/core/kernel_correction.hpp"
 #include "solver/core/support_pairs.hpp"
 
 namespace jetsph {
@@ -11,29 +10,23 @@ void add_transposed_viscous_stress(State& s, const Neighbours& nb, const std::ve
   const SupportPairs& P = nb.support();
   const double V = s.m / s.rho0;
   tau.resize(f.size());
-  // One pass over the pairs: the kernel moment and the uncorrected gradient
-  // H_i = sum_j V (v_j - v_i) (grad_i W_ij)^T, then G_i = H_i L_i^T and tau_i = mu L_i H_i^T.
+  // The uncorrected gradient H_i = sum_j V (v_j - v_i) (grad_i W_ij)^T, then G_i = H_i L_i^T and
+  // tau_i = mu L_i H_i^T.
+  const std::vector<Eigen::Matrix3d>& L = nb.corrections(s);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
-    KernelMoment M;
     double H[3][3] = {};
-    const auto add = [&](const Vec3& V_gradW, const Vec3& x_ij, const Vec3& dv) {
-      M.add(V_gradW, x_ij);
+    const auto add = [&](const Vec3& V_gradW, const Vec3& dv) {
       for (int r = 0; r < 3; ++r)
         for (int q = 0; q < 3; ++q) H[r][q] += dv[r] * V_gradW[q];
     };
-    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-      const Vec3 x_ij = P.x(k);
-      add((V * P.g(k)) * x_ij, x_ij, f.v[P.j(k)] - f.v[i]);
-    }
-    for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
-      const Vec3 x_iw = P.wall_x(k);
-      add((V * P.wall_g(k)) * x_iw, x_iw, v_wall[P.w(k)] - f.v[i]);
-    }
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) add((V * P.g(k)) * P.x(k), f.v[P.j(k)] - f.v[i]);
+    for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k)
+      add((V * P.wall_g(k)) * P.wall_x(k), v_wall[P.w(k)] - f.v[i]);
     Eigen::Matrix3d Ht;
     for (int r = 0; r < 3; ++r)
       for (int q = 0; q < 3; ++q) Ht(q, r) = H[r][q];
-    tau[i] = s.mu * (M.correction() * Ht);
+    tau[i] = s.mu * (L[i] * Ht);
   }
   const double c = V / s.rho0;
 #pragma omp parallel for schedule(static, kPairChunk)

@@ -2,7 +2,6 @@
 
 #include <Eigen/LU>
 
-#include "solver/core/kernel_correction.hpp"
 #include "solver/core/support_pairs.hpp"
 
 namespace jetsph {
@@ -16,7 +15,8 @@ void PressureOperators::prepare(const State& s, const Neighbours& nb, double dt,
   alpha_ = alpha;
   eta2_ = 0.01 * s.kernel.h * s.kernel.h;
   row_.resize(n);
-  L_.resize(n);
+  L_ = &nb.corrections(s);
+  const std::vector<Eigen::Matrix3d>& L = *L_;
   diag_.resize(n);
   accel_.resize(n);
   psi_.resize(n);
@@ -24,12 +24,8 @@ void PressureOperators::prepare(const State& s, const Neighbours& nb, double dt,
   u_.resize(n);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
-    KernelMoment M;
-    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) M.add((V * P.g(k)) * P.x(k), P.x(k));
-    for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) M.add((V * P.wall_g(k)) * P.wall_x(k), P.wall_x(k));
-    L_[i] = M.correction();
     const bool neighbours = P.end(i) > P.begin(i) || P.wall_end(i) > P.wall_begin(i);
-    row_[i] = !f.driven[i] && !f.surface[i] && neighbours && 1.0 / L_[i].determinant() >= kRowDeterminant;
+    row_[i] = !f.driven[i] && !f.surface[i] && neighbours && 1.0 / L[i].determinant() >= kRowDeterminant;
     accel_[i] = dt * f.a[i];
   }
   // Jacobi diagonal: the neighbours' share of dt (D G)_ii and of the stabiliser, a positive scale
@@ -40,13 +36,13 @@ void PressureOperators::prepare(const State& s, const Neighbours& nb, double dt,
     if (row_[i]) {
       for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
         const Vec3 x = P.x(k), gk = P.g(k) * x;
-        if (!f.driven[P.j(k)]) dg += (V * (L_[P.j(k)] * gk)).dot(V * (L_[i] * gk));
+        if (!f.driven[P.j(k)]) dg += (V * (L[P.j(k)] * gk)).dot(V * (L[i] * gk));
         const double r2 = x.squaredNorm();
         sw += -2 * V * P.g(k) * r2 / (r2 + eta2_);
       }
       for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
         const Vec3 x = P.wall_x(k);
-        dg += (V * (L_[i] * (P.wall_g(k) * x))).squaredNorm();
+        dg += (V * (L[i] * (P.wall_g(k) * x))).squaredNorm();
         const double r2 = x.squaredNorm();
         sw += -2 * V * P.wall_g(k) * r2 / (r2 + eta2_);
       }
@@ -113,7 +109,7 @@ void PressureOperators::gradient(const State& s, const Neighbours& nb, const std
       const Vec3 x = P.wall_x(k);
       g0 += w * x[0], g1 += w * x[1], g2 += w * x[2];
     }
-    g[i] = L_[i] * Vec3(V * g0, V * g1, V * g2);
+    g[i] = (*L_)[i] * Vec3(V * g0, V * g1, V * g2);
   }
 }
 
@@ -178,7 +174,7 @@ void PressureOperators::constraint(const State& s, const Neighbours& nb, const s
       }
     }
     // (u_j - u_i) . (L e) = sum_ab du_a L(a, b) e_b
-    const Eigen::Matrix3d& L = L_[i];
+    const Eigen::Matrix3d& L = (*L_)[i];
     const double div = L(0, 0) * q00 + L(0, 1) * q01 + L(0, 2) * q02 + L(1, 0) * q10 + L(1, 1) * q11 +
                        L(1, 2) * q12 + L(2, 0) * q20 + L(2, 1) * q21 + L(2, 2) * q22;
     d[i] = V * (div - alpha_ * stab);

@@ -39,7 +39,7 @@ class PressureOperators {
   bool row(std::size_t i) const { return row_[i] != 0; }
   const std::vector<std::uint8_t>& rows() const { return row_; }
   const std::vector<double>& diagonal() const { return diag_; }
-  const std::vector<Eigen::Matrix3d>& correction() const { return L_; }
+  const std::vector<Eigen::Matrix3d>& correction() const { return *L_; }
 
   // psi of driven particles and walls from the free fluid; with constants the dt a . x terms too.
   void extrapolate(const State& s, const Neighbours& nb, std::vector<double>& psi, std::vector<double>& psi_w,
@@ -56,7 +56,7 @@ class PressureOperators {
 
  private:
   std::vector<std::uint8_t> row_;
-  std::vector<Eigen::Matrix3d> L_;
+  const std::vector<Eigen::Matrix3d>* L_ = nullptr;  // the neighbours' (Neighbours::corrections)
   std::vector<double> diag_, psi_, psi_w_;
   std::vector<Vec3> g_, u_, accel_;
   double dt_ = 0, alpha_ = 1, eta2_ = 0;

@@ -1,6 +1,5 @@
 #include "solver/incompressibility/taylor_shift.hpp"
 
-#include "solver/core/kernel_correction.hpp"
 #include "solver/core/support_pairs.hpp"
 
 namespace jetsph {
@@ -11,10 +10,11 @@ void carry_velocity(State& s, const Neighbours& nb, const std::vector<Vec3>& dx,
   const double V = s.m / s.rho0;
   const std::size_t n = f.size();
   dv.assign(n, Vec3::Zero());
+  const std::vector<Eigen::Matrix3d>& L = nb.corrections(s);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     if (f.driven[i] || dx[i].squaredNorm() == 0) continue;
-    const Vec3 Ldx = kernel_correction(s, P, i).transpose() * dx[i];  // grad W . (L^T dx) = (L grad W) . dx
+    const Vec3 Ldx = L[i].transpose() * dx[i];  // grad W . (L^T dx) = (L grad W) . dx
     Vec3 sum = Vec3::Zero();
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k)
       sum += (V * P.g(k) * P.x(k).dot(Ldx)) * (f.v[P.j(k)] - f.v[i]);
