@@ -50,6 +50,14 @@ void PressureOperators::prepare(const State& s, const Neighbours& nb, double dt,
     const double d = dt * (dg + alpha * sw);
     diag_[i] = d > 0 ? d : 1.0;
   }
+  // The walls' extrapolation weights W_wj, the same in every product of the step.
+  const auto& WF = nb.wall_fluid();
+  if (WF.rows() != s.walls.size()) return;
+  wall_W_.resize(WF.index.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t w = 0; w < s.walls.size(); ++w)
+    for (std::uint32_t k = WF.begin(w); k < WF.end(w); ++k)
+      wall_W_[k] = s.kernel.W(s.box.minimum_image(s.walls.x[w] - f.x[WF.index[k]]).norm());
 }
 
 void PressureOperators::extrapolate(const State& s, const Neighbours& nb, std::vector<double>& psi,
@@ -77,11 +85,10 @@ void PressureOperators::extrapolate(const State& s, const Neighbours& nb, std::v
     double sumW = 0, sum = 0;
     for (std::uint32_t k = WF.begin(w); k < WF.end(w); ++k) {
       const std::uint32_t j = WF.index[k];
-      const Vec3 xwj = s.box.minimum_image(s.walls.x[w] - f.x[j]);
-      const double W = s.kernel.W(xwj.norm());
+      const double W = wall_W_[k];
       if (W <= 0) continue;
       sumW += W;
-      sum += W * (psi[j] + (constants ? accel_[j].dot(xwj) : 0.0));
+      sum += W * (psi[j] + (constants ? accel_[j].dot(s.box.minimum_image(s.walls.x[w] - f.x[j])) : 0.0));
     }
     psi_w[w] = sumW > 0 ? sum / sumW : 0.0;
   }

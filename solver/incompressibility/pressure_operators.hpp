@@ -58,6 +58,7 @@ class PressureOperators {
   std::vector<std::uint8_t> row_;
   const std::vector<Eigen::Matrix3d>* L_ = nullptr;  // the neighbours' (Neighbours::corrections)
   std::vector<double> diag_, psi_, psi_w_;
+  std::vector<double> wall_W_;  // per wall-fluid entry: W_wj of the walls' extrapolation
   std::vector<Vec3> g_, u_, accel_;
   double dt_ = 0, alpha_ = 1, eta2_ = 0;
 };
