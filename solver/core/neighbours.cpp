@@ -90,7 +90,9 @@ void Neighbours::compact(const std::vector<std::uint8_t>& keep) {
 }
 
 const std::vector<Eigen::Matrix3d>& Neighbours::corrections(const State& s) const {
-  if (corrections_current_) return corrections_;
+  const double volume = s.m / s.rho0;  // L_i scales with 1/V: a calibrated mass is another L_i
+  if (corrections_current_ && corrections_volume_ == volume) return corrections_;
+  corrections_volume_ = volume;
   corrections_.resize(support_.rows());
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < support_.rows(); ++i) corrections_[i] = kernel_correction(s, support_, i);

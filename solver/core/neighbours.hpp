@@ -83,6 +83,7 @@ class Neighbours {
   SupportPairs support_;
   mutable std::vector<Eigen::Matrix3d> corrections_;
   mutable bool corrections_current_ = false;
+  mutable double corrections_volume_ = 0;  // the particle volume m / rho0 they were computed with
   bool want_wall_fluid_ = false;
   std::vector<Vec3> x_ref_;
   std::size_t walls_gridded_ = static_cast<std::size_t>(-1);

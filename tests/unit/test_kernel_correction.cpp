@@ -63,3 +63,25 @@ TEST(KernelCorrection, IsTheIdentityWhereTheMomentIsSingular) {
   nb.build(s);
   EXPECT_TRUE(kernel_correction(s, nb.support(), 0).isApprox(Eigen::Matrix3d::Identity()));
 }
+
+// Neighbours::corrections keeps one L_i per particle for the current support pairs: it must be the
+// kernel_correction of those pairs, also after the particles moved and the pairs were refreshed,
+// and after the particle mass changed (L scales with 1 / V). Reference: kernel_correction itself,
+// exactly (the same sums).
+TEST(KernelCorrection, TheNeighboursKeepTheCorrectionsOfTheirCurrentPairs) {
+  State s = test::lattice(6, false, 0.1, 7);
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  auto expect_current = [&](const char* when) {
+    const std::vector<Eigen::Matrix3d>& L = nb.corrections(s);
+    ASSERT_EQ(L.size(), s.fluid.size()) << when;
+    for (std::size_t i = 0; i < s.fluid.size(); ++i)
+      ASSERT_TRUE(L[i] == kernel_correction(s, nb.support(), i)) << when << ", particle " << i;
+  };
+  expect_current("after the build");
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.x[i] *= 1.0 + 0.02 * static_cast<double>(i % 3);
+  nb.refresh(s);
+  expect_current("after a move");
+  s.m *= 1.1;
+  expect_current("after the mass changed");
+}
