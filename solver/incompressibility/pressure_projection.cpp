@@ -113,6 +113,7 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   const std::size_t n = f.size();
   const double c = dt / s.rho0;
   ops_.prepare(s, nb, dt, settings_.stabilisation);
+  const bool cold = p_.empty();  // the run's first solve: no last pressure
   p_.resize(n, 0.0);  // particles emitted since the last solve start from 0
   if (settings_.surface_viscous_stress) {
     add_surface_viscous_stress(s, nb, ops_.correction(), surface_pressure, viscous_given_);
@@ -120,6 +121,7 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   }
   surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes,
                             settings_.surface_pressure_twiced, boundary_, boundary_work_);
+  if (cold) start_from_surface_mean(f, ops_.rows(), boundary_, p_);
   psi_.resize(n);
   x_.resize(n);
 #pragma omp parallel for schedule(static)
@@ -138,18 +140,37 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   const LinearOperator A = [&](const std::vector<double>& x, std::vector<double>& y) { ops_.apply(s, nb, x, y); };
   // |dt D v| <= tol dt / dt_flow: the same divergence rate, so the same velocity error, at any step
   const double tolerance = settings_.divergence_tolerance * std::min(1.0, dt / s.dt_flow);
+  const double target = cold ? kColdDepth * tolerance : tolerance;
   const KrylovResult k = settings_.gmres
-                             ? krylov_.gmres(A, ops_.diagonal(), x_, r_, tolerance, settings_.max_solver_iterations)
-                             : krylov_.bicgstab(A, ops_.diagonal(), x_, r_, tolerance, settings_.max_solver_iterations);
+                             ? krylov_.gmres(A, ops_.diagonal(), x_, r_, target, settings_.max_solver_iterations)
+                             : krylov_.bicgstab(A, ops_.diagonal(), x_, r_, target, settings_.max_solver_iterations);
   report_.iterations = k.iterations;
   report_.products = k.products;
   report_.max_divergence = k.residual;
-  report_.converged = k.converged;
+  report_.converged = k.residual <= tolerance;  // the cold solve's depth is a target, not a condition
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     psi_[i] = ops_.row(i) ? x_[i] : c * boundary_[i];
     p_[i] = psi_[i] / c;
   }
+}
+
+// The first solve has no last pressure: its rows start from the mean of the surface's boundary values
+// (a drop's or a column's Laplace pressure, 0 in a tank) and it goes kColdDepth deeper than the
+// tolerance, because the later solves start from its pressure and, where the liquid is quiet, stop at
+// once and keep its error. Measured, static drop R = 9 d0, late spurious speed (rms) in sqrt(gamma/rho R)
+// from the mean: 0.0065 at the tolerance and at 0.1 of it, 0.0022 (0.0010) at 0.01, 0.0019 (0.00068) at
+// 0.003, 0.0018 (0.00063) at 0.001; from 0 at the tolerance 0.0022 (0.00073), where GMRES happened to
+// stop 2.6 x below it. The collision's first solve: 17 products from 0, 11 / 13 / 22 from the mean.
+void PressureProjection::start_from_surface_mean(const FluidParticles& f, const std::vector<std::uint8_t>& rows,
+                                                 const std::vector<double>& boundary, std::vector<double>& p) {
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f.surface[i] && !f.driven[i]) sum += boundary[i], ++count;
+  const double mean = count > 0 ? sum / static_cast<double>(count) : 0.0;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (rows[i]) p[i] = mean;
 }
 
 void PressureProjection::correct(State& s, Neighbours& nb, double dt) {

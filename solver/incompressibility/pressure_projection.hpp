@@ -65,6 +65,9 @@ class PressureProjection final : public PressureMethod {
 
  private:
   void solve(State& s, const Neighbours& nb, double dt, const std::vector<double>* surface_pressure);
+  static void start_from_surface_mean(const FluidParticles& f, const std::vector<std::uint8_t>& rows,
+                                      const std::vector<double>& boundary, std::vector<double>& p);
+  static constexpr double kColdDepth = 0.003;  // the first solve's target, relative to the tolerance
   Settings settings_;
   PressureOperators ops_;
   Krylov krylov_;
