@@ -1,5 +1,6 @@
 #include "solver/effects/surface_tension.hpp"
 
+#include "solver/core/kernel_correction.hpp"
 #include "solver/effects/surface_velocity_filter.hpp"
 
 #include <Eigen/Geometry>
@@ -262,7 +263,6 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
   // The correction matrix is built only where the gradient is not zero (the surface band and its
   // edge).
   a_capillary_.resize(n);
-  const std::vector<Eigen::Matrix3d>& L = nb.corrections(s);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 g = Vec3::Zero();
@@ -277,7 +277,7 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
     // On surface particles only the tangential part is corrected: the normal part of grad psi
     // there is the band's own step, and doubling it doubles the normal kicks of the P_L noise
     // (measured, static drop: +1.3 % volume in 20 ms with the full correction).
-    Vec3 correction = L[i] * g - g;
+    Vec3 correction = kernel_correction(s, P, i) * g - g;
     const Vec3& ni = n_smooth_[i];
     if (ni.squaredNorm() > 0) correction -= ni * ni.dot(correction);
     a_capillary_[i] = -J_band_[i] * (V / s.rho0) * (g + correction);
