@@ -2,12 +2,12 @@
 
 #include <omp.h>
 
-#include "solver/core/kernel_correction.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cstdint>
 #include <stdexcept>
+
+#include "solver/core/kernel_correction.hpp"
 
 namespace jetsph {
 

@@ -7,7 +7,8 @@
 //                    the Laplace pressure, paper eq. 3, plus the viscous normal stress 2 mu n.(grad v*).n,
 //                    surface_viscous_stress.hpp; twiced; Fuerstenau et al. 2020, Nair & Poeschel 2018),
 //                    walls and driven particles by extrapolation (pressure_operators.hpp);
-//                    GMRES (or BiCGSTAB) warm-started from the last step's pressure, to max |dt_flow D v| <=
+//                    GMRES (or BiCGSTAB) warm-started from the last step's pressure (the run's first solve
+//                    from the surface's mean value, kColdDepth deeper), to max |dt_flow D v| <=
 //                    divergence_tolerance, dt_flow the step of the flow's own limits (a rate: a step cut
 //                    by max_dt or an output time is not allowed more divergence per unit time)
 //   project          v = v* - G psi; surface particles take the liquid beneath them (surface_velocity.hpp)
