@@ -291,17 +291,14 @@ void SurfaceTension::accelerate(State& s, const Neighbours& nb) {
 }
 
 void SurfaceTension::finish_velocity(State& s, const Neighbours& nb) {
-  filter_surface_velocity(s, nb, velocity_filter_, v_unfiltered_);
   // The filter is internal too: it must not change a free body's momentum, nor a held body's
   // across the inflow (liquid_bodies.hpp). The bodies are those of accelerate(), this step's.
-  auto& v = s.fluid.v;
   auto& dv = a_capillary_;  // free after accelerate(): its storage holds the filter's change
-  dv.resize(v.size());
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < v.size(); ++i) dv[i] = v[i] - v_unfiltered_[i];
+  surface_velocity_change(s, nb, velocity_filter_, dv);
   bodies_.remove_mean(s, dv);
+  auto& v = s.fluid.v;
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] = v_unfiltered_[i] + dv[i];
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] += dv[i];
 }
 
 void SurfaceTension::compact_frame_fields(const std::vector<std::uint8_t>& keep) {

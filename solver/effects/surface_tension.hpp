@@ -92,7 +92,6 @@ class SurfaceTension final : public Effect {
   double gamma_, capillary_factor_;
   int plane_pairs_;
   VelocityFilter velocity_filter_;
-  std::vector<Vec3> v_unfiltered_;
   bool liquid_normals_;
   std::vector<Vec3> n_raw_, n_smooth_;
   std::vector<double> kappa_, area_ratio_, PL_, J_surface_, psi_, J_band_;

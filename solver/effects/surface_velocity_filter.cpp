@@ -1,17 +1,35 @@
 #include "solver/effects/surface_velocity_filter.hpp"
 
 #include <Eigen/Cholesky>
+#include <cmath>
 
 namespace jetsph {
 
 namespace {
+constexpr double kMinRcond = 1e-3;  // the fit's bound on the reciprocal condition number (1-norm)
+
+// True where rcond_1(A) > kMinRcond certainly, without the estimate's solves: A - sigma I positive
+// definite (a Cholesky factorisation succeeds) means lambda_min(A) > sigma, and |A^-1|_1 <= sqrt(N) /
+// lambda_min, so sigma = sqrt(N) kMinRcond |A|_1 (1 % above, for the factorisation's rounding) is
+// enough. The estimate (Higham 1988) is a lower bound of |A^-1|_1: where this holds, it accepts too.
+template <int N>
+bool certainly_well_conditioned(const Eigen::Matrix<double, N, N>& A) {
+  const double sigma = 1.01 * std::sqrt(static_cast<double>(N)) * kMinRcond * A.cwiseAbs().colwise().sum().maxCoeff();
+  const Eigen::LLT<Eigen::Matrix<double, N, N>> shifted(A - sigma * Eigen::Matrix<double, N, N>::Identity());
+  return shifted.info() == Eigen::Success;
+}
+
 // Least-squares fit at x_i of the block of the first N monomials: true and v_fit where the
-// neighbourhood fixes it (not an isolated particle, a pair, a thin filament).
+// neighbourhood fixes it (not an isolated particle, a pair, a thin filament): rcond_1 > kMinRcond.
 template <int N>
 bool solve_fit(const Eigen::Matrix<double, 10, 10>& M, const Eigen::Matrix<double, 10, 3>& B, Vec3& v_fit) {
-  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(M.topLeftCorner<N, N>());
-  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-3)) return false;
-  v_fit = ldlt.solve(B.topRows<N>()).row(0).transpose();
+  const Eigen::Matrix<double, N, N> A = M.topLeftCorner<N, N>();
+  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(A);
+  if (ldlt.info() != Eigen::Success) return false;
+  if (!certainly_well_conditioned(A) && !(ldlt.rcond() > kMinRcond)) return false;
+  // v_fit = e_0^T M^-1 B = (M^-1 e_0)^T B (M symmetric): one solve for the one row needed.
+  const Eigen::Matrix<double, N, 1> y = ldlt.solve(Eigen::Matrix<double, N, 1>::Unit(0));
+  v_fit = B.topRows<N>().transpose() * y;
   return true;
 }
 }  // namespace
@@ -48,10 +66,12 @@ double dot(const double* a, const double* b, int m) {
 }
 }  // namespace
 
-void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilter& eps, std::vector<Vec3>& scratch) {
-  auto& f = s.fluid;
+void surface_velocity_change(const State& s, const Neighbours& nb, const VelocityFilter& eps,
+                             std::vector<Vec3>& dv_out) {
+  const auto& f = s.fluid;
   const SupportPairs& P = nb.support();
-  scratch = f.v;  // every fit reads the unfiltered velocities: independent of the order
+  const std::vector<Vec3>& vel = f.v;  // every fit reads the unfiltered velocities: independent of the order
+  dv_out.assign(f.size(), Vec3::Zero());
   const double w0 = s.kernel.W(0.0), inv_d0 = 1.0 / s.d0;
 #pragma omp parallel
   {
@@ -76,7 +96,7 @@ void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilte
       // leading 4 x 4 block of the quadratic one.
       for (int c = 0; c < 10; ++c) p[c][0] = c == 0 ? 1.0 : 0.0;
       w[0] = w0;
-      for (int q = 0; q < 3; ++q) v[q][0] = scratch[i][q];
+      for (int q = 0; q < 3; ++q) v[q][0] = vel[i][q];
       int row = 1;
       for (std::uint32_t k = P.begin(i); k < P.end(i); ++k, ++row) {
         const std::uint32_t j = P.j(k);
@@ -86,7 +106,7 @@ void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilte
         p[4][row] = dx * dx, p[5][row] = dy * dy, p[6][row] = dz * dz;
         p[7][row] = dx * dy, p[8][row] = dx * dz, p[9][row] = dy * dz;
         w[row] = P.W(k);
-        for (int q = 0; q < 3; ++q) v[q][row] = scratch[j][q];
+        for (int q = 0; q < 3; ++q) v[q][row] = vel[j][q];
       }
       for (int c = 0; c < 10; ++c)
 #pragma omp simd
@@ -105,14 +125,21 @@ void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilte
       Vec3 v1, v2;
       const bool quadratic = eps.quadratic > 0 && solve_fit<10>(M, B, v2);
       const bool in_place = eps.quadratic > 0 && !quadratic;  // too few neighbours for a quadratic
-      Vec3 dv = quadratic ? Vec3(eps.quadratic * (v2 - scratch[i])) : Vec3::Zero();
+      Vec3 dv = quadratic ? Vec3(eps.quadratic * (v2 - vel[i])) : Vec3::Zero();
       if ((eps.linear > 0 || in_place) && solve_fit<4>(M, B, v1)) {
-        dv += eps.linear * (v1 - scratch[i]);
-        if (in_place) dv += eps.quadratic * (v1 - scratch[i]);
+        dv += eps.linear * (v1 - vel[i]);
+        if (in_place) dv += eps.quadratic * (v1 - vel[i]);
       }
-      f.v[i] = scratch[i] + dv;
+      dv_out[i] = dv;
     }
   }
+}
+
+void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilter& eps, std::vector<Vec3>& scratch) {
+  surface_velocity_change(s, nb, eps, scratch);
+  auto& v = s.fluid.v;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] += scratch[i];
 }
 
 }  // namespace jetsph
