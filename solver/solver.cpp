@@ -83,6 +83,7 @@ Solver::Solver(const Scene& scene, State state, std::vector<std::unique_ptr<Effe
 }
 
 void Solver::initialise() {
+  s_.fluid.shrink_to_fit();
   nb_.build(s_);
   detect_surface(s_, nb_);
   compute_density(s_, nb_);

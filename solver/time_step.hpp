@@ -1,5 +1,6 @@
 // Time-step limits, each the largest dt it allows (infinity where it does not apply):
-//   cfl      dt <= cfl / max |v_i - v_j| / max(r_ij, d0)   over neighbour pairs (fluid-fluid, fluid-wall)
+//   cfl      dt <= cfl / max |v_i - v_j| / max(r_ij, d0)   over the pairs inside the kernel support
+//                                                        (fluid-fluid, fluid-wall: support_pairs.hpp)
 //   force    dt <= cfl sqrt(d0 / max |a_i - a_j|)           the same pairs
 //   travel   dt <= max_travel d0 / max |v_i|       no particle moves more than max_travel d0
 //   effects  their own limits (capillary, viscous), max_dt, and the landing on output times.
@@ -29,12 +30,12 @@ struct TimeStepLimits {
 };
 
 struct RelativeMotion {
-  double rate = 0;          // max |v_i - v_j| / max(r_ij, d0) over neighbour pairs with a free particle [1/s]
+  double rate = 0;          // max |v_i - v_j| / max(r_ij, d0) over support pairs with a free particle [1/s]
   double acceleration = 0;  // max |a_i - a_j| over the same pairs
   double absolute_speed = 0;  // max |v_i| of the free particles
 };
 
-// Needs lists valid for the current positions (the step's, after emission).
+// Needs the support pairs of the current positions (the step's, after emission).
 RelativeMotion relative_motion(const State& s, const Neighbours& nb);
 
 }  // namespace jetsph

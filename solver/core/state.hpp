@@ -48,6 +48,13 @@ struct FluidParticles {
     id.push_back(idi);
     driven.push_back(0);
   }
+  // Releases the room the arrays grew into while a scene was built particle by particle.
+  void shrink_to_fit() {
+    for (auto* q : {&x, &v, &a, &n}) q->shrink_to_fit();
+    for (auto* q : {&surface, &near_surface, &driven}) q->shrink_to_fit();
+    rho.shrink_to_fit();
+    id.shrink_to_fit();
+  }
   // Removes every particle with keep[i] == 0, preserving the order of the others.
   void compact(const std::vector<std::uint8_t>& keep) {
     std::size_t out = 0;

@@ -5,7 +5,7 @@
 namespace jetsph {
 
 void add_transposed_viscous_stress(State& s, const Neighbours& nb, const std::vector<Vec3>& v_wall,
-                                   std::vector<Eigen::Matrix3d>& tau) {
+                                   std::vector<Eigen::Matrix3f>& tau) {
   auto& f = s.fluid;
   const SupportPairs& P = nb.support();
   const double V = s.m / s.rho0;
@@ -26,17 +26,20 @@ void add_transposed_viscous_stress(State& s, const Neighbours& nb, const std::ve
     Eigen::Matrix3d Ht;
     for (int r = 0; r < 3; ++r)
       for (int q = 0; q < 3; ++q) Ht(q, r) = H[r][q];
-    tau[i] = s.mu * (L[i] * Ht);
+    tau[i] = (s.mu * (L[i] * Ht)).cast<float>();
   }
   const double c = V / s.rho0;
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < f.size(); ++i) {
-    Vec3 sum = Vec3::Zero();
-    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k)
-      sum += (tau[i] + tau[P.j(k)]) * (P.g(k) * P.x(k));
-    for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k)
-      sum += (2.0 * tau[i]) * (P.wall_g(k) * P.wall_x(k));
-    f.a[i] += c * sum;
+    // sum_j (tau_i + tau_j) grad_i W_ij = tau_i sum_j grad_i W_ij + sum_j tau_j grad_i W_ij
+    Vec3 own = Vec3::Zero(), sum = Vec3::Zero();
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const Vec3 gradW = P.g(k) * P.x(k);
+      own += gradW;
+      sum += tau[P.j(k)].cast<double>() * gradW;
+    }
+    for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) own += 2.0 * (P.wall_g(k) * P.wall_x(k));
+    f.a[i] += c * (tau[i].cast<double>() * own + sum);
   }
 }
 

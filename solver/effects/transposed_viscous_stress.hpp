@@ -27,8 +27,10 @@
 namespace jetsph {
 
 // a_i += (1/rho0) sum_j V (tau_i + tau_j) grad_i W_ij on every fluid particle; v_wall: the velocity
-// each wall particle carries in G_i; tau: scratch, one per fluid particle.
+// each wall particle carries in G_i; tau: scratch, one per fluid particle, in single precision as
+// the pairs' geometry (support_pairs.hpp; the sums run in double): both sides of a pair read the same
+// stored value, so the pair term stays antisymmetric.
 void add_transposed_viscous_stress(State& s, const Neighbours& nb, const std::vector<Vec3>& v_wall,
-                                   std::vector<Eigen::Matrix3d>& tau);
+                                   std::vector<Eigen::Matrix3f>& tau);
 
 }  // namespace jetsph

@@ -36,7 +36,7 @@ class Viscosity final : public Effect {
   double eta2_;
   Form form_;
   std::vector<Vec3> vw_;  // wall velocities seen by the fluid, this step
-  std::vector<Eigen::Matrix3d> tau_;  // the "stress" form's mu (grad v)^T, this step
+  std::vector<Eigen::Matrix3f> tau_;  // the "stress" form's mu (grad v)^T, this step
   void mirror_wall_velocities(const State& s, const Neighbours& nb);
   void diffuse_momentum(State& s, const Neighbours& nb) const;
 };

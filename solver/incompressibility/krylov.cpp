@@ -138,6 +138,9 @@ KrylovResult Krylov::gmres(const LinearOperator& A, const std::vector<double>& d
     if (out.products == before) break;  // breakdown: the iterate so far stands
   }
   out.converged = out.residual <= target;
+  // The basis kept at the size this solve needed: a run's deep first solve does not hold its memory.
+  const auto needed = static_cast<std::size_t>(std::min(out.products, kRestart)) + 1;
+  if (basis_.size() > needed) basis_.resize(needed);
   return out;
 }
 

@@ -14,10 +14,6 @@ PositionCorrectionResult PositionCorrection::run(State& s, Neighbours& nb) {
   // half the tolerance (the next density check measures the true ones), or after kMaxLinear.
   constexpr int kMaxLinear = 50;
   const double linear_target = 0.5 * tolerance_;
-  active_.resize(n);
-  diag_.resize(n);
-  lambda_.resize(n);
-  r_.resize(n);
   PositionCorrectionResult result;
   for (;;) {
     const SupportPairs& P = nb.support();
@@ -27,6 +23,10 @@ PositionCorrectionResult PositionCorrection::run(State& s, Neighbours& nb) {
       return result;
     }
     if (result.corrections >= max_corrections_) return result;
+    active_.resize(n);  // sized only once a correction is needed (most steps need none)
+    diag_.resize(n);
+    lambda_.resize(n);
+    r_.resize(n);
     // Right-hand side -C and the PBF diagonal |grad_i C_i|^2 + sum_j |grad_j C_i|^2.
 #pragma omp parallel for schedule(static, kPairChunk)
     for (std::size_t i = 0; i < n; ++i) {

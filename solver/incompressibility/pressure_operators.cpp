@@ -18,34 +18,39 @@ void PressureOperators::prepare(const State& s, const Neighbours& nb, double dt,
   L_ = &nb.corrections(s);
   const std::vector<Eigen::Matrix3d>& L = *L_;
   diag_.resize(n);
-  accel_.resize(n);
-  psi_.resize(n);
-  g_.resize(n);
-  u_.resize(n);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     const bool neighbours = P.end(i) > P.begin(i) || P.wall_end(i) > P.wall_begin(i);
     row_[i] = !f.driven[i] && !f.surface[i] && neighbours && 1.0 / L[i].determinant() >= kRowDeterminant;
-    accel_[i] = dt * f.a[i];
   }
-  // Jacobi diagonal: the neighbours' share of dt (D G)_ii and of the stabiliser, a positive scale
-  // of every row (the extrapolations' share left out).
+  // Jacobi diagonal: the neighbours' share of dt (D G)_ii, sum_j V^2 (L_j grad W_ij).(L_i grad W_ij),
+  // with L_i for L_j (equal in the bulk; a preconditioner, not the operator): V^2 tr(L_i S L_i^T),
+  // S = sum_j grad W_ij grad W_ij^T, and the stabiliser's, a positive scale of every row (the
+  // extrapolations' share left out).
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
     double dg = 0, sw = 0;
     if (row_[i]) {
+      double s00 = 0, s01 = 0, s02 = 0, s11 = 0, s12 = 0, s22 = 0;  // S, symmetric
+      const auto add = [&](const Vec3& e) {
+        s00 += e[0] * e[0], s01 += e[0] * e[1], s02 += e[0] * e[2];
+        s11 += e[1] * e[1], s12 += e[1] * e[2], s22 += e[2] * e[2];
+      };
       for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
-        const Vec3 x = P.x(k), gk = P.g(k) * x;
-        if (!f.driven[P.j(k)]) dg += (V * (L[P.j(k)] * gk)).dot(V * (L[i] * gk));
+        const Vec3 x = P.x(k);
+        if (!f.driven[P.j(k)]) add(P.g(k) * x);
         const double r2 = x.squaredNorm();
         sw += -2 * V * P.g(k) * r2 / (r2 + eta2_);
       }
       for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
         const Vec3 x = P.wall_x(k);
-        dg += (V * (L[i] * (P.wall_g(k) * x))).squaredNorm();
+        add(P.wall_g(k) * x);
         const double r2 = x.squaredNorm();
         sw += -2 * V * P.wall_g(k) * r2 / (r2 + eta2_);
       }
+      Eigen::Matrix3d S;
+      S << s00, s01, s02, s01, s11, s12, s02, s12, s22;
+      dg = V * V * (L[i] * S * L[i].transpose()).trace();
     }
     const double d = dt * (dg + alpha * sw);
     diag_[i] = d > 0 ? d : 1.0;
@@ -73,7 +78,7 @@ void PressureOperators::extrapolate(const State& s, const Neighbours& nb, std::v
       if (f.driven[j]) continue;
       const double W = P.W(k);
       sumW += W;
-      sum += W * (psi[j] + (constants ? accel_[j].dot(P.x(k)) : 0.0));
+      sum += W * (psi[j] + (constants ? (dt_ * f.a[j]).dot(P.x(k)) : 0.0));
     }
     psi[i] = sumW > 0 ? sum / sumW : 0.0;
   }
@@ -88,7 +93,7 @@ void PressureOperators::extrapolate(const State& s, const Neighbours& nb, std::v
       const double W = wall_W_[k];
       if (W <= 0) continue;
       sumW += W;
-      sum += W * (psi[j] + (constants ? accel_[j].dot(s.box.minimum_image(s.walls.x[w] - f.x[j])) : 0.0));
+      sum += W * (psi[j] + (constants ? (dt_ * f.a[j]).dot(s.box.minimum_image(s.walls.x[w] - f.x[j])) : 0.0));
     }
     psi_w[w] = sumW > 0 ? sum / sumW : 0.0;
   }
@@ -189,16 +194,18 @@ void PressureOperators::constraint(const State& s, const Neighbours& nb, const s
 }
 
 void PressureOperators::apply(const State& s, const Neighbours& nb, const std::vector<double>& x,
-                              std::vector<double>& y) {
+                              std::vector<double>& y, PressureWork& w) const {
   const auto& f = s.fluid;
   const std::size_t n = f.size();
+  w.psi.resize(n);
+  w.u.resize(n);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) psi_[i] = row_[i] ? x[i] : 0.0;
-  extrapolate(s, nb, psi_, psi_w_, false);
-  gradient(s, nb, psi_, psi_w_, g_);
+  for (std::size_t i = 0; i < n; ++i) w.psi[i] = row_[i] ? x[i] : 0.0;
+  extrapolate(s, nb, w.psi, w.psi_w, false);
+  gradient(s, nb, w.psi, w.psi_w, w.g);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) u_[i] = f.driven[i] ? Vec3::Zero() : Vec3(-g_[i]);
-  constraint(s, nb, u_, false, &psi_, &g_, &psi_w_, y);
+  for (std::size_t i = 0; i < n; ++i) w.u[i] = f.driven[i] ? Vec3::Zero() : Vec3(-w.g[i]);
+  constraint(s, nb, w.u, false, &w.psi, &w.g, &w.psi_w, y);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) y[i] *= -dt_;
 }

@@ -27,6 +27,13 @@
 
 namespace jetsph {
 
+// The arrays a product works in: psi extended to the boundaries, psi_w, G psi and u. The projection
+// owns them and uses them for its own evaluations between the solve's products.
+struct PressureWork {
+  std::vector<double> psi, psi_w;
+  std::vector<Vec3> g, u;
+};
+
 class PressureOperators {
  public:
   // A support too lopsided for a consistent gradient (a thread one or two particles thick) carries
@@ -34,7 +41,7 @@ class PressureOperators {
   // in a thinning neck (measured), where the solve otherwise put +-1e5 Pa.
   static constexpr double kRowDeterminant = 0.25;
   // For the current support pairs: L_i, the rows (free, not surface, a consistent support), the
-  // Jacobi diagonal and the extrapolations' accelerations dt a_f.
+  // Jacobi diagonal.
   void prepare(const State& s, const Neighbours& nb, double dt, double alpha);
   bool row(std::size_t i) const { return row_[i] != 0; }
   const std::vector<std::uint8_t>& rows() const { return row_; }
@@ -52,14 +59,14 @@ class PressureOperators {
                   const std::vector<double>* psi, const std::vector<Vec3>* g, const std::vector<double>* psi_w,
                   std::vector<double>& d) const;
   // y = -dt [D(-G x) - alpha S x] over the rows, x zero-extended, boundaries without constants.
-  void apply(const State& s, const Neighbours& nb, const std::vector<double>& x, std::vector<double>& y);
+  void apply(const State& s, const Neighbours& nb, const std::vector<double>& x, std::vector<double>& y,
+             PressureWork& work) const;
 
  private:
   std::vector<std::uint8_t> row_;
   const std::vector<Eigen::Matrix3d>* L_ = nullptr;  // the neighbours' (Neighbours::corrections)
-  std::vector<double> diag_, psi_, psi_w_;
+  std::vector<double> diag_;
   std::vector<double> wall_W_;  // per wall-fluid entry: W_wj of the walls' extrapolation
-  std::vector<Vec3> g_, u_, accel_;
   double dt_ = 0, alpha_ = 1, eta2_ = 0;
 };
 

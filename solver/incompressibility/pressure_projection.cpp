@@ -91,11 +91,11 @@ void PressureProjection::advance(State& s, Neighbours& nb, double dt, const std:
   });
   timer_->time(t_solve_, [&] { solve(s, nb, dt, surface_pressure); });
   timer_->time(t_project_, [&] {
-    ops_.extrapolate(s, nb, psi_, psi_w_, true);
-    ops_.gradient(s, nb, psi_, psi_w_, g_);
+    ops_.extrapolate(s, nb, work_.psi, work_.psi_w, true);
+    ops_.gradient(s, nb, work_.psi, work_.psi_w, work_.g);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i)
-      if (!f.driven[i]) f.v[i] -= g_[i];
+      if (!f.driven[i]) f.v[i] -= work_.g[i];
     surface_velocity_.extend(s, nb);
   });
   timer_->time(t_advect_, [&] {
@@ -122,22 +122,25 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   surface_boundary_pressure(s, nb, ops_.rows(), surface_pressure, settings_.surface_pressure_passes,
                             settings_.surface_pressure_twiced, boundary_, boundary_work_);
   if (cold) start_from_surface_mean(f, ops_.rows(), boundary_, p_);
-  psi_.resize(n);
+  work_.psi.resize(n);
   x_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     x_[i] = ops_.row(i) ? c * p_[i] : 0.0;  // warm start: the last step's pressure
-    psi_[i] = ops_.row(i) ? x_[i] : c * boundary_[i];
+    work_.psi[i] = ops_.row(i) ? x_[i] : c * boundary_[i];
   }
-  ops_.extrapolate(s, nb, psi_, psi_w_, true);
-  ops_.gradient(s, nb, psi_, psi_w_, g_);
-  u_.resize(n);
+  ops_.extrapolate(s, nb, work_.psi, work_.psi_w, true);
+  ops_.gradient(s, nb, work_.psi, work_.psi_w, work_.g);
+  work_.u.resize(n);
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) u_[i] = f.driven[i] ? f.v[i] : Vec3(f.v[i] - g_[i]);
-  ops_.constraint(s, nb, u_, true, &psi_, &g_, &psi_w_, r_);
+  for (std::size_t i = 0; i < n; ++i) work_.u[i] = f.driven[i] ? f.v[i] : Vec3(f.v[i] - work_.g[i]);
+  ops_.constraint(s, nb, work_.u, true, &work_.psi, &work_.g, &work_.psi_w, r_);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) r_[i] *= dt;  // r = b - A x0
-  const LinearOperator A = [&](const std::vector<double>& x, std::vector<double>& y) { ops_.apply(s, nb, x, y); };
+  // The products work in work_: its psi, G psi and u are not needed again until the solve is done.
+  const LinearOperator A = [&](const std::vector<double>& x, std::vector<double>& y) {
+    ops_.apply(s, nb, x, y, work_);
+  };
   // |dt D v| <= tol dt / dt_flow: the same divergence rate, so the same velocity error, at any step
   const double tolerance = settings_.divergence_tolerance * std::min(1.0, dt / s.dt_flow);
   const double target = cold ? kColdDepth * tolerance : tolerance;
@@ -150,8 +153,8 @@ void PressureProjection::solve(State& s, const Neighbours& nb, double dt, const 
   report_.converged = k.residual <= tolerance;  // the cold solve's depth is a target, not a condition
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    psi_[i] = ops_.row(i) ? x_[i] : c * boundary_[i];
-    p_[i] = psi_[i] / c;
+    work_.psi[i] = ops_.row(i) ? x_[i] : c * boundary_[i];
+    p_[i] = work_.psi[i] / c;
   }
 }
 
@@ -180,9 +183,9 @@ void PressureProjection::correct(State& s, Neighbours& nb, double dt) {
       particle_shift(s, nb, dt, settings_.shifting, dx_);
       for (std::size_t i = 0; i < f.size(); ++i) f.x[i] += dx_[i];
       nb.refresh(s);
-      carry_velocity(s, nb, dx_, dv_);
+      carry_velocity(s, nb, dx_, work_.u);  // the products' u is free after the projection
     }
-    x_before_ = f.x;
+    dx_ = f.x;  // the positions before the correction
     const PositionCorrectionResult r = correction_.run(s, nb);
     report_.corrections = r.corrections;
     report_.correction_products = r.products;
@@ -190,10 +193,9 @@ void PressureProjection::correct(State& s, Neighbours& nb, double dt) {
     report_.max_error = r.max_error;
     report_.converged = report_.converged && r.converged;
     if (r.corrections == 0) return;
-    dx_.resize(f.size());
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < f.size(); ++i) dx_[i] = s.box.minimum_image(f.x[i] - x_before_[i]);
-    carry_velocity(s, nb, dx_, dv_);
+    for (std::size_t i = 0; i < f.size(); ++i) dx_[i] = s.box.minimum_image(f.x[i] - dx_[i]);
+    carry_velocity(s, nb, dx_, work_.u);
   });
 }
 

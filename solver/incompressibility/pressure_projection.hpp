@@ -74,9 +74,10 @@ class PressureProjection final : public PressureMethod {
   Krylov krylov_;
   SurfaceVelocity surface_velocity_;
   PositionCorrection correction_;
-  std::vector<double> p_, boundary_, psi_, psi_w_, r_, x_, viscous_given_;
+  std::vector<double> p_, boundary_, r_, x_, viscous_given_;
   SurfacePressureWork boundary_work_;
-  std::vector<Vec3> g_, u_, dx_, dv_, x_before_;
+  PressureWork work_;  // psi, psi_w, G psi, u: the projection's and its products'
+  std::vector<Vec3> dx_;
   StageTimer* timer_ = nullptr;
   std::size_t t_predict_ = 0, t_solve_ = 0, t_project_ = 0, t_advect_ = 0, t_drift_ = 0;
 };

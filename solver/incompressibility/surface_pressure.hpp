@@ -31,9 +31,16 @@
 
 namespace jetsph {
 
+// The free surface particles and, for each, its pairs with free surface particles (j, W_ij).
+struct SurfaceGraph {
+  std::vector<std::uint32_t> rows, offset, j;
+  std::vector<float> W;
+};
+
 // Storage the filter reuses from step to step.
 struct SurfacePressureWork {
   std::vector<double> scratch, raw, smooth;
+  SurfaceGraph graph;
 };
 
 // p: one value per fluid particle, 0 on rows and driven particles. surface_pressure may be nullptr.

@@ -26,14 +26,18 @@ void SurfaceVelocity::extend(State& s, const Neighbours& nb) {
   const SupportPairs& P = nb.support();
   const std::size_t n = f.size();
   const double V = s.m / s.rho0;
-  gradv_.resize(n);
-  valid_.assign(n, 0);
   // (grad v)_i of the non-surface particles next to the surface, from their non-surface neighbours and
   // walls only, with the kernel correction of those pairs: sum_j V (v_j - v_i) (L_i grad_i W_ij)^T.
+  slot_.assign(n, kNone);
+  std::uint32_t band = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!f.surface[i] && f.near_surface[i]) slot_[i] = band++;
+  gradv_.resize(band);
+  valid_.resize(band);
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
-    gradv_[i].setZero();
-    if (f.surface[i] || !f.near_surface[i]) continue;
+    const std::uint32_t b = slot_[i];
+    if (b == kNone) continue;
     KernelMoment M;
     Eigen::Matrix3d Q = Eigen::Matrix3d::Zero();
     for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
@@ -46,13 +50,12 @@ void SurfaceVelocity::extend(State& s, const Neighbours& nb) {
       Q += (V * P.wall_g(k)) * (s.walls.v[P.w(k)] - f.v[i]) * P.wall_x(k).transpose();
     }
     const Eigen::Matrix3d L = M.correction();
-    valid_[i] = L != Eigen::Matrix3d::Identity();  // a moment too degenerate to correct: not used
-    gradv_[i] = Q * L.transpose();
+    valid_[b] = L != Eigen::Matrix3d::Identity();  // a moment too degenerate to correct: not used
+    gradv_[b] = Q * L.transpose();
   }
-  out_.resize(n);
+  // In place: a surface particle's value is read from non-surface neighbours only.
 #pragma omp parallel for schedule(static, kPairChunk)
   for (std::size_t i = 0; i < n; ++i) {
-    out_[i] = f.v[i];
     if (!f.surface[i] || f.driven[i]) continue;
     double sw = 0, sw0 = 0;
     Vec3 sum = Vec3::Zero(), sum0 = Vec3::Zero();
@@ -61,15 +64,16 @@ void SurfaceVelocity::extend(State& s, const Neighbours& nb) {
       if (f.surface[j]) continue;
       sw0 += P.W(k);
       sum0 += P.W(k) * f.v[j];
-      if (!valid_[j]) continue;
+      const std::uint32_t b = slot_[j];
+      if (b == kNone || !valid_[b]) continue;
       sw += P.W(k);
-      sum += P.W(k) * (f.v[j] + gradv_[j] * P.x(k));  // x_ij = x_s - x_j
+      sum += P.W(k) * (f.v[j] + gradv_[b] * P.x(k));  // x_ij = x_s - x_j
     }
-    if (sw > 0) out_[i] = sum / sw;
-    else if (sw0 > 0) out_[i] = sum0 / sw0;  // none with a gradient: their mean
-    out_[i] -= approach(s, P, i, out_[i]);
+    Vec3 vi = f.v[i];
+    if (sw > 0) vi = sum / sw;
+    else if (sw0 > 0) vi = sum0 / sw0;  // none with a gradient: their mean
+    f.v[i] = vi - approach(s, P, i, vi);
   }
-  f.v.swap(out_);
 }
 
 }  // namespace jetsph

@@ -19,6 +19,7 @@
 // small, 0.01-0.04 d0^2 at a flat face, so the fit is ill-conditioned there.)
 #pragma once
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "solver/core/neighbours.hpp"
@@ -33,9 +34,10 @@ class SurfaceVelocity {
 
  private:
   static Vec3 approach(const State& s, const SupportPairs& P, std::size_t i, const Vec3& v);
-  std::vector<Eigen::Matrix3d> gradv_;
-  std::vector<std::uint8_t> valid_;  // gradv_ is corrected
-  std::vector<Vec3> out_;
+  static constexpr std::uint32_t kNone = UINT32_MAX;
+  std::vector<std::uint32_t> slot_;   // per particle: its place in gradv_, kNone off the band
+  std::vector<Eigen::Matrix3d> gradv_;  // the band's non-surface particles only
+  std::vector<std::uint8_t> valid_;     // gradv_ is corrected
 };
 
 }  // namespace jetsph

@@ -6,11 +6,10 @@
 
 namespace jetsph {
 
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "a Vec3 array is read as n x 3 doubles");
+
 void Archive::put_vec3s(const std::string& key, const std::vector<Vec3>& v) {
-  std::vector<double> flat;
-  flat.reserve(3 * v.size());
-  for (const auto& x : v) flat.insert(flat.end(), {x.x(), x.y(), x.z()});
-  entries_[key] = {std::move(flat), 3};
+  entries_[key] = {std::span<const double>(v.empty() ? nullptr : v.data()->data(), 3 * v.size()), 3};
 }
 
 const Archive::Entry& Archive::at(const std::string& key) const {
@@ -32,7 +31,9 @@ const std::vector<double>& Archive::reals(const std::string& key) const {
 }
 std::vector<Vec3> Archive::vec3s(const std::string& key) const {
   const auto& e = at(key);
-  const auto& flat = as<std::vector<double>>(e, key, "an array of 3-vectors");
+  std::span<const double> flat;
+  if (const auto* viewed = std::get_if<std::span<const double>>(&e.data)) flat = *viewed;
+  else flat = as<std::vector<double>>(e, key, "an array of 3-vectors");
   if (e.columns != 3 || flat.size() % 3 != 0)
     throw CheckpointError(fmt::format("checkpoint entry '{}' is not an n x 3 array", key));
   std::vector<Vec3> out(flat.size() / 3);

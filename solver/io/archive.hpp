@@ -3,9 +3,13 @@
 // "effects/nozzle_inflow/", "kind/"), and written to an HDF5 checkpoint (checkpoint.hpp), one
 // dataset per key. Keys are paths: "solver/fluid/x". Vec3 arrays are stored as n x 3 doubles.
 // checksum() is FNV-1a 64 over keys and bytes in key order: the checkpoint's integrity mark.
+// put_vec3s keeps a view of the array, not a copy (a checkpoint of a large run would otherwise hold
+// its positions, velocities and accelerations twice while it is written): the array must stay as it
+// is until the archive has been written. Arrays read from a checkpoint are owned.
 #pragma once
 #include <cstdint>
 #include <map>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -22,7 +26,8 @@ struct CheckpointError : std::runtime_error {
 
 class Archive {
  public:
-  using Data = std::variant<std::vector<double>, std::vector<std::int64_t>, std::vector<std::uint8_t>, std::string>;
+  using Data = std::variant<std::vector<double>, std::vector<std::int64_t>, std::vector<std::uint8_t>, std::string,
+                            std::span<const double>>;  // the last: a viewed array (put_vec3s)
   struct Entry {
     Data data;
     std::size_t columns = 1;  // 3 for Vec3 arrays

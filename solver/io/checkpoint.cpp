@@ -115,8 +115,8 @@ std::string write_checkpoint(const std::string& run_folder, std::int64_t step, c
             if constexpr (std::is_same_v<T, std::string>) {
               const H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
               file.createDataSet(key, type, H5::DataSpace(H5S_SCALAR)).write(v, type);
-            } else if constexpr (std::is_same_v<T, std::vector<double>>) {
-              write_hdf5_array(file, key, v, e.columns, H5::PredType::NATIVE_DOUBLE);
+            } else if constexpr (std::is_same_v<T, std::vector<double>> || std::is_same_v<T, std::span<const double>>) {
+              write_hdf5_array(file, key, std::span<const double>(v), e.columns, H5::PredType::NATIVE_DOUBLE);
             } else if constexpr (std::is_same_v<T, std::vector<std::int64_t>>) {
               write_hdf5_array(file, key, v, e.columns, H5::PredType::NATIVE_INT64);
             } else {

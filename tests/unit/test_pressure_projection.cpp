@@ -161,7 +161,10 @@ TEST(PressureOperators, OneProjectionRemovesAnExpansionAndKeepsARotation) {
   b.ops.constraint(s, b.nb, s.fluid.v, true, &psi, &g, &psi_w, r);
   for (auto& v : r) v *= dt;
   Krylov krylov;
-  const LinearOperator A = [&](const std::vector<double>& xx, std::vector<double>& yy) { b.ops.apply(s, b.nb, xx, yy); };
+  PressureWork work;
+  const LinearOperator A = [&](const std::vector<double>& xx, std::vector<double>& yy) {
+    b.ops.apply(s, b.nb, xx, yy, work);
+  };
   const KrylovResult k = krylov.gmres(A, b.ops.diagonal(), x, r, 1e-8, 500);  // the method's default solver
   ASSERT_TRUE(k.converged) << k.residual;
   for (std::size_t i = 0; i < n; ++i) psi[i] = b.ops.row(i) ? x[i] : 0.0;
