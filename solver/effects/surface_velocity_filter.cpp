@@ -135,11 +135,4 @@ void surface_velocity_change(const State& s, const Neighbours& nb, const Velocit
   }
 }
 
-void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilter& eps, std::vector<Vec3>& scratch) {
-  surface_velocity_change(s, nb, eps, scratch);
-  auto& v = s.fluid.v;
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] += scratch[i];
-}
-
 }  // namespace jetsph

@@ -35,7 +35,5 @@ struct VelocityFilter {
 
 // The filter's change of s.fluid.v, dv (0 off the band); s.fluid.v is read, not changed.
 void surface_velocity_change(const State& s, const Neighbours& nb, const VelocityFilter& eps, std::vector<Vec3>& dv);
-// Filters s.fluid.v of the surface band: v += dv; scratch holds dv.
-void filter_surface_velocity(State& s, const Neighbours& nb, const VelocityFilter& eps, std::vector<Vec3>& scratch);
 
 }  // namespace jetsph

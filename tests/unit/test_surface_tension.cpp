@@ -189,7 +189,11 @@ TEST(SurfaceVelocityFilter, SmoothFieldsPassAndParticleNoiseIsRemoved) {
   G << 1, 2, 0, -2, 0.5, 1, 0, -1, -1.5;
   G *= 10.0;  // 1/s
   const VelocityFilter blend{0.3, 0.06}, quadratic_only{0.3, 0.0};
-  std::vector<Vec3> scratch;
+  std::vector<Vec3> dv;
+  auto filter = [&](const VelocityFilter& eps) {  // v += the filter's change, as the effect applies it
+    surface_velocity_change(s, nb, eps, dv);
+    for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.v[i] += dv[i];
+  };
   auto worst_change = [&](const std::vector<Vec3>& v) {
     double worst = 0;
     for (std::size_t i = 0; i < s.fluid.size(); ++i) worst = std::max(worst, (s.fluid.v[i] - v[i]).norm());
@@ -197,7 +201,7 @@ TEST(SurfaceVelocityFilter, SmoothFieldsPassAndParticleNoiseIsRemoved) {
   };
   for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.v[i] = U + G * s.fluid.x[i];
   const auto v_linear = s.fluid.v;
-  filter_surface_velocity(s, nb, blend, scratch);
+  filter(blend);
   EXPECT_LT(worst_change(v_linear), 1e-12);
 
   Eigen::Matrix3d Q;
@@ -212,10 +216,10 @@ TEST(SurfaceVelocityFilter, SmoothFieldsPassAndParticleNoiseIsRemoved) {
     s.fluid.v[i] = U + G * s.fluid.x[i] + q * Vec3(1, -1, 0.5);
   }
   const auto v_quadratic = s.fluid.v;
-  filter_surface_velocity(s, nb, quadratic_only, scratch);
+  filter(quadratic_only);
   EXPECT_LT(worst_change(v_quadratic), 1e-12 * (1 + largest_quadratic));
   s.fluid.v = v_quadratic;
-  filter_surface_velocity(s, nb, blend, scratch);
+  filter(blend);
   EXPECT_GT(worst_change(v_quadratic), 0.0) << "the linear part sees the curvature";
   EXPECT_LT(worst_change(v_quadratic), blend.linear * 1.5 * largest_quadratic);
 
@@ -226,7 +230,7 @@ TEST(SurfaceVelocityFilter, SmoothFieldsPassAndParticleNoiseIsRemoved) {
     s.fluid.v[i] = s.fluid.surface[i] ? Vec3(0, 0, parity ? 1.0 : -1.0) : Vec3::Zero();
     before += s.fluid.v[i].squaredNorm();
   }
-  filter_surface_velocity(s, nb, blend, scratch);
+  filter(blend);
   for (std::size_t i = 0; i < s.fluid.size(); ++i) after += s.fluid.v[i].squaredNorm();
   EXPECT_LT(std::sqrt(after / before), 1.0 - 0.5 * (blend.quadratic + blend.linear));
 }
