@@ -1,104 +1,132 @@
 #include "solver/core/support_pairs.hpp"
 
+#include <omp.h>
+
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace jetsph {
 
 namespace {
 constexpr std::uint32_t kGone = UINT32_MAX;
 
-// Sizes v to n, with room for 1/8 more when it has to grow (not the doubling of std::vector).
-template <class T>
-void fit(std::vector<T>& v, std::size_t n) {
-  if (n > v.capacity()) v.reserve(n + n / 8);
-  v.resize(n);
-}
-
-// Row offsets from per-row counts written at offset[i + 1].
-void prefix_sum(std::vector<std::uint32_t>& offset) {
-  for (std::size_t i = 1; i < offset.size(); ++i) offset[i] += offset[i - 1];
-}
-}  // namespace
-
-namespace {
 // x_i - x_j, the minimum image only where an axis is periodic.
 template <bool Periodic>
 Vec3 separation(const Box& box, const Vec3& xi, const Vec3& xj) {
   if constexpr (Periodic) return box.minimum_image(xi - xj);
   else return xi - xj;
 }
+
+// before[i] = the listed pairs of the rows before i, i = 0 .. rows - 1; returns them all.
+std::uint64_t count_listed(const NeighbourList& L, std::vector<std::uint32_t>& before) {
+  before.resize(L.rows());
+  std::uint64_t sum = 0;
+  for (std::size_t i = 0; i < L.rows(); ++i) {
+    before[i] = static_cast<std::uint32_t>(sum);
+    sum += L.count(i);
+  }
+  if (sum > UINT32_MAX) throw std::length_error("support pairs beyond 2^32");
+  return sum;
+}
 }  // namespace
+
+void SupportPairs::Columns::reserve(std::size_t pairs) {
+  if (pairs <= capacity) return;
+  capacity = pairs + pairs / 8;  // room for the next builds
+  j.reset();                     // the old arrays freed before the new ones are taken
+  W.reset();
+  g.reset();
+  for (auto& a : x) a.reset();
+  j = std::make_unique_for_overwrite<std::uint32_t[]>(capacity);
+  W = std::make_unique_for_overwrite<float[]>(capacity);
+  g = std::make_unique_for_overwrite<float[]>(capacity);
+  for (auto& a : x) a = std::make_unique_for_overwrite<float[]>(capacity);
+}
+
+void SupportPairs::Columns::store(std::size_t q, std::uint32_t index, const Vec3& xij, double w, double gr) {
+  j[q] = index;
+  W[q] = static_cast<float>(w);
+  g[q] = static_cast<float>(gr);
+  for (int a = 0; a < 3; ++a) x[a][q] = static_cast<float>(xij[a]);
+}
+
+void SupportPairs::Columns::move(std::size_t to, std::size_t from) {
+  j[to] = j[from];
+  W[to] = W[from];
+  g[to] = g[from];
+  for (auto& a : x) a[to] = a[from];
+}
 
 void SupportPairs::build(const State& s, const NeighbourList& F, const NeighbourList& Wl) {
   if (s.box.any_periodic()) build_from<true>(s, F, Wl);
   else build_from<false>(s, F, Wl);
 }
 
-// Two passes over the lists: the count of each row (its offset), then the pairs.
+// The threads' blocks of rows and regions first (the rows' ends hold the listed pairs before each
+// row meanwhile), then each thread fills its rows.
 template <bool Periodic>
 void SupportPairs::build_from(const State& s, const NeighbourList& F, const NeighbourList& Wl) {
   const Vec3* x = s.fluid.x.data();
   const Vec3* xw = s.walls.x.data();
   const std::size_t n = s.fluid.size();
   const double support2 = s.kernel.support * s.kernel.support;
-  offset_.resize(n + 1);
-  wall_offset_.resize(n + 1);
-  offset_[0] = wall_offset_[0] = 0;
-#pragma omp parallel for schedule(static, kPairChunk)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t count = 0, walls = 0;
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k)
-      count += separation<Periodic>(s.box, x[i], x[F.index[k]]).squaredNorm() < support2;
-    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k)
-      walls += separation<Periodic>(s.box, x[i], xw[Wl.index[k]]).squaredNorm() < support2;
-    offset_[i + 1] = count;
-    wall_offset_[i + 1] = walls;
-  }
-  prefix_sum(offset_);
-  prefix_sum(wall_offset_);
-  const std::size_t pairs = offset_[n], walls = wall_offset_[n];
-  fit(j_, pairs);
-  fit(W_, pairs);
-  fit(g_, pairs);
-  for (auto& a : x_) fit(a, pairs);
-  fit(w_, walls);
-  fit(wall_W_, walls);
-  fit(wall_g_, walls);
-  for (auto& a : wall_x_) fit(a, walls);
   const CubicSpline& kernel = s.kernel;
-  // One pair: its index, x_ij, W and g, stored in single precision.
-  auto store = [&](const Vec3& xij, double r2, std::uint32_t j, std::uint32_t q, std::uint32_t* idx, float* W, float* g,
-                   std::array<std::vector<float>, 3>& X) {
-    double w, gr;
-    kernel.values(std::sqrt(r2), w, gr);
-    idx[q] = j;
-    W[q] = static_cast<float>(w);
-    g[q] = static_cast<float>(gr);
-    for (int a = 0; a < 3; ++a) X[a][q] = static_cast<float>(xij[a]);
-  };
-#pragma omp parallel for schedule(static, kPairChunk)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t q = offset_[i];
-    for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-      const std::uint32_t j = F.index[k];
-      const Vec3 xij = separation<Periodic>(s.box, x[i], x[j]);
-      const double r2 = xij.squaredNorm();
-      if (r2 < support2) store(xij, r2, j, q++, j_.data(), W_.data(), g_.data(), x_);
-    }
-    q = wall_offset_[i];
-    for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
-      const std::uint32_t w = Wl.index[k];
-      const Vec3 xiw = separation<Periodic>(s.box, x[i], xw[w]);
-      const double r2 = xiw.squaredNorm();
-      if (r2 < support2) store(xiw, r2, w, q++, w_.data(), wall_W_.data(), wall_g_.data(), wall_x_);
+  const std::uint64_t listed = count_listed(F, last_), wall_listed = count_listed(Wl, wall_last_);
+  fluid_.reserve(listed);
+  wall_.reserve(wall_listed);
+  first_.resize(n);
+  wall_first_.resize(n);
+  const auto threads = static_cast<std::size_t>(omp_get_max_threads());
+  block_.resize(threads + 1);
+  for (std::size_t t = 0; t <= threads; ++t) {  // block t: an equal share of the listed fluid pairs
+    std::size_t i0 = n;
+    if (t == 0) i0 = 0;
+    else if (t < threads) i0 = std::lower_bound(last_.begin(), last_.end(), listed * t / threads) - last_.begin();
+    block_[t] = {i0, i0 < n ? last_[i0] : static_cast<std::uint32_t>(listed),
+                 i0 < n ? wall_last_[i0] : static_cast<std::uint32_t>(wall_listed)};
+  }
+#pragma omp parallel for schedule(static, 1) num_threads(static_cast<int>(threads))
+  for (std::size_t t = 0; t < threads; ++t) {
+    const std::size_t i0 = block_[t].row, i1 = block_[t + 1].row;
+    std::uint32_t q = block_[t].pair, qw = block_[t].wall_pair;
+    for (std::size_t i = i0; i < i1; ++i) {
+      first_[i] = q;
+      for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
+        const std::uint32_t j = F.index[k];
+        const Vec3 xij = separation<Periodic>(s.box, x[i], x[j]);
+        const double r2 = xij.squaredNorm();
+        if (r2 < support2) {
+          double w, gr;
+          kernel.values(std::sqrt(r2), w, gr);
+          fluid_.store(q++, j, xij, w, gr);
+        }
+      }
+      last_[i] = q;
+      wall_first_[i] = qw;
+      for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
+        const std::uint32_t w = Wl.index[k];
+        const Vec3 xiw = separation<Periodic>(s.box, x[i], xw[w]);
+        const double r2 = xiw.squaredNorm();
+        if (r2 < support2) {
+          double W, gr;
+          kernel.values(std::sqrt(r2), W, gr);
+          wall_.store(qw++, w, xiw, W, gr);
+        }
+      }
+      wall_last_[i] = qw;
     }
   }
 }
 
+// Rows are in increasing order in memory, so writing the kept pairs from the front never
+// overwrites one not yet read.
 void SupportPairs::compact(const std::vector<std::uint8_t>& keep) {
   if (rows() != keep.size()) {  // not built for these particles
-    offset_.clear();
-    wall_offset_.clear();
+    first_.clear();
+    last_.clear();
+    wall_first_.clear();
+    wall_last_.clear();
     return;
   }
   renumber_.resize(keep.size());
@@ -106,30 +134,24 @@ void SupportPairs::compact(const std::vector<std::uint8_t>& keep) {
   for (std::size_t i = 0; i < keep.size(); ++i) renumber_[i] = keep[i] ? next++ : kGone;
   std::uint32_t q = 0, qw = 0, row = 0;
   for (std::size_t i = 0; i < keep.size(); ++i) {
-    const std::uint32_t b = offset_[i], e = offset_[i + 1], wb = wall_offset_[i], we = wall_offset_[i + 1];
     if (!keep[i]) continue;
-    offset_[row] = q;
-    wall_offset_[row] = qw;
-    ++row;
+    const std::uint32_t b = first_[i], e = last_[i], wb = wall_first_[i], we = wall_last_[i];
+    first_[row] = q;
+    wall_first_[row] = qw;
     for (std::uint32_t k = b; k < e; ++k)
-      if (const std::uint32_t j = renumber_[j_[k]]; j != kGone) {
-        j_[q] = j;
-        W_[q] = W_[k];
-        g_[q] = g_[k];
-        for (auto& a : x_) a[q] = a[k];
-        ++q;
+      if (const std::uint32_t j = renumber_[fluid_.j[k]]; j != kGone) {
+        fluid_.move(q, k);
+        fluid_.j[q++] = j;
       }
-    for (std::uint32_t k = wb; k < we; ++k, ++qw) {
-      w_[qw] = w_[k];
-      wall_W_[qw] = wall_W_[k];
-      wall_g_[qw] = wall_g_[k];
-      for (auto& a : wall_x_) a[qw] = a[k];
-    }
+    for (std::uint32_t k = wb; k < we; ++k) wall_.move(qw++, k);
+    last_[row] = q;
+    wall_last_[row] = qw;
+    ++row;
   }
-  offset_[row] = q;
-  wall_offset_[row] = qw;
-  offset_.resize(row + 1);
-  wall_offset_.resize(row + 1);
+  first_.resize(row);
+  last_.resize(row);
+  wall_first_.resize(row);
+  wall_last_.resize(row);
 }
 
 }  // namespace jetsph

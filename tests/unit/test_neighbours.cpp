@@ -138,3 +138,98 @@ TEST(Neighbours, CompactedListsEqualARebuildWithoutTheRemovedParticles) {
   EXPECT_EQ(rows(nb.wall_fluid()), rows(fresh.wall_fluid()));
   EXPECT_GT(nb.fluid().pairs(), 0u);
 }
+
+namespace {
+// A support pair as stored: its neighbour, W, g and x_ij, each as the solver reads it.
+struct StoredPair {
+  std::uint32_t j;
+  double W, g;
+  Vec3 x;
+  bool operator==(const StoredPair&) const = default;
+};
+
+std::vector<std::vector<StoredPair>> support_rows(const SupportPairs& P, bool walls) {
+  std::vector<std::vector<StoredPair>> out(P.rows());
+  for (std::size_t i = 0; i < P.rows(); ++i) {
+    if (walls)
+      for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k)
+        out[i].push_back({P.w(k), P.wall_W(k), P.wall_g(k), P.wall_x(k)});
+    else
+      for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) out[i].push_back({P.j(k), P.W(k), P.g(k), P.x(k)});
+  }
+  return out;
+}
+
+// The pairs closer than the support by brute force, with the kernel's values rounded as stored.
+std::vector<std::vector<StoredPair>> brute_force_support(const State& s, const std::vector<Vec3>& xj, bool same_set) {
+  std::vector<std::vector<StoredPair>> out(s.fluid.size());
+  for (std::size_t i = 0; i < s.fluid.size(); ++i)
+    for (std::size_t j = 0; j < xj.size(); ++j) {
+      const Vec3 xij = s.box.minimum_image(s.fluid.x[i] - xj[j]);
+      if ((same_set && j == i) || xij.squaredNorm() >= s.kernel.support * s.kernel.support) continue;
+      double w, g;
+      s.kernel.values(xij.norm(), w, g);
+      out[i].push_back({static_cast<std::uint32_t>(j), static_cast<float>(w), static_cast<float>(g), xij.cast<float>().cast<double>()});
+    }
+  for (auto& row : out) std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.j < b.j; });
+  return out;
+}
+
+auto sorted_by_j(std::vector<std::vector<StoredPair>> rows) {
+  for (auto& row : rows) std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.j < b.j; });
+  return rows;
+}
+}  // namespace
+
+TEST(SupportPairs, AreTheListedPairsInsideTheSupportWithTheirKernelAndTheSameRowsForAnyThreadCount) {
+  // The support pairs are built in one pass, each thread writing its block of rows into a region
+  // sized by its listed pairs (support_pairs.hpp). Reference: a brute-force search with the kernel
+  // evaluated directly, W, g and x_ij rounded to single precision as stored, exact; the rows, in
+  // their order (which fixes every sum), the same for 1, 2 and 3 threads. A random set with walls
+  // and empty cells, and a periodic jittered lattice.
+  State random = test::empty_state();
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> u(0, 8e-3);
+  for (int i = 0; i < 500; ++i) random.fluid.add(Vec3(u(gen), u(gen), 0.3 * u(gen)), Vec3::Zero(), i);
+  for (int i = 0; i < 200; ++i) random.walls.add(Vec3(u(gen), u(gen), -0.5e-3 - 0.1 * u(gen)));
+  State periodic = test::lattice(9, true, 0.4);
+  for (auto& x : periodic.fluid.x) periodic.box.wrap(x);
+  const int threads = omp_get_max_threads();
+  for (State* s : {&random, &periodic}) {
+    Neighbours nb(*s, kSkinRatio * s->d0);
+    nb.build(*s);
+    const auto fluid = support_rows(nb.support(), false), walls = support_rows(nb.support(), true);
+    EXPECT_EQ(sorted_by_j(fluid), brute_force_support(*s, s->fluid.x, true));
+    EXPECT_EQ(sorted_by_j(walls), brute_force_support(*s, s->walls.x, false));
+    std::size_t pairs = 0;
+    for (const auto& row : fluid) pairs += row.size();
+    EXPECT_GT(pairs, 10 * s->fluid.size());
+    for (int t : {1, 3}) {
+      omp_set_num_threads(t);
+      Neighbours other(*s, kSkinRatio * s->d0);
+      other.build(*s);
+      omp_set_num_threads(threads);
+      EXPECT_EQ(support_rows(other.support(), false), fluid) << t << " threads";
+      EXPECT_EQ(support_rows(other.support(), true), walls) << t << " threads";
+    }
+  }
+}
+
+TEST(SupportPairs, CompactedPairsEqualARebuildWithoutTheRemovedParticles) {
+  // Removal compacts the support pairs with the lists (Neighbours::compact), over the gaps the
+  // threads' regions leave. Reference: a build from the compacted positions, every row exact.
+  State s = test::lattice(8, false, 0.3);
+  for (int i = -4; i < 12; ++i)
+    for (int j = -4; j < 12; ++j) s.walls.add(s.d0 * Vec3(i, j, -1.5));
+  Neighbours nb(s, kSkinRatio * s.d0);
+  nb.build(s);
+  std::vector<std::uint8_t> keep(s.fluid.size(), 1);
+  for (std::size_t i = 1; i < keep.size(); i += 4) keep[i] = 0;
+  s.fluid.compact(keep);
+  nb.compact(keep);
+  Neighbours fresh(s, kSkinRatio * s.d0);
+  fresh.build(s);
+  EXPECT_EQ(support_rows(nb.support(), false), support_rows(fresh.support(), false));
+  EXPECT_EQ(support_rows(nb.support(), true), support_rows(fresh.support(), true));
+  EXPECT_GT(nb.support().end(0), nb.support().begin(0));
+}
