@@ -91,8 +91,10 @@ void PressureProjection::advance(State& s, Neighbours& nb, double dt, const std:
   });
   timer_->time(t_solve_, [&] { solve(s, nb, dt, surface_pressure); });
   timer_->time(t_project_, [&] {
-    ops_.extrapolate(s, nb, work_.psi, work_.psi_w, true);
-    ops_.gradient(s, nb, work_.psi, work_.psi_w, work_.g);
+    if (report_.products > 0) {  // else psi is the warm start, its G psi still in work_ from the residual
+      ops_.extrapolate(s, nb, work_.psi, work_.psi_w, true);
+      ops_.gradient(s, nb, work_.psi, work_.psi_w, work_.g);
+    }
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i)
       if (!f.driven[i]) f.v[i] -= work_.g[i];
