@@ -8,27 +8,74 @@ namespace jetsph {
 namespace {
 constexpr double kMinRcond = 1e-3;  // the fit's bound on the reciprocal condition number (1-norm)
 
+template <int N>
+using Square = Eigen::Matrix<double, N, N>;
+template <int N>
+using Column = Eigen::Matrix<double, N, 1>;
+
+// A = L L^T for a symmetric A, written out for the fixed size (Eigen's LLT and LDLT go through
+// their dynamic-size kernels); false, as for Eigen's LLT, where a pivot is not positive.
+template <int N>
+bool cholesky(const Square<N>& A, Square<N>& L) {
+  for (int c = 0; c < N; ++c) {
+    double d = A(c, c);
+    for (int k = 0; k < c; ++k) d -= L(c, k) * L(c, k);
+    if (!(d > 0)) return false;
+    L(c, c) = std::sqrt(d);
+    for (int r = c + 1; r < N; ++r) {
+      double e = A(r, c);
+      for (int k = 0; k < c; ++k) e -= L(r, k) * L(c, k);
+      L(r, c) = e / L(c, c);
+    }
+  }
+  return true;
+}
+
+// y = A^-1 e_0 from A = L L^T: L z = e_0, then L^T y = z.
+template <int N>
+Column<N> first_column_of_inverse(const Square<N>& L) {
+  Column<N> y = Column<N>::Zero();
+  y[0] = 1 / L(0, 0);
+  for (int r = 1; r < N; ++r) {
+    double e = 0;
+    for (int c = 0; c < r; ++c) e -= L(r, c) * y[c];
+    y[r] = e / L(r, r);
+  }
+  for (int r = N - 1; r >= 0; --r) {
+    for (int c = r + 1; c < N; ++c) y[r] -= L(c, r) * y[c];
+    y[r] /= L(r, r);
+  }
+  return y;
+}
+
 // True where rcond_1(A) > kMinRcond certainly, without the estimate's solves: A - sigma I positive
 // definite (a Cholesky factorisation succeeds) means lambda_min(A) > sigma, and |A^-1|_1 <= sqrt(N) /
 // lambda_min, so sigma = sqrt(N) kMinRcond |A|_1 (1 % above, for the factorisation's rounding) is
 // enough. The estimate (Higham 1988) is a lower bound of |A^-1|_1: where this holds, it accepts too.
 template <int N>
-bool certainly_well_conditioned(const Eigen::Matrix<double, N, N>& A) {
+bool certainly_well_conditioned(const Square<N>& A) {
   const double sigma = 1.01 * std::sqrt(static_cast<double>(N)) * kMinRcond * A.cwiseAbs().colwise().sum().maxCoeff();
-  const Eigen::LLT<Eigen::Matrix<double, N, N>> shifted(A - sigma * Eigen::Matrix<double, N, N>::Identity());
-  return shifted.info() == Eigen::Success;
+  Square<N> L;
+  return cholesky<N>(A - sigma * Square<N>::Identity(), L);
 }
 
 // Least-squares fit at x_i of the block of the first N monomials: true and v_fit where the
 // neighbourhood fixes it (not an isolated particle, a pair, a thin filament): rcond_1 > kMinRcond.
+// v_fit = e_0^T M^-1 B = (M^-1 e_0)^T B (M symmetric): one solve for the one row needed, by
+// Cholesky where the certificate holds (M is then positive definite and well conditioned), else by
+// Eigen's LDLT, whose condition estimate decides.
 template <int N>
 bool solve_fit(const Eigen::Matrix<double, 10, 10>& M, const Eigen::Matrix<double, 10, 3>& B, Vec3& v_fit) {
-  const Eigen::Matrix<double, N, N> A = M.topLeftCorner<N, N>();
-  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(A);
-  if (ldlt.info() != Eigen::Success) return false;
-  if (!certainly_well_conditioned(A) && !(ldlt.rcond() > kMinRcond)) return false;
-  // v_fit = e_0^T M^-1 B = (M^-1 e_0)^T B (M symmetric): one solve for the one row needed.
-  const Eigen::Matrix<double, N, 1> y = ldlt.solve(Eigen::Matrix<double, N, 1>::Unit(0));
+  const Square<N> A = M.topLeftCorner<N, N>();
+  Column<N> y;
+  Square<N> L;
+  if (certainly_well_conditioned(A) && cholesky<N>(A, L)) {
+    y = first_column_of_inverse<N>(L);
+  } else {
+    const Eigen::LDLT<Square<N>> ldlt(A);
+    if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > kMinRcond)) return false;
+    y = ldlt.solve(Column<N>::Unit(0));
+  }
   v_fit = B.topRows<N>().transpose() * y;
   return true;
 }
