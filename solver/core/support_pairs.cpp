@@ -70,8 +70,6 @@ void SupportPairs::build_from(const State& s, const NeighbourList& F, const Neig
   const Vec3* x = s.fluid.x.data();
   const Vec3* xw = s.walls.x.data();
   const std::size_t n = s.fluid.size();
-  const double support2 = s.kernel.support * s.kernel.support;
-  const CubicSpline& kernel = s.kernel;
   const std::uint64_t listed = count_listed(F, last_), wall_listed = count_listed(Wl, wall_last_);
   fluid_.reserve(listed);
   wall_.reserve(wall_listed);
@@ -92,29 +90,29 @@ void SupportPairs::build_from(const State& s, const NeighbourList& F, const Neig
     std::uint32_t q = block_[t].pair, qw = block_[t].wall_pair;
     for (std::size_t i = i0; i < i1; ++i) {
       first_[i] = q;
-      for (std::uint32_t k = F.begin(i); k < F.end(i); ++k) {
-        const std::uint32_t j = F.index[k];
-        const Vec3 xij = separation<Periodic>(s.box, x[i], x[j]);
-        const double r2 = xij.squaredNorm();
-        if (r2 < support2) {
-          double w, gr;
-          kernel.values(std::sqrt(r2), w, gr);
-          fluid_.store(q++, j, xij, w, gr);
-        }
-      }
+      fill_row<Periodic>(s, i, F, x, fluid_, q);
       last_[i] = q;
       wall_first_[i] = qw;
-      for (std::uint32_t k = Wl.begin(i); k < Wl.end(i); ++k) {
-        const std::uint32_t w = Wl.index[k];
-        const Vec3 xiw = separation<Periodic>(s.box, x[i], xw[w]);
-        const double r2 = xiw.squaredNorm();
-        if (r2 < support2) {
-          double W, gr;
-          kernel.values(std::sqrt(r2), W, gr);
-          wall_.store(qw++, w, xiw, W, gr);
-        }
-      }
+      fill_row<Periodic>(s, i, Wl, xw, wall_, qw);
       wall_last_[i] = qw;
+    }
+  }
+}
+
+// Row i's pairs with the listed neighbours at xj that lie inside the support, written from q on.
+template <bool Periodic>
+void SupportPairs::fill_row(const State& s, std::size_t i, const NeighbourList& L, const Vec3* xj, Columns& out,
+                            std::uint32_t& q) {
+  const double support2 = s.kernel.support * s.kernel.support;
+  const Vec3 xi = s.fluid.x[i];
+  for (std::uint32_t k = L.begin(i); k < L.end(i); ++k) {
+    const std::uint32_t j = L.index[k];
+    const Vec3 xij = separation<Periodic>(s.box, xi, xj[j]);
+    const double r2 = xij.squaredNorm();
+    if (r2 < support2) {
+      double w, gr;
+      s.kernel.values(std::sqrt(r2), w, gr);
+      out.store(q++, j, xij, w, gr);
     }
   }
 }

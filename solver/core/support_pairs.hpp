@@ -72,6 +72,9 @@ class SupportPairs {
   std::vector<std::uint32_t> renumber_;
   template <bool Periodic>
   void build_from(const State& s, const NeighbourList& F, const NeighbourList& Wl);
+  template <bool Periodic>
+  static void fill_row(const State& s, std::size_t i, const NeighbourList& L, const Vec3* xj, Columns& out,
+                       std::uint32_t& q);
 };
 
 }  // namespace jetsph
