@@ -171,8 +171,7 @@ std::vector<std::vector<StoredPair>> brute_force_support(const State& s, const s
       s.kernel.values(xij.norm(), w, g);
       out[i].push_back({static_cast<std::uint32_t>(j), static_cast<float>(w), static_cast<float>(g), xij.cast<float>().cast<double>()});
     }
-  for (auto& row : out) std::sort(row.begin(), row.end(), [](const auto& a, const auto& b) { return a.j < b.j; });
-  return out;
+  return out;  // each row in the order of j
 }
 
 auto sorted_by_j(std::vector<std::vector<StoredPair>> rows) {
