@@ -9,7 +9,7 @@
 //  - the ring cross-section (ring_layout.hpp): its areas add up to pi R^2, its azimuthal moments
 //    sum_c A_c exp(i m theta_c) vanish for m = 1, 2, 3 (exactly: a ring of n points has none below
 //    m = n), where the clipped lattice's m = 4 moment does not; it is mirror-symmetric in x and y;
-//    its inflow injects the volume;
+//    its inflow injects the volume; columns of random phases leave no layer across the nozzle;
 //  - the pulsation integral against its closed form, and dominant_frequency on a sampled sine;
 //  - the inflow noise (inflow_noise.hpp): unit mean square of xi over many periods (within 5 %: 32
 //    modes of random frequency), no power above the cut-off f_c, its integral against the trapezoidal
@@ -19,9 +19,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 #include "solver/core/clusters.hpp"
+#include "solver/core/splitmix.hpp"
 #include "solver/kinds/jet/nozzle_inflow.hpp"
 #include "solver/kinds/jet/pinch_off.hpp"
 #include "solver/kinds/jet/cross_section_mean.hpp"
@@ -346,6 +348,67 @@ TEST(NozzleInflow, RingsInjectTheVolumeOfTheMeanVelocity) {
     EXPECT_NEAR(flux / (0.38 * std::numbers::pi * R * R), 1.0, 1e-12);
     run_inflow(s, inflow);
     EXPECT_NEAR(inflow.injected_volume(s) / (p.integral(0, s.t) * std::numbers::pi * R * R), 1.0, 0.01);
+  }
+}
+
+TEST(NozzleInflow, RandomPhasesLeaveNoLayerAcrossTheNozzleAndInjectTheVolume) {
+  // The lattice's columns of a 3 mm nozzle at d0 = 0.2 mm, the plug inflow (every column at the same
+  // speed: aligned, they would spawn in the same step and stay in layers), 0.38 m/s for 0.1 s, each
+  // column's top started phi_c d0 below the inlet, phi_c uniform in [-1/2, 1/2) from a seed.
+  // References: the injected volume within 1 % of the closed-form integral; every column's particles
+  // exactly d0 apart; the heights z mod d0 of the driven particles in ten bins, none holding more
+  // than twice its share (aligned: one bin holds them all, checked as the control); and no step in
+  // which more than a quarter of the columns spawn (aligned: all of them).
+  const double R = 1.5e-3, d0 = 0.2e-3;
+  std::vector<Eigen::Vector2d> columns;
+  for (int j = -8; j < 8; ++j)
+    for (int i = -8; i < 8; ++i) {
+      const Eigen::Vector2d c((i + 0.5) * d0, (j + 0.5) * d0);
+      if (c.norm() < R) columns.push_back(c);
+    }
+  SplitMix random(5);
+  std::vector<double> phases;
+  for (std::size_t c = 0; c < columns.size(); ++c) phases.push_back(0.5 * random.uniform());
+  const Pulsation p{0.38, 0.0, 0.05};
+  for (const bool aligned : {false, true}) {
+    State s = test::empty_state(d0);
+    const double inlet = 19.5 * d0;
+    NozzleInflow inflow(R, d0, p, inlet, 0.1, 0.1, columns, InflowProfile::uniform, 0.0, {}, {},
+                        aligned ? std::vector<double>{} : phases);
+    std::size_t most = 0;  // the most columns that spawned in one step
+    const double dt = 50e-6;
+    for (int step = 0; step < 2000; ++step) {
+      for (std::size_t i = 0; i < s.fluid.size(); ++i) s.fluid.x[i] += dt * s.fluid.v[i];
+      const std::int64_t before = inflow.emitted();
+      s.dt = dt;
+      inflow.emit(s);
+      s.t += dt;
+      if (step > 0) most = std::max(most, static_cast<std::size_t>(inflow.emitted() - before));
+    }
+    EXPECT_NEAR(inflow.injected_volume(s) / (p.integral(0, s.t) * std::numbers::pi * R * R), 1.0, 0.01);
+    std::vector<int> bins(10, 0);
+    std::map<std::pair<long, long>, std::vector<double>> heights;  // of each column's particles
+    int driven = 0;
+    for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+      const double z = s.fluid.x[i].z();
+      if (z < inlet - 40 * d0) continue;  // the nozzle's length of the columns
+      ++driven;
+      const double phase = z / d0 - std::floor(z / d0);
+      ++bins[std::min(9, static_cast<int>(10 * phase))];
+      heights[{std::lround(s.fluid.x[i].x() / d0 * 16), std::lround(s.fluid.x[i].y() / d0 * 16)}].push_back(z);
+    }
+    for (auto& [key, z] : heights) {
+      std::sort(z.begin(), z.end());
+      for (std::size_t k = 1; k < z.size(); ++k) EXPECT_NEAR(z[k] - z[k - 1], d0, 1e-12 * d0);
+    }
+    const int fullest = *std::max_element(bins.begin(), bins.end());
+    if (aligned) {
+      EXPECT_EQ(fullest, driven) << "the control: aligned columns are layers";
+      EXPECT_EQ(most, columns.size());
+    } else {
+      EXPECT_LT(fullest, 2 * driven / 10);
+      EXPECT_LT(most, columns.size() / 4);
+    }
   }
 }
 

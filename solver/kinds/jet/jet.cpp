@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <numbers>
 
+#include "solver/core/splitmix.hpp"
 #include "solver/kinds/column.hpp"
 #include "solver/kinds/jet/cross_section_mean.hpp"
 #include "solver/kinds/jet/ring_layout.hpp"
@@ -32,6 +33,10 @@ std::vector<KeySpec> Jet::schema() {
           {"jet.inflow_layout", Type::String, Value{std::string("lattice")}, one_of({"lattice", "rings"}),
            "the nozzle's cross-section, its liquid and its wall: lattice (the square lattice clipped to the circle, "
            "the paper's) or rings (concentric rings about one particle diameter apart: axisymmetric, ring_layout.hpp)"},
+          {"jet.inflow_phases", Type::String, Value{std::string("aligned")}, one_of({"aligned", "random"}),
+           "where each column of the nozzle's liquid has its particles along the axis: aligned (in layers across the "
+           "nozzle, the paper's lattice) or random (each column shifted by a random fraction of its spacing, drawn "
+           "from particles.perturbation_seed: no layer spans the cross-section, and the columns enter one at a time)"},
           {"jet.release_depth", Type::Real, Value{0.0}, non_negative(),
            "the driven liquid becomes free this far above the exit, inside the nozzle [m]; 0: at the exit plane"},
           {"jet.domain_length", Type::Real, Value{0.1}, positive(),
@@ -77,8 +82,26 @@ void Jet::build(const Scene& scene, State& s) {
   const double drop = scene.real("jet.min_drop_diameter") > 0 ? scene.real("jet.min_drop_diameter") : R_;
   observer_ = PinchOffObserver(std::numbers::pi / 6 * drop * drop * drop);
   inlet_z_ = cell_centre(nz - 1, d0);
-  if (scene.string("jet.inflow_layout") == "rings") build_rings(s, nz);
+  const bool rings = scene.string("jet.inflow_layout") == "rings";
+  columns_ = rings ? disc_rings(R_, d0).points : lattice_columns(d0);
+  phases_.clear();
+  if (scene.string("jet.inflow_phases") == "random") {
+    SplitMix random(static_cast<std::uint64_t>(scene.integer("particles.perturbation_seed")) ^ kPhaseStream);
+    for (std::size_t c = 0; c < columns_.size(); ++c) phases_.push_back(0.5 * random.uniform());
+  }
+  if (rings) build_rings(s, nz);
   else build_lattice(s, nz);
+}
+
+std::vector<Eigen::Vector2d> Jet::lattice_columns(double d0) const {
+  const long reach = static_cast<long>(std::ceil(R_ / d0)) + 1;
+  std::vector<Eigen::Vector2d> columns;
+  for (long j = -reach; j < reach; ++j)
+    for (long i = -reach; i < reach; ++i) {
+      const Eigen::Vector2d c(cell_centre(i, d0), cell_centre(j, d0));
+      if (c.norm() < R_) columns.push_back(c);
+    }
+  return columns;
 }
 
 // Rings (ring_layout.hpp): each column filled from the inlet layer down to the exit at its spacing
@@ -86,16 +109,15 @@ void Jet::build(const Scene& scene, State& s) {
 void Jet::build_rings(State& s, long nz) {
   const double d0 = s.d0;
   RingLayout disc = disc_rings(R_, d0);
-  columns_ = disc.points;
   areas_ = disc.areas;
   shapes_.clear();
   if (cell_sampling_)
     for (const auto& band : disc.bands) shapes_.push_back(annulus_mean(profile(), band.x(), band.y()));
   NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_, inflow_profile_, release_z_,
-                     areas_, shapes_);
+                     areas_, shapes_, phases_);
   for (std::size_t c = 0; c < columns_.size(); ++c) {
     const double u = shape.column_speed(c, 0.0);
-    for (double z = inlet_z_; z > 0; z -= shape.spacing(c)) {
+    for (double z = shape.top(c); z > 0; z -= shape.spacing(c)) {
       s.fluid.add(Vec3(columns_[c].x(), columns_[c].y(), z), Vec3(0, 0, -u), s.next_id++);
       s.fluid.driven.back() = 1;
     }
@@ -105,28 +127,23 @@ void Jet::build_rings(State& s, long nz) {
     for (const auto& w : wall) s.walls.add(Vec3(w.x(), w.y(), cell_centre(k, d0)));
 }
 
-// The lattice: its columns inside r < R, then the wall (R <= r < R + layers d0).
+// The lattice: its columns (lattice_columns) layer by layer, then the wall (R <= r < R + layers d0).
 void Jet::build_lattice(State& s, long nz) {
   const double d0 = s.d0;
   const long layers = wall_layers(s);
   const long reach = static_cast<long>(std::ceil(R_ / d0)) + layers + 1;
   const double wall_outer = R_ + static_cast<double>(layers) * d0;
-  columns_.clear();
   areas_.clear();
-  for (long j = -reach; j < reach; ++j)
-    for (long i = -reach; i < reach; ++i) {
-      const Eigen::Vector2d c(cell_centre(i, d0), cell_centre(j, d0));
-      if (c.norm() < R_) columns_.push_back(c);
-    }
   shapes_.clear();
   if (cell_sampling_)
     for (const auto& c : columns_) shapes_.push_back(cell_mean(profile(), c, d0, R_));
   NozzleInflow shape(R_, d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_, inflow_profile_, release_z_,
-                     {}, shapes_);
+                     {}, shapes_, phases_);
   for (long k = 0; k < nz; ++k) {
     const double z = cell_centre(k, d0);
-    for (std::size_t c = 0; c < columns_.size(); ++c) {
-      s.fluid.add(Vec3(columns_[c].x(), columns_[c].y(), z), Vec3(0, 0, -shape.column_speed(c, 0.0)), s.next_id++);
+    for (std::size_t c = 0; c < columns_.size(); ++c) {  // the column's top is inlet_z - phi_c d0
+      const Vec3 x(columns_[c].x(), columns_[c].y(), z - (inlet_z_ - shape.top(c)));
+      s.fluid.add(x, Vec3(0, 0, -shape.column_speed(c, 0.0)), s.next_id++);
       s.fluid.driven.back() = 1;
     }
     for (long j = -reach; j < reach; ++j)
@@ -140,7 +157,7 @@ void Jet::build_lattice(State& s, long nz) {
 std::vector<std::unique_ptr<Effect>> Jet::own_effects(const Scene&, const State& s) {
   std::vector<std::unique_ptr<Effect>> out;
   out.push_back(std::make_unique<NozzleInflow>(R_, s.d0, pulsation_, inlet_z_, domain_, drop_removal_, columns_,
-                                               inflow_profile_, release_z_, areas_, shapes_));
+                                               inflow_profile_, release_z_, areas_, shapes_, phases_));
   return out;
 }
 

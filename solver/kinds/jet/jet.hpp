@@ -3,7 +3,8 @@
 // moving with the Poiseuille profile (or uniformly: jet.inflow_profile); the inflow (nozzle_inflow.hpp) keeps it so, with the mean
 // velocity ubar(t) = mean_velocity + pulsation_amplitude sin(2 pi t / pulsation_period) (eq. 4).
 // The cross-section (jet.inflow_layout): the paper's square lattice clipped to the circle, or
-// concentric rings (ring_layout.hpp), the wall likewise.
+// concentric rings (ring_layout.hpp), the wall likewise; each column's particles in layers across the
+// nozzle or shifted along the axis by a random fraction of their spacing (jet.inflow_phases).
 // A detached piece is removed once it is drop_removal_distance below the attached column's end,
 // and any liquid farther than domain_length below the exit. Gravity, viscosity and surface
 // tension are the scene's [effects]; gravity acts only outside the nozzle.
@@ -54,12 +55,15 @@ class Jet final : public Kind {
  private:
   void build_lattice(State& s, long nz);
   void build_rings(State& s, long nz);
+  std::vector<Eigen::Vector2d> lattice_columns(double d0) const;  // the lattice's columns inside r < R
+  static constexpr std::uint64_t kPhaseStream = 0x7068617365ULL;  // the phases' stream of the seed
   double R_ = 0, length_ = 0, domain_ = 0, drop_removal_ = 0, nu_ = 0, gamma_ = 0, rho_ = 0, inlet_z_ = 0;
   InflowProfile inflow_profile_ = InflowProfile::poiseuille;
   double release_z_ = 0;  // jet.release_depth
   Pulsation pulsation_;
   std::vector<Eigen::Vector2d> columns_;
   std::vector<double> areas_;  // of each column; empty on the lattice (d0^2 each)
+  std::vector<double> phases_;  // phi_c of each column (jet.inflow_phases = "random"); empty: aligned
   bool cell_sampling_ = false;  // jet.inflow_sampling = "cell"
   std::vector<double> shapes_;  // the profile's mean over each column's cross-section; empty: "centre"
   std::function<double(double)> profile() const {

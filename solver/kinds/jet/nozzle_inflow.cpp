@@ -33,7 +33,7 @@ std::pair<std::int64_t, std::int64_t> column_key(double x, double y, double d0) 
 NozzleInflow::NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,
                            double drop_removal_distance, std::vector<Eigen::Vector2d> columns,
                            InflowProfile profile, double release_z, std::vector<double> areas,
-                           std::vector<double> shapes)
+                           std::vector<double> shapes, const std::vector<double>& phases)
     : R_(radius), d0_(d0), inlet_z_(inlet_z), domain_length_(domain_length),
       drop_removal_distance_(drop_removal_distance), profile_(profile), release_z_(release_z),
       pulsation_(pulsation), columns_(std::move(columns)), shape_(std::move(shapes)), sampled_(!shape_.empty()) {
@@ -55,6 +55,8 @@ NozzleInflow::NozzleInflow(double radius, double d0, Pulsation pulsation, double
   if (sampled_)
     for (std::size_t c = 0; c < columns_.size(); ++c) column_index_[column_key(columns_[c].x(), columns_[c].y(), d0_)] = c;
   top_z_.assign(columns_.size(), inlet_z_);
+  if (!phases.empty())
+    for (std::size_t c = 0; c < columns_.size(); ++c) top_z_[c] -= phases[c] * spacing_[c];
 }
 
 double NozzleInflow::column_speed(std::size_t column, double t) const {

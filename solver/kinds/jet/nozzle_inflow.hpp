@@ -11,7 +11,11 @@
 // so that the discrete flux sum_c u_c A_c is exactly ubar pi R^2. A column's
 // particles are dz_c = d0^3 / A_c apart (each carries the volume d0^3); it spawns a particle dz_c above
 // its top particle whenever that has moved dz_c / 2 below the inlet layer, so the injected volume
-// follows integral ubar pi R^2 dt to within half a particle per column. A
+// follows integral ubar pi R^2 dt to within half a particle per column. Column c starts with its top
+// particle phi_c dz_c below the inlet layer, phi_c in [-1/2, 1/2): 0 for every column puts the
+// particles in layers across the nozzle, as the lattice has them (jet.inflow_phases = "aligned");
+// phases drawn at random ("random") leave no layer that spans the cross-section, and the columns then
+// spawn at times spread evenly over dz_c / u_c instead of together. A
 // particle that crosses the release plane z = release_z becomes free and keeps its velocity (the
 // exit plane z = 0 by default; jet.release_depth > 0 frees it inside the nozzle, where the wall
 // holds the free liquid until the exit); from there on the
@@ -43,11 +47,12 @@ struct Pulsation {
 class NozzleInflow final : public Effect {
  public:
   // columns: (x, y) of the cross-section; areas: the area each stands for (empty: d0^2 each, the
-  // lattice); shapes: f_c of each column (empty: f at its centre); inlet_z: the centre of the top layer.
+  // lattice); shapes: f_c of each column (empty: f at its centre); phases: phi_c of each column
+  // (empty: 0); inlet_z: the centre of the top layer.
   NozzleInflow(double radius, double d0, Pulsation pulsation, double inlet_z, double domain_length,
                double drop_removal_distance, std::vector<Eigen::Vector2d> columns,
                InflowProfile profile = InflowProfile::poiseuille, double release_z = 0.0,
-               std::vector<double> areas = {}, std::vector<double> shapes = {});
+               std::vector<double> areas = {}, std::vector<double> shapes = {}, const std::vector<double>& phases = {});
   std::string name() const override { return "nozzle_inflow"; }
   unsigned stages() const override { return kEmit | kRemove; }
   void emit(State& s) override;
@@ -61,6 +66,7 @@ class NozzleInflow final : public Effect {
   double removed_volume(const State& s) const { return static_cast<double>(removed_) * s.m / s.rho0; }
   double flux_scale() const { return scale_; }
   double spacing(std::size_t column) const { return spacing_[column]; }  // dz_c
+  double top(std::size_t column) const { return top_z_[column]; }  // z of the column's top particle
   std::int64_t emitted() const { return emitted_; }  // particles injected so far
   std::int64_t removed() const { return removed_; }  // particles removed past domain_length
 
