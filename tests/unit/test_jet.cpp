@@ -49,6 +49,18 @@ Clusters sets_of(State& s) {
   return find_clusters(s, nb, kClusterLink * s.d0);
 }
 
+// The columns of the square lattice of spacing d0 inside r < R, as the jet builds them.
+std::vector<Eigen::Vector2d> lattice_columns(double R, double d0) {
+  std::vector<Eigen::Vector2d> columns;
+  const int reach = static_cast<int>(std::ceil(R / d0)) + 1;
+  for (int j = -reach; j < reach; ++j)
+    for (int i = -reach; i < reach; ++i) {
+      const Eigen::Vector2d c((i + 0.5) * d0, (j + 0.5) * d0);
+      if (c.norm() < R) columns.push_back(c);
+    }
+  return columns;
+}
+
 // 2000 steps of dt = 50 us of the driven liquid and the inflow, as Solver::step orders them.
 void run_inflow(State& s, NozzleInflow& inflow) {
   const double dt = 50e-6;
@@ -174,13 +186,7 @@ TEST(NozzleInflow, InjectsTheVolumeOfTheMeanVelocity) {
   for (const Pulsation& p : {Pulsation{0.38, 0.0, 0.05}, Pulsation{0.39, 0.1, 0.05}, noisy}) {
     State s = test::empty_state(0.2e-3);
     const double R = 1.5e-3, d0 = s.d0;
-    std::vector<Eigen::Vector2d> columns;
-    for (int j = -8; j < 8; ++j)
-      for (int i = -8; i < 8; ++i) {
-        const Eigen::Vector2d c((i + 0.5) * d0, (j + 0.5) * d0);
-        if (c.norm() < R) columns.push_back(c);
-      }
-    NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, 0.1, columns);
+    NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, 0.1, lattice_columns(R, d0));
     run_inflow(s, inflow);
     const double expected = p.integral(0, s.t) * std::numbers::pi * R * R;
     EXPECT_NEAR(inflow.injected_volume(s) / expected, 1.0, 0.01) << "amplitude " << p.amplitude;
@@ -256,12 +262,7 @@ TEST(NozzleInflow, UniformProfileCarriesTheSameFluxAndTheReleasePlaneFreesTheLiq
   // jet.release_depth: a driven particle becomes free once below z = release_z, not before.
   State s = test::empty_state(0.2e-3);
   const double R = 1.5e-3, d0 = s.d0, release = 3 * d0;
-  std::vector<Eigen::Vector2d> columns;
-  for (int j = -8; j < 8; ++j)
-    for (int i = -8; i < 8; ++i) {
-      const Eigen::Vector2d c((i + 0.5) * d0, (j + 0.5) * d0);
-      if (c.norm() < R) columns.push_back(c);
-    }
+  const std::vector<Eigen::Vector2d> columns = lattice_columns(R, d0);
   const Pulsation p{0.38, 0.0, 0.05};
   NozzleInflow inflow(R, d0, p, 19.5 * d0, 0.1, 0.1, columns, InflowProfile::uniform, release);
   EXPECT_DOUBLE_EQ(inflow.column_speed(0, 0.0), inflow.column_speed(columns.size() / 2, 0.0));
@@ -360,12 +361,7 @@ TEST(NozzleInflow, RandomPhasesLeaveNoLayerAcrossTheNozzleAndInjectTheVolume) {
   // than twice its share (aligned: one bin holds them all, checked as the control); and no step in
   // which more than a quarter of the columns spawn (aligned: all of them).
   const double R = 1.5e-3, d0 = 0.2e-3;
-  std::vector<Eigen::Vector2d> columns;
-  for (int j = -8; j < 8; ++j)
-    for (int i = -8; i < 8; ++i) {
-      const Eigen::Vector2d c((i + 0.5) * d0, (j + 0.5) * d0);
-      if (c.norm() < R) columns.push_back(c);
-    }
+  const std::vector<Eigen::Vector2d> columns = lattice_columns(R, d0);
   SplitMix random(5);
   std::vector<double> phases;
   for (std::size_t c = 0; c < columns.size(); ++c) phases.push_back(0.5 * random.uniform());

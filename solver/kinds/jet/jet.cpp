@@ -83,13 +83,14 @@ void Jet::build(const Scene& scene, State& s) {
   observer_ = PinchOffObserver(std::numbers::pi / 6 * drop * drop * drop);
   inlet_z_ = cell_centre(nz - 1, d0);
   const bool rings = scene.string("jet.inflow_layout") == "rings";
-  columns_ = rings ? disc_rings(R_, d0).points : lattice_columns(d0);
+  const RingLayout disc = rings ? disc_rings(R_, d0) : RingLayout{};
+  columns_ = rings ? disc.points : lattice_columns(d0);
   phases_.clear();
   if (scene.string("jet.inflow_phases") == "random") {
     SplitMix random(static_cast<std::uint64_t>(scene.integer("particles.perturbation_seed")) ^ kPhaseStream);
     for (std::size_t c = 0; c < columns_.size(); ++c) phases_.push_back(0.5 * random.uniform());
   }
-  if (rings) build_rings(s, nz);
+  if (rings) build_rings(s, nz, disc);
   else build_lattice(s, nz);
 }
 
@@ -106,9 +107,8 @@ std::vector<Eigen::Vector2d> Jet::lattice_columns(double d0) const {
 
 // Rings (ring_layout.hpp): each column filled from the inlet layer down to the exit at its spacing
 // dz_c = d0^3 / A_c, the wall's rings in layers d0 apart.
-void Jet::build_rings(State& s, long nz) {
+void Jet::build_rings(State& s, long nz, const RingLayout& disc) {
   const double d0 = s.d0;
-  RingLayout disc = disc_rings(R_, d0);
   areas_ = disc.areas;
   shapes_.clear();
   if (cell_sampling_)

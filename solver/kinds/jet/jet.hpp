@@ -30,6 +30,7 @@
 #include "solver/kinds/jet/nozzle_inflow.hpp"
 #include "solver/kinds/jet/column_profile.hpp"
 #include "solver/kinds/jet/pinch_off.hpp"
+#include "solver/kinds/jet/ring_layout.hpp"
 
 namespace jetsph {
 
@@ -54,7 +55,7 @@ class Jet final : public Kind {
 
  private:
   void build_lattice(State& s, long nz);
-  void build_rings(State& s, long nz);
+  void build_rings(State& s, long nz, const RingLayout& disc);
   std::vector<Eigen::Vector2d> lattice_columns(double d0) const;  // the lattice's columns inside r < R
   static constexpr std::uint64_t kPhaseStream = 0x7068617365ULL;  // the phases' stream of the seed
   double R_ = 0, length_ = 0, domain_ = 0, drop_removal_ = 0, nu_ = 0, gamma_ = 0, rho_ = 0, inlet_z_ = 0;
