@@ -25,8 +25,8 @@ target_compile_definitions(physics_tests PRIVATE JETSPH_SCENES="${PROJECT_SOURCE
 # physics tests take 3 minutes) and those of the pressure method (the default) that take seconds; the
 # pressure method's others are label "pressure", `ctest -L pressure`, 16 minutes at -j2
 # (docs/validation.md has their results).
-set(physics_pressure_quick "Method/Tank.*/pressure:Method/Jet.PaperNozzleParticleCounts/pressure")
-gtest_discover_tests(physics_tests TEST_FILTER "-*/pressure:ColumnPressureMethod.*:DropPressureMethod.*" TEST_LIST physics_position
+set(physics_pressure_quick "Method/Tank.*/pressure:Method/Jet.PaperNozzleParticleCounts/pressure:JetPressureMethod.*")
+gtest_discover_tests(physics_tests TEST_FILTER "-*/pressure:ColumnPressureMethod.*:DropPressureMethod.*:JetPressureMethod.*" TEST_LIST physics_position
   PROPERTIES LABELS physics TIMEOUT 900)
 gtest_discover_tests(physics_tests TEST_FILTER "${physics_pressure_quick}" TEST_LIST physics_pressure_quick
   PROPERTIES LABELS physics TIMEOUT 900)

@@ -75,13 +75,20 @@ struct FluidParticles {
   }
 };
 
+// A wall particle's normal projector N: n n^T of the face it lies behind, the sum over the faces at an
+// edge or a corner, the identity (a solid block) where its kind does not say. The wall is impermeable
+// along N only: the divergence of the pressure solve sees the liquid's velocity relative to the wall
+// through N (u_w - u_i), so that liquid sliding past the end of a wall (a nozzle's lip) is not read as
+// flowing into it. The kind builds it with the wall; checkpoints do not carry it.
 struct WallParticles {
   std::vector<Vec3> x;
   std::vector<Vec3> v;  // wall velocity seen by viscosity (no-slip); zero for fixed walls
+  std::vector<Eigen::Matrix3d> normal_projector;
   std::size_t size() const { return x.size(); }
-  void add(const Vec3& xi) {
+  void add(const Vec3& xi, const Eigen::Matrix3d& N = Eigen::Matrix3d::Identity()) {
     x.push_back(xi);
     v.push_back(Vec3::Zero());
+    normal_projector.push_back(N);
   }
 };
 

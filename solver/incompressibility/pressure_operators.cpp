@@ -175,7 +175,7 @@ void PressureOperators::constraint(const State& s, const Neighbours& nb, const s
     }
     for (std::uint32_t k = P.wall_begin(i); k < P.wall_end(i); ++k) {
       const Vec3 uw = with_walls ? s.walls.v[P.w(k)] : Vec3::Zero();
-      const Vec3 du = uw - ui, x = P.wall_x(k);
+      const Vec3 du = s.walls.normal_projector[P.w(k)] * (uw - ui), x = P.wall_x(k);
       const Vec3 e = P.wall_g(k) * x;
       q00 += du[0] * e[0], q01 += du[0] * e[1], q02 += du[0] * e[2];
       q10 += du[1] * e[0], q11 += du[1] * e[1], q12 += du[1] * e[2];

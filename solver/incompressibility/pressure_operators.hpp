@@ -1,11 +1,14 @@
 // The discrete operators of the pressure projection (pressure_projection.hpp), in psi = dt p / rho0
 // (a velocity potential: v = v* - G psi):
 //   G_i psi = L_i [sum_j V (psi_j - psi_i) grad_i W_ij + sum_w V (psi_w - psi_i) grad_i W_iw]
-//   D_i u   = sum_j V (u_j - u_i) . L_i grad_i W_ij + sum_w V (u_w - u_i) . L_i grad_i W_iw
+//   D_i u   = sum_j V (u_j - u_i) . L_i grad_i W_ij + sum_w V N_w (u_w - u_i) . L_i grad_i W_iw
 // V = m / rho0, L_i the kernel-gradient correction (Bonet & Lok 1999) over fluid and wall neighbours:
 // both are exact for linear fields, so a hydrostatic pressure balances gravity exactly on any particle
 // arrangement and a uniform pressure (a static drop's Laplace pressure) gives no force at all.
-// D G is the exact projection (after the solve, D v = 0 to the tolerance). Its stencil has modes that
+// N_w, the wall's normal projector (state.hpp): a wall is impermeable along its normal and holds only
+// that component of the relative velocity; with the full u_w - u_i, liquid sliding past the end of a
+// wall reads as a source (a plug jet without surface tension, which must keep u = U and p = 0, left a
+// nozzle at -7 Pa and 5 % slow, measured). D G is the exact projection (after the solve, D v = 0 to the tolerance). Its stencil has modes that
 // G cannot see (pressure oscillating from particle to particle), which the solve would otherwise
 // pump without bound; the stabiliser of Rhie & Chow (1983) removes them:
 //   S_i psi = sum_j w_ij [(psi_j - psi_i) - (G_i psi + G_j psi)/2 . (x_j - x_i)],
@@ -54,7 +57,8 @@ class PressureOperators {
   void gradient(const State& s, const Neighbours& nb, const std::vector<double>& psi,
                 const std::vector<double>& psi_w, std::vector<Vec3>& g) const;
   // d_i = D_i u - alpha S_i psi on the rows, 0 elsewhere; u_w = the wall velocity if with_walls, else
-  // 0; without psi (nullptr) the divergence alone.
+  // 0, a wall pair's u_w - u_i through the wall's normal projector (state.hpp); without psi (nullptr)
+  // the divergence alone.
   void constraint(const State& s, const Neighbours& nb, const std::vector<Vec3>& u, bool with_walls,
                   const std::vector<double>* psi, const std::vector<Vec3>* g, const std::vector<double>* psi_w,
                   std::vector<double>& d) const;

@@ -35,7 +35,7 @@ void Channel::build(const Scene& scene, State& s) {
     for (long j = 0; j < ny; ++j)
       for (long i = 0; i < nx; ++i) {
         const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
-        if (k < 0 || k >= nz) s.walls.add(x);
+        if (k < 0 || k >= nz) s.walls.add(x, Vec3::UnitZ() * Vec3::UnitZ().transpose());  // the plates' normal
         else s.fluid.add(x, Vec3::Zero(), s.next_id++);
       }
 }

@@ -13,6 +13,14 @@ std::vector<KeySpec> Tank::schema() {
           {"tank.height", Type::Real, std::nullopt, positive(), "liquid height along z [m]"}};
 }
 
+namespace {
+// The normal projector (state.hpp) of a wall particle behind the faces x, y and z as flagged: the sum
+// of those faces' n n^T.
+Eigen::Matrix3d beyond_faces(bool x, bool y, bool z) {
+  return Vec3(x ? 1.0 : 0.0, y ? 1.0 : 0.0, z ? 1.0 : 0.0).asDiagonal();
+}
+}  // namespace
+
 void Tank::build(const Scene& scene, State& s) {
   if (!scene.has_effect("gravity"))
     scene.fail("scene.kind", "a tank needs [effects.gravity]: without it there is no hydrostatic rest to test");
@@ -31,7 +39,7 @@ void Tank::build(const Scene& scene, State& s) {
       for (long i = -nw; i < nx + nw; ++i) {
         const Vec3 x(cell_centre(i, d0), cell_centre(j, d0), cell_centre(k, d0));
         const bool inside = i >= 0 && i < nx && j >= 0 && j < ny && k >= 0;
-        if (!inside) s.walls.add(x);
+        if (!inside) s.walls.add(x, beyond_faces(i < 0 || i >= nx, j < 0 || j >= ny, k < 0));
         else if (k < nz) s.fluid.add(x, Vec3::Zero(), s.next_id++);
       }
 }

@@ -105,6 +105,15 @@ std::vector<Eigen::Vector2d> Jet::lattice_columns(double d0) const {
   return columns;
 }
 
+namespace {
+// The nozzle's wall is a pipe: impermeable along the radius only (state.hpp), also at its lip, where the
+// jet slides past the wall's end.
+Eigen::Matrix3d pipe_normal_projector(const Eigen::Vector2d& w) {
+  const Vec3 n = Vec3(w.x(), w.y(), 0).normalized();
+  return n * n.transpose();
+}
+}  // namespace
+
 // Rings (ring_layout.hpp): each column filled from the inlet layer down to the exit at its spacing
 // dz_c = d0^3 / A_c, the wall's rings in layers d0 apart.
 void Jet::build_rings(State& s, long nz, const RingLayout& disc) {
@@ -124,7 +133,7 @@ void Jet::build_rings(State& s, long nz, const RingLayout& disc) {
   }
   const auto wall = annulus_rings(R_, d0, wall_layers(s));
   for (long k = 0; k < nz; ++k)
-    for (const auto& w : wall) s.walls.add(Vec3(w.x(), w.y(), cell_centre(k, d0)));
+    for (const auto& w : wall) s.walls.add(Vec3(w.x(), w.y(), cell_centre(k, d0)), pipe_normal_projector(w));
 }
 
 // The lattice: its columns (lattice_columns) layer by layer, then the wall (R <= r < R + layers d0).
@@ -149,7 +158,7 @@ void Jet::build_lattice(State& s, long nz) {
     for (long j = -reach; j < reach; ++j)
       for (long i = -reach; i < reach; ++i) {
         const Eigen::Vector2d c(cell_centre(i, d0), cell_centre(j, d0));
-        if (c.norm() >= R_ && c.norm() < wall_outer) s.walls.add(Vec3(c.x(), c.y(), z));
+        if (c.norm() >= R_ && c.norm() < wall_outer) s.walls.add(Vec3(c.x(), c.y(), z), pipe_normal_projector(c));
       }
   }
 }
