@@ -6,11 +6,12 @@
 // both are exact for linear fields, so a hydrostatic pressure balances gravity exactly on any particle
 // arrangement and a uniform pressure (a static drop's Laplace pressure) gives no force at all.
 // N_w, the wall's normal projector (state.hpp): a wall is impermeable along its normal and holds only
-// that component of the relative velocity; with the full u_w - u_i, liquid sliding past the end of a
-// wall reads as a source (a plug jet without surface tension, which must keep u = U and p = 0, left a
-// nozzle at -7 Pa and 5 % slow, measured). D G is the exact projection (after the solve, D v = 0 to the tolerance). Its stencil has modes that
-// G cannot see (pressure oscillating from particle to particle), which the solve would otherwise
-// pump without bound; the stabiliser of Rhie & Chow (1983) removes them:
+// that component of the relative velocity. Why: with the full u_w - u_i, liquid sliding past the end of
+// a wall reads as a source (measured: a plug jet without forces, whose exact solution is u = U and
+// p = 0, left the nozzle 6 % slow, the lip at -7 Pa). D G is the exact projection (after the solve,
+// D v = 0 to the tolerance). Its stencil has modes that G cannot see (pressure oscillating from
+// particle to particle), which the solve would otherwise pump without bound; the stabiliser of
+// Rhie & Chow (1983) removes them:
 //   S_i psi = sum_j w_ij [(psi_j - psi_i) - (G_i psi + G_j psi)/2 . (x_j - x_i)],
 //   w_ij = -2 V (dW/dr)/r r^2 / (r^2 + eta^2)   (the compact Laplacian's weights, Morris et al. 1997),
 // which is zero for every quadratic field (the trapezoidal rule is exact there) and is the compact
