@@ -46,10 +46,16 @@ std::vector<KeySpec> PressureProjection::schema() {
 // position method's displacement update damps the wave). The viscosity as the stress's
 // divergence: with the surface's boundary value it carries the free surface's viscous stresses,
 // normal and tangential (transposed_viscous_stress.hpp; the mode-2 drop at R = 8 d0 decays at 3.64 1/s
-// against 2.94 with momentum diffusion at the capillary factor 0.3, Lamb's 5, measured).
+// against 2.94 with momentum diffusion at the capillary factor 0.3, Lamb's 5, measured). The
+// curvature's normals next to a wall from the liquid alone: with the walls counted as liquid the
+// normal turns towards the nozzle's end face just below the lip and the Laplace pressure there reads
+// half of gamma / R (unit test TheLipOfANozzleKeepsTheAzimuthalCurvature); the gravity-free jet at
+// R = 5 d0 leaves the nozzle with a fifth to a seventh of the seed and half the axis wander (measured,
+// docs/validation.md).
 std::vector<std::pair<std::string, Value>> PressureProjection::effect_defaults() {
   return {{"effects.surface_tension.plane_pairs", Value{std::int64_t{1}}},
           {"effects.surface_tension.capillary_factor", Value{0.37}},
+          {"effects.surface_tension.curvature_normals", Value{std::string("liquid")}},
           {"effects.viscosity.form", Value{std::string("stress")}}};
 }
 
