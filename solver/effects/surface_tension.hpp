@@ -1,7 +1,7 @@
 // Surface tension as the Laplace pressure (paper §2.3, eqs. 2-3), after Hongo et al. and Morris.
 //  1. Surface particles and raw normals come from the weighted-centre shift (surface.hpp); with
-//     effects.surface_tension.curvature_normals = "liquid" the raw normal next to a wall is the
-//     liquid's own (walls left out of the weighted centre: raw_normals()).
+//     effects.surface_tension.curvature_normals = "liquid" (the pressure method's default) the raw
+//     normal next to a wall is the liquid's own (walls left out of the weighted centre: raw_normals()).
 //     Normals are then smoothed over the neighbouring surface particles,
 //       n_i <- normalise(sum_j W_ij n_j)  (j = i and surface neighbours),
 //     which METHOD-NOTES measured to bring the mean curvature from +20..45 % to within ~4..9 %.

@@ -240,7 +240,7 @@ TEST(SurfaceVelocityFilter, SmoothFieldsPassAndParticleNoiseIsRemoved) {
 // down, so the azimuthal curvature 1/R is there too. Reference: the same column's P_L 4-7 d0 below the
 // exit, away from the lip and from the column's lower end; the lip band must read it within 35 %
 // with the liquid's own normals (curvature_normals = "liquid"). With the walls counted as liquid in
-// the normal (the default) it turns towards the tip's face there: measured 0.55 against 1.19 (both printed).
+// the normal (the position method's default) it turns towards the tip's face there: measured 0.55 against 1.19 (both printed).
 TEST(SurfaceTension, TheLipOfANozzleKeepsTheAzimuthalCurvature) {
   const double gamma = 0.0728, R = 6.0;
   State s = test::empty_state();
