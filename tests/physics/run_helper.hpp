@@ -48,6 +48,24 @@ inline std::map<std::string, std::vector<double>> read_series(const std::string&
   return series;
 }
 
+// The momentum theorem for a jet without gravity or gas (studies/scenes/jet-free.toml's water and
+// nozzle unless given): the momentum flux less the surface tension's pull is the same at the exit and
+// downstream, M - pi gamma R, so the momentum speed M / mdot changes by -gamma (R0 - R) / (rho R0^2
+// ubar U_m) when the column contracts from the nozzle's R0 to R; U_m the inflow's momentum speed, R
+// the mean radius at the last station of the column's fit (metrics.json's column_profile).
+inline double momentum_speed_change_expected(const nlohmann::json& m, double ubar = 0.5, double R0 = 1.5e-3,
+                                             double gamma = 73.77e-3, double rho = 999.4) {
+  const auto& profile = m["column_profile"];
+  const auto& z = profile["z"];
+  const auto& radius = profile["radius_mean"];
+  // the fit's last station: sampled in at least 90 % of the observations
+  const double observations = m["column_profile_observations"].get<double>();
+  double R = R0;
+  for (std::size_t k = 0; k < z.size(); ++k)
+    if (profile["samples"][k].get<double>() >= 0.9 * observations) R = radius[k].get<double>();
+  return -gamma * (R0 - R) / (rho * R0 * R0 * ubar * m["inflow_momentum_speed"].get<double>());
+}
+
 // Physics and stability tests run once per pressure method, with the same references and tolerances:
 // a suite derives its fixture from BothMethods, writes TEST_P, and instantiates with
 // JETSPH_FOR_BOTH_METHODS(Suite); the method is appended to the overrides and to the run's name.

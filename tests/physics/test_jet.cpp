@@ -12,6 +12,12 @@
 // above 5 % of rho U^2 / 2 in |p|. Measured: 0.9954 U, largest |p| 2.0 % of rho U^2 / 2; with the
 // wall's full relative velocity in the divergence (the nozzle's lip then reads the liquid sliding past
 // its end as a source; state.hpp), 0.938 U and 31 %.
+//
+// Momentum, pressure method (default run, studies/scenes/jet-free.toml at d0 = 0.4 mm, 0.1 s): a
+// plug jet without gravity keeps its momentum flux less its surface tension's pull (the momentum
+// theorem, run_helper.hpp): its momentum speed at the last fitted station within 2 % of the
+// inflow's, corrected by the pull. Measured: -0.16 % (the correction +0.0 %; the column keeps the
+// nozzle's radius). The Poiseuille inflow's counterpart is in label "jet" (test_jet_long.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -87,4 +93,16 @@ TEST(JetPressureMethod, PlugJetWithoutForcesLeavesTheNozzleAtItsSpeed) {
   u /= n_column;
   EXPECT_NEAR(u / U, 1.0, 0.01);
   EXPECT_LE(p_max, 0.05 * 0.5 * 999.4 * U * U);
+}
+
+TEST(JetPressureMethod, PlugJetWithoutGravityKeepsItsMomentum) {
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-free.toml", "jet-plug-momentum",
+                                            {"particles.diameter=0.4e-3", "scene.end_time=0.1",
+                                             "jet.inflow_profile=\"uniform\""},
+                                            &code);
+  ASSERT_EQ(code, 0);
+  ASSERT_TRUE(m.contains("column_momentum_speed_change_relative"));
+  EXPECT_NEAR(m["column_momentum_speed_change_relative"].get<double>(),
+              jetsph::test::momentum_speed_change_expected(m), 0.02);
 }

@@ -15,6 +15,11 @@
 //    19.97 Hz (0.6.0) and 9.95 Hz (0.7.0, round-off only from 0.6.0), so those passes were luck;
 //  - extremes (ubar = 1.7 m/s; A = 0.2 m/s), 0.05 s: no failure, speeds bounded by the free-fall
 //    speed from the exit to the end of the domain, the homogenisation converged every step.
+//  - momentum, pressure method: the gravity-free jet of studies/scenes/jet-free.toml at d0 = 0.4 mm
+//    (R = 3.75 d0), Poiseuille inflow, 0.15 s: its momentum speed at the last fitted station within
+//    2 % of the inflow's corrected by the surface tension's pull (the momentum theorem,
+//    run_helper.hpp; the plug's counterpart is in the default run, test_jet.cpp). Fails in 0.13.0:
+//    +8.6 % against the expected -2.9 % (docs/known-weaknesses.md).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -56,4 +61,14 @@ TEST_P(JetLong, ExtremesStayStable) {
     const double u = 2 * 1.7;  // Poiseuille peak at 1.7 m/s, plus free fall over 0.15 m
     EXPECT_LT(m["max_speed_final"].get<double>(), std::sqrt(u * u + 2 * 9.8 * 0.15)) << overrides[0];
   }
+}
+
+TEST(JetMomentum, PoiseuilleJetWithoutGravityKeepsItsMomentum) {
+  int code = -1;
+  const auto m = jetsph::test::run_and_read(JETSPH_SCENES "/jet-free.toml", "jet-poiseuille-momentum",
+                                            {"particles.diameter=0.4e-3", "scene.end_time=0.15"}, &code);
+  ASSERT_EQ(code, 0);
+  ASSERT_TRUE(m.contains("column_momentum_speed_change_relative"));
+  EXPECT_NEAR(m["column_momentum_speed_change_relative"].get<double>(),
+              jetsph::test::momentum_speed_change_expected(m), 0.02);
 }

@@ -23,7 +23,13 @@ void ColumnProfile::observe(const State& s, const Clusters& sets, std::uint32_t 
   volume_.assign(stations, 0.0);
   moment_x_.assign(stations, 0.0);
   moment_y_.assign(stations, 0.0);
+  flux_.assign(stations, 0.0);
+  momentum_.assign(stations, 0.0);
   const double norm = (s.m / s.rho0) / (std::sqrt(2 * std::numbers::pi) * sigma);
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    const double vz = s.fluid.v[i].z();
+    if (s.fluid.driven[i]) inflow_flux_ -= vz, inflow_momentum_ += vz * vz;
+  }
   for (std::size_t i = 0; i < s.fluid.size(); ++i) {
     const Vec3& x = s.fluid.x[i];
     const double depth = -x.z();
@@ -35,10 +41,13 @@ void ColumnProfile::observe(const State& s, const Clusters& sets, std::uint32_t 
       volume_[k] += w;
       moment_x_[k] += w * x.x();
       moment_y_[k] += w * x.y();
+      flux_[k] -= w * s.fluid.v[i].z();
+      momentum_[k] += w * s.fluid.v[i].z() * s.fluid.v[i].z();
     }
   }
   if (static_cast<std::size_t>(stations) > samples_.size())
-    for (auto* v : {&samples_, &offset2_, &radius_, &radius2_}) v->resize(stations);
+    for (auto* v : {&samples_, &offset2_, &radius_, &radius2_, &volume_sum_, &flux_sum_, &momentum_sum_})
+      v->resize(stations);
   for (long k = 0; k < stations; ++k) {
     if (volume_[k] <= 0) continue;
     const double ox = moment_x_[k] / volume_[k], oy = moment_y_[k] / volume_[k];
@@ -47,6 +56,9 @@ void ColumnProfile::observe(const State& s, const Clusters& sets, std::uint32_t 
     offset2_[k] += ox * ox + oy * oy;
     radius_[k] += r;
     radius2_[k] += r * r;
+    volume_sum_[k] += volume_[k];
+    flux_sum_[k] += flux_[k];
+    momentum_sum_[k] += momentum_[k];
   }
   ++observations_;
 }
@@ -54,9 +66,10 @@ void ColumnProfile::observe(const State& s, const Clusters& sets, std::uint32_t 
 void ColumnProfile::metrics(double d0, double R, double omega_over_u, nlohmann::json& out) const {
   nlohmann::json profile = {{"z", nlohmann::json::array()}, {"radius_mean", nlohmann::json::array()},
                             {"radius_std", nlohmann::json::array()}, {"axis_rms", nlohmann::json::array()},
+                            {"speed_mean", nlohmann::json::array()}, {"momentum_speed", nlohmann::json::array()},
                             {"samples", nlohmann::json::array()}};
   double offset2 = 0, samples = 0;
-  std::vector<double> z_fit, log_amplitude;
+  std::vector<double> z_fit, log_amplitude, momentum_fit;
   for (std::size_t k = 0; k < samples_.size(); ++k) {
     const double N = samples_[k];
     if (N == 0) continue;
@@ -66,12 +79,17 @@ void ColumnProfile::metrics(double d0, double R, double omega_over_u, nlohmann::
     profile["radius_mean"].push_back(mean);
     profile["radius_std"].push_back(amplitude);
     profile["axis_rms"].push_back(std::sqrt(offset2_[k] / N));
+    const double flux = k < flux_sum_.size() ? flux_sum_[k] : 0.0;
+    const double momentum_speed = flux > 0 ? momentum_sum_[k] / flux : 0.0;
+    profile["speed_mean"].push_back(k < volume_sum_.size() && volume_sum_[k] > 0 ? flux / volume_sum_[k] : 0.0);
+    profile["momentum_speed"].push_back(momentum_speed);
     profile["samples"].push_back(N);
     offset2 += offset2_[k];
     samples += N;
     if (N >= 0.9 * static_cast<double>(observations_) && amplitude > 0) {
       z_fit.push_back(z);
       log_amplitude.push_back(std::log(amplitude));
+      momentum_fit.push_back(momentum_speed);
     }
   }
   out["column_profile"] = profile;
@@ -83,6 +101,10 @@ void ColumnProfile::metrics(double d0, double R, double omega_over_u, nlohmann::
     out["column_growth_rate_spatial"] = line.slope;
     out["disturbance_at_exit"] = std::exp(line.intercept);
     out["disturbance_at_exit_relative"] = std::exp(line.intercept) / R;
+    if (inflow_flux_ > 0 && momentum_fit.back() > 0) {
+      out["inflow_momentum_speed"] = inflow_momentum_ / inflow_flux_;
+      out["column_momentum_speed_change_relative"] = momentum_fit.back() / (inflow_momentum_ / inflow_flux_) - 1;
+    }
   }
 }
 
@@ -92,6 +114,11 @@ void ColumnProfile::save(Archive& ar, const std::string& p) const {
   ar.put_reals(p + "offset2", offset2_);
   ar.put_reals(p + "radius", radius_);
   ar.put_reals(p + "radius2", radius2_);
+  ar.put_reals(p + "volume", volume_sum_);
+  ar.put_reals(p + "flux", flux_sum_);
+  ar.put_reals(p + "momentum", momentum_sum_);
+  ar.put_real(p + "inflow_flux", inflow_flux_);
+  ar.put_real(p + "inflow_momentum", inflow_momentum_);
 }
 
 void ColumnProfile::load(const Archive& ar, const std::string& p) {
@@ -102,7 +129,14 @@ void ColumnProfile::load(const Archive& ar, const std::string& p) {
   radius_ = ar.reals(p + "radius");
   radius2_ = ar.reals(p + "radius2");
   const std::size_t n = samples_.size();
-  if (offset2_.size() != n || radius_.size() != n || radius2_.size() != n)
+  // a checkpoint of 0.12.0: the speeds are summed from the resume on (their ratios stay valid)
+  volume_sum_ = ar.has(p + "volume") ? ar.reals(p + "volume") : std::vector<double>(n, 0.0);
+  flux_sum_ = ar.has(p + "flux") ? ar.reals(p + "flux") : std::vector<double>(n, 0.0);
+  momentum_sum_ = ar.has(p + "momentum") ? ar.reals(p + "momentum") : std::vector<double>(n, 0.0);
+  inflow_flux_ = ar.has(p + "inflow_flux") ? ar.real(p + "inflow_flux") : 0.0;
+  inflow_momentum_ = ar.has(p + "inflow_momentum") ? ar.real(p + "inflow_momentum") : 0.0;
+  if (offset2_.size() != n || radius_.size() != n || radius2_.size() != n || volume_sum_.size() != n ||
+      flux_sum_.size() != n || momentum_sum_.size() != n)
     throw CheckpointError("checkpoint entries '" + p + "*' differ in length");
 }
 

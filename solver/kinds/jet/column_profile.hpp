@@ -11,7 +11,13 @@
 // kappa R = 0.697 with R = 3.75 d0, 0.96 with 5 d0 (the fit's k is unchanged by it). A station is
 // sampled when the attached column fills its window (reaches 4 sigma past it). Per station over the
 // observations: the mean radius, its standard deviation A(z) (the varicose disturbance at that
-// distance) and the r.m.s. axis offset. Metrics:
+// distance) and the r.m.s. axis offset; the liquid's axial speeds through the same window, the flux
+// q_k = sum_i V g(z_i - z_k) (-v_z,i) and the momentum m_k = sum_i V g v_z,i^2, summed over the
+// observations: the mean speed q / lambda and the momentum speed m / q (the speed of a plug with the
+// same fluxes of mass and momentum: 4/3 of the mean for a Poiseuille profile). A jet without gravity
+// or gas keeps its momentum flux less the pull of its surface tension, pi gamma (R0 - R) for a
+// column that contracts from R0 to R (the momentum theorem, e.g. Middleman & Gavis 1961): its
+// momentum speed stays that of the inflow to about gamma / (rho U^2 R) (R0 - R) / R. Metrics:
 //   axis_deviation_rms   r.m.s. axis offset over every station sample [m] (a liquid jet without a gas
 //                        has no unstable sinuous mode, Rayleigh 1879: any bending is disturbance)
 //   column_growth_rate_spatial  k of ln A(z) = ln delta0 + k z, least squares over the stations
@@ -19,7 +25,11 @@
 //   disturbance_at_exit  delta0 [m], and disturbance_at_exit_relative delta0 / R
 //   column_growth_rate_spatial_reference  omega / ubar, Rayleigh's fastest inviscid rate carried at
 //                        the mean jet speed (the spatial rate for We >> 1; Keller, Rubinow & Tu 1973)
-//   column_profile       {z, radius_mean, radius_std, axis_rms, samples} per station
+//   inflow_momentum_speed  the driven particles' sum v_z^2 / sum |v_z| over the observations [m/s]
+//   column_momentum_speed_change_relative  the momentum speed at the last fitted station over the
+//                        inflow's, less 1 (0 for a jet without gravity that conserves momentum)
+//   column_profile       {z, radius_mean, radius_std, axis_rms, speed_mean, momentum_speed, samples}
+//                        per station
 #pragma once
 #include <nlohmann/json.hpp>
 #include <string>
@@ -46,7 +56,9 @@ class ColumnProfile {
  private:
   std::size_t observations_ = 0;
   std::vector<double> samples_, offset2_, radius_, radius2_;  // per station: count and sums
-  std::vector<double> volume_, moment_x_, moment_y_;           // observe()'s scratch
+  std::vector<double> volume_sum_, flux_sum_, momentum_sum_;   // per station: sums of lambda, q, m
+  double inflow_flux_ = 0, inflow_momentum_ = 0;               // the driven particles' sums of -v_z, v_z^2
+  std::vector<double> volume_, moment_x_, moment_y_, flux_, momentum_;  // observe()'s scratch
 };
 
 }  // namespace jetsph
