@@ -129,7 +129,7 @@ void ColumnProfile::load(const Archive& ar, const std::string& p) {
   radius_ = ar.reals(p + "radius");
   radius2_ = ar.reals(p + "radius2");
   const std::size_t n = samples_.size();
-  // a checkpoint of 0.12.0: the speeds are summed from the resume on (their ratios stay valid)
+  // a checkpoint without the speeds (written before 0.13.0): they are summed from the resume on
   volume_sum_ = ar.has(p + "volume") ? ar.reals(p + "volume") : std::vector<double>(n, 0.0);
   flux_sum_ = ar.has(p + "flux") ? ar.reals(p + "flux") : std::vector<double>(n, 0.0);
   momentum_sum_ = ar.has(p + "momentum") ? ar.reals(p + "momentum") : std::vector<double>(n, 0.0);

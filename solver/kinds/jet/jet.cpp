@@ -313,6 +313,12 @@ void Jet::metrics(const State& s, const EffectList& effects, nlohmann::json& out
                               profile_.observations(), out["axis_deviation_rms"].get<double>(),
                               out["column_growth_rate_spatial"].get<double>(), omega / U,
                               out["disturbance_at_exit"].get<double>(), out["disturbance_at_exit_relative"].get<double>()));
+  if (out.contains("column_momentum_speed_change_relative"))
+    log.push_back(fmt::format("jet: the column's momentum speed (momentum flux over mass flux) at the last fitted "
+                              "station is {:+.3g} % off the inflow's {:.4g} m/s (without gravity the momentum "
+                              "theorem keeps it, less the surface tension's pull)",
+                              100 * out["column_momentum_speed_change_relative"].get<double>(),
+                              out["inflow_momentum_speed"].get<double>()));
   log.push_back(fmt::format("jet: Re = {:.0f}, We = {:.3g}, Oh = {:.3g}; {} pinch-offs ({} after the first, the "
                             "start-up head): L = {:.4g} m, std {:.3g} m, 95 % interval of the mean {}, "
                             "C = L / (d (sqrt We + 3 We/Re)) = {:.3g}; Grant & Middleman L = {:.4g} m; H(t) from "
