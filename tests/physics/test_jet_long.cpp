@@ -18,7 +18,7 @@
 //  - momentum, pressure method: the gravity-free jet of studies/scenes/jet-free.toml at d0 = 0.4 mm
 //    (R = 3.75 d0), Poiseuille inflow, 0.15 s: its momentum speed at the last fitted station within
 //    2 % of the inflow's corrected by the surface tension's pull (the momentum theorem,
-//    run_helper.hpp; the plug's counterpart is in the default run, test_jet.cpp). Fails in 0.13.0:
+//    run_helper.hpp; the plug's counterpart is in the default run, test_jet.cpp). Fails:
 //    +8.6 % against the expected -2.9 % (docs/known-weaknesses.md).
 #include <gtest/gtest.h>
 

@@ -27,11 +27,9 @@ void ColumnProfile::observe(const State& s, const Clusters& sets, std::uint32_t 
   momentum_.assign(stations, 0.0);
   const double norm = (s.m / s.rho0) / (std::sqrt(2 * std::numbers::pi) * sigma);
   for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    const Vec3& x = s.fluid.x[i];
     const double vz = s.fluid.v[i].z();
     if (s.fluid.driven[i]) inflow_flux_ -= vz, inflow_momentum_ += vz * vz;
-  }
-  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
-    const Vec3& x = s.fluid.x[i];
     const double depth = -x.z();
     if (sets.label[i] != label || depth < -reach) continue;
     const long first = std::max(0L, static_cast<long>(std::ceil((depth - reach) / dz - 0.5)));
@@ -41,8 +39,8 @@ void ColumnProfile::observe(const State& s, const Clusters& sets, std::uint32_t 
       volume_[k] += w;
       moment_x_[k] += w * x.x();
       moment_y_[k] += w * x.y();
-      flux_[k] -= w * s.fluid.v[i].z();
-      momentum_[k] += w * s.fluid.v[i].z() * s.fluid.v[i].z();
+      flux_[k] -= w * vz;
+      momentum_[k] += w * vz * vz;
     }
   }
   if (static_cast<std::size_t>(stations) > samples_.size())
@@ -69,7 +67,8 @@ void ColumnProfile::metrics(double d0, double R, double omega_over_u, nlohmann::
                             {"speed_mean", nlohmann::json::array()}, {"momentum_speed", nlohmann::json::array()},
                             {"samples", nlohmann::json::array()}};
   double offset2 = 0, samples = 0;
-  std::vector<double> z_fit, log_amplitude, momentum_fit;
+  std::vector<double> z_fit, log_amplitude;
+  double momentum_speed_last = 0;  // at the last fitted station
   for (std::size_t k = 0; k < samples_.size(); ++k) {
     const double N = samples_[k];
     if (N == 0) continue;
@@ -79,9 +78,8 @@ void ColumnProfile::metrics(double d0, double R, double omega_over_u, nlohmann::
     profile["radius_mean"].push_back(mean);
     profile["radius_std"].push_back(amplitude);
     profile["axis_rms"].push_back(std::sqrt(offset2_[k] / N));
-    const double flux = k < flux_sum_.size() ? flux_sum_[k] : 0.0;
-    const double momentum_speed = flux > 0 ? momentum_sum_[k] / flux : 0.0;
-    profile["speed_mean"].push_back(k < volume_sum_.size() && volume_sum_[k] > 0 ? flux / volume_sum_[k] : 0.0);
+    const double momentum_speed = flux_sum_[k] > 0 ? momentum_sum_[k] / flux_sum_[k] : 0.0;
+    profile["speed_mean"].push_back(volume_sum_[k] > 0 ? flux_sum_[k] / volume_sum_[k] : 0.0);
     profile["momentum_speed"].push_back(momentum_speed);
     profile["samples"].push_back(N);
     offset2 += offset2_[k];
@@ -89,7 +87,7 @@ void ColumnProfile::metrics(double d0, double R, double omega_over_u, nlohmann::
     if (N >= 0.9 * static_cast<double>(observations_) && amplitude > 0) {
       z_fit.push_back(z);
       log_amplitude.push_back(std::log(amplitude));
-      momentum_fit.push_back(momentum_speed);
+      momentum_speed_last = momentum_speed;
     }
   }
   out["column_profile"] = profile;
@@ -101,9 +99,10 @@ void ColumnProfile::metrics(double d0, double R, double omega_over_u, nlohmann::
     out["column_growth_rate_spatial"] = line.slope;
     out["disturbance_at_exit"] = std::exp(line.intercept);
     out["disturbance_at_exit_relative"] = std::exp(line.intercept) / R;
-    if (inflow_flux_ > 0 && momentum_fit.back() > 0) {
-      out["inflow_momentum_speed"] = inflow_momentum_ / inflow_flux_;
-      out["column_momentum_speed_change_relative"] = momentum_fit.back() / (inflow_momentum_ / inflow_flux_) - 1;
+    if (inflow_flux_ > 0 && momentum_speed_last > 0) {
+      const double inflow = inflow_momentum_ / inflow_flux_;
+      out["inflow_momentum_speed"] = inflow;
+      out["column_momentum_speed_change_relative"] = momentum_speed_last / inflow - 1;
     }
   }
 }
@@ -122,14 +121,14 @@ void ColumnProfile::save(Archive& ar, const std::string& p) const {
 }
 
 void ColumnProfile::load(const Archive& ar, const std::string& p) {
-  if (!ar.has(p + "observations")) return;  // a checkpoint of 0.10.0: the profile starts at the resume
+  if (!ar.has(p + "observations")) return;  // a checkpoint without the profile: it starts at the resume
   observations_ = static_cast<std::size_t>(ar.integer(p + "observations"));
   samples_ = ar.reals(p + "samples");
   offset2_ = ar.reals(p + "offset2");
   radius_ = ar.reals(p + "radius");
   radius2_ = ar.reals(p + "radius2");
   const std::size_t n = samples_.size();
-  // a checkpoint without the speeds (written before 0.13.0): they are summed from the resume on
+  // a checkpoint without the speeds: they are summed from the resume on
   volume_sum_ = ar.has(p + "volume") ? ar.reals(p + "volume") : std::vector<double>(n, 0.0);
   flux_sum_ = ar.has(p + "flux") ? ar.reals(p + "flux") : std::vector<double>(n, 0.0);
   momentum_sum_ = ar.has(p + "momentum") ? ar.reals(p + "momentum") : std::vector<double>(n, 0.0);
