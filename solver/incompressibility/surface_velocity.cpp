@@ -1,7 +1,8 @@
 #include "solver/incompressibility/surface_velocity.hpp"
 
+#include <algorithm>
+
 #include "solver/core/kernel_correction.hpp"
-#include "solver/core/support_pairs.hpp"
 
 namespace jetsph {
 
@@ -21,13 +22,23 @@ Vec3 SurfaceVelocity::approach(const State& s, const SupportPairs& P, std::size_
   return vn < 0 ? Vec3(vn * n) : Vec3::Zero();
 }
 
-void SurfaceVelocity::extend(State& s, const Neighbours& nb) {
-  auto& f = s.fluid;
+void SurfaceVelocity::apply(State& s, const Neighbours& nb) {
   const SupportPairs& P = nb.support();
+  band_gradients(s, P);
+  if (form_ == SurfaceVelocityForm::exchange) exchange(s, P);
+  else extend(s, P);
+  auto& f = s.fluid;
+#pragma omp parallel for schedule(static, kPairChunk)
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f.surface[i] && !f.driven[i]) f.v[i] -= approach(s, P, i, f.v[i]);
+}
+
+// (grad v)_i of the non-surface particles next to the surface, from their non-surface neighbours and
+// walls only, with the kernel correction of those pairs: sum_j V (v_j - v_i) (L_i grad_i W_ij)^T.
+void SurfaceVelocity::band_gradients(const State& s, const SupportPairs& P) {
+  const auto& f = s.fluid;
   const std::size_t n = f.size();
   const double V = s.m / s.rho0;
-  // (grad v)_i of the non-surface particles next to the surface, from their non-surface neighbours and
-  // walls only, with the kernel correction of those pairs: sum_j V (v_j - v_i) (L_i grad_i W_ij)^T.
   slot_.assign(n, kNone);
   std::uint32_t band = 0;
   for (std::size_t i = 0; i < n; ++i)
@@ -53,9 +64,13 @@ void SurfaceVelocity::extend(State& s, const Neighbours& nb) {
     valid_[b] = L != Eigen::Matrix3d::Identity();  // a moment too degenerate to correct: not used
     gradv_[b] = Q * L.transpose();
   }
-  // In place: a surface particle's value is read from non-surface neighbours only.
+}
+
+// In place: a surface particle's value is read from non-surface neighbours only.
+void SurfaceVelocity::extend(State& s, const SupportPairs& P) {
+  auto& f = s.fluid;
 #pragma omp parallel for schedule(static, kPairChunk)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < f.size(); ++i) {
     if (!f.surface[i] || f.driven[i]) continue;
     double sw = 0, sw0 = 0;
     Vec3 sum = Vec3::Zero(), sum0 = Vec3::Zero();
@@ -65,14 +80,51 @@ void SurfaceVelocity::extend(State& s, const Neighbours& nb) {
       sw0 += P.W(k);
       sum0 += P.W(k) * f.v[j];
       const std::uint32_t b = slot_[j];
-      if (b == kNone || !valid_[b]) continue;
+      if (b == kNone || !valid_[b]) continue;  // driven liquid too: its velocity is the inflow's
       sw += P.W(k);
-      sum += P.W(k) * (f.v[j] + gradv_[b] * P.x(k));  // x_ij = x_s - x_j
+      sum += P.W(k) * (f.v[j] + gradv_[b] * P.x(k));  // x_sj = x_s - x_j
     }
-    Vec3 vi = f.v[i];
-    if (sw > 0) vi = sum / sw;
-    else if (sw0 > 0) vi = sum0 / sw0;  // none with a gradient: their mean
-    f.v[i] = vi - approach(s, P, i, vi);
+    if (sw > 0) f.v[i] = sum / sw;
+    else if (sw0 > 0) f.v[i] = sum0 / sw0;  // none with a gradient: their mean
+  }
+}
+
+// Each particle sums its own side of its pairs (s: + d_sj over its payers j; j: - d_sj over its
+// surface neighbours s), so every pair's two changes are the same number and the sums need no atomics.
+void SurfaceVelocity::exchange(State& s, const SupportPairs& P) {
+  auto& f = s.fluid;
+  const std::size_t n = f.size();
+  auto free_surface = [&](std::uint32_t i) { return f.surface[i] && !f.driven[i]; };
+  weight_.assign(n, 0.0);
+#pragma omp parallel for schedule(static, kPairChunk)
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto self = static_cast<std::uint32_t>(i);
+    const bool surface = free_surface(self);
+    if (!surface && !pays(f, self)) continue;
+    double w = 0;
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k)
+      if (surface ? pays(f, P.j(k)) : free_surface(P.j(k))) w += P.W(k);
+    weight_[i] = w;
+  }
+  before_ = f.v;
+  const std::vector<Vec3>& v = before_;
+#pragma omp parallel for schedule(static, kPairChunk)
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto self = static_cast<std::uint32_t>(i);
+    const bool surface = free_surface(self);
+    if (!surface && !pays(f, self)) continue;
+    Vec3 dv = Vec3::Zero();
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const std::uint32_t j = P.j(k);
+      if (surface && pays(f, j)) {  // i = s, j beneath it; P.x(k) = x_s - x_j
+        const double a = kExchange * P.W(k) / std::max(weight_[i], weight_[j]);
+        dv += a * (v[j] + gradv_[slot_[j]] * P.x(k) - v[i]);
+      } else if (!surface && free_surface(j)) {  // i beneath, j = s; P.x(k) = x_i - x_s
+        const double a = kExchange * P.W(k) / std::max(weight_[i], weight_[j]);
+        dv -= a * (v[i] - gradv_[slot_[i]] * P.x(k) - v[j]);
+      }
+    }
+    f.v[i] += dv;
   }
 }
 

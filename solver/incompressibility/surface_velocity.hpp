@@ -1,22 +1,38 @@
-// The velocity of surface particles in the pressure projection: the liquid beneath them, extended to
-// the surface particle to first order from its non-surface neighbours j,
-//   v_s = sum_j W_sj [v_j + (grad v)_j (x_s - x_j)] / sum_j W_sj,
+// The velocity of surface particles in the pressure projection. A surface particle has no
+// divergence row, and its own pressure gradient is one-sided, taken between its boundary value and
+// the liquid within one diameter, so every scatter of the boundary value moves it; free to move
+// outwards but held inwards by the incompressible liquid, a surface layer left to itself lifts off by
+// random walk (mode-2 water drop R = 8 d0, 25 ms: volume +8.3 % and particles thrown off, measured).
+// It is therefore tied to the liquid beneath it, whose velocity extended to it to first order from
+// a non-surface neighbour j is
+//   e_sj = v_j + (grad v)_j (x_s - x_j),
 // (grad v)_j from j's own non-surface neighbours and walls, kernel-corrected for those pairs
-// (kernel_correction.hpp): exact for every linear velocity field (a mode-2 drop's flow, a translation,
-// a rotation). Neighbours whose moment is too degenerate to correct (kernel_correction.hpp) are left
-// out; with none left, the mean of the non-surface neighbours; a surface particle without non-surface
-// neighbours (a thread, a small drop) keeps the velocity of its own pressure gradient. Next to a wall,
-// the extended velocity loses its component into the wall, v_s -= min(0, (v_s - v_w) . n) n, n the
-// direction from the walls in its support to the particle (their kernel-weighted offsets): the
-// no-penetration condition the divergence rows give the liquid beneath, which a surface particle,
-// having no row, would otherwise not see.
-// Why: a surface particle has no divergence row, and its own pressure gradient is one-sided, taken
-// between its boundary value and the liquid within one diameter, so every scatter of the boundary
-// value moves it; free to move outwards but held inwards by the incompressible liquid, the layer then
-// lifts off by random walk. Measured, mode-2 water drop R = 8 d0, 25 ms: volume +8.3 % and particles
-// thrown off with the surface particles' own gradients, within 0.7 % with the extension.
-// (A weighted least-squares fit of the same neighbours was tried: their spread along the normal is
-// small, 0.01-0.04 d0^2 at a flat face, so the fit is ill-conditioned there.)
+// (kernel_correction.hpp): e_sj = v_s for every linear velocity field (a mode-2 drop's flow, a
+// translation, a rotation). Neighbours whose moment is too degenerate to correct are left out, and
+// the exchange leaves out driven liquid, whose velocity is prescribed. Two forms
+// (incompressibility.surface_velocity):
+//   exchange   pairwise and conservative: for each surface particle s and such neighbour j,
+//                d_sj = a_sj (e_sj - v_s),  v_s += d_sj,  v_j -= d_sj,
+//                a_sj = theta W_sj / max(S_s, S_j),  theta = 0.5,
+//              S_s the sum of W_sj over s's such neighbours, S_j over j's surface neighbours: no
+//              particle moves more than theta of the way to its targets, every d from the velocities
+//              before; a pair's changes cancel, so the liquid's momentum sum m v is unchanged, and a
+//              linear field is left as it is. The surface particle keeps its own dynamics and is
+//              relaxed towards the liquid beneath, which pays for it: the shear layer that leaves a
+//              nozzle is accelerated by the core, as in the liquid, not by a source.
+//   extension  v_s = sum_j W_sj e_sj / sum_j W_sj: the liquid beneath imposed on the surface, its
+//              momentum not paid; where the velocity beneath is not linear across the surface layer
+//              (a Poiseuille profile leaving a nozzle) every step makes or removes momentum.
+// Measured, gravity-free Poiseuille jet (studies/scenes/jet-free.toml, R = 3.75 d0, 0.3 s), the change
+// of the momentum speed along the column against the momentum theorem's (the surface tension's pull):
+// extension +8.7 % against -2.6 %, exchange -3.9 % against -2.2 %. theta = 0.9 is unstable on that
+// jet; theta = 0.5 keeps a surface particle within about two steps of the liquid beneath.
+// Both forms: a surface particle without such neighbours (a thread, a small drop) keeps the velocity
+// of its own pressure gradient (with extension, the mean of its non-surface neighbours where they
+// have no gradient). Next to a wall a surface particle then loses its velocity's component into the
+// wall, v_s -= min(0, (v_s - v_w) . n) n, n the direction from the walls in its support to the
+// particle (their kernel-weighted offsets): the no-penetration condition the divergence rows give the
+// liquid beneath, which a surface particle, having no row, would otherwise not see.
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
@@ -28,16 +44,29 @@
 
 namespace jetsph {
 
+enum class SurfaceVelocityForm { exchange, extension };
+
 class SurfaceVelocity {
  public:
-  void extend(State& s, const Neighbours& nb);
+  explicit SurfaceVelocity(SurfaceVelocityForm form = SurfaceVelocityForm::exchange) : form_(form) {}
+  void apply(State& s, const Neighbours& nb);
+  static constexpr double kExchange = 0.5;  // theta
 
  private:
+  void band_gradients(const State& s, const SupportPairs& P);
+  void extend(State& s, const SupportPairs& P);
+  void exchange(State& s, const SupportPairs& P);
+  bool pays(const FluidParticles& f, std::uint32_t j) const {
+    return !f.surface[j] && !f.driven[j] && slot_[j] != kNone && valid_[slot_[j]];
+  }
   static Vec3 approach(const State& s, const SupportPairs& P, std::size_t i, const Vec3& v);
   static constexpr std::uint32_t kNone = UINT32_MAX;
+  SurfaceVelocityForm form_;
   std::vector<std::uint32_t> slot_;   // per particle: its place in gradv_, kNone off the band
   std::vector<Eigen::Matrix3d> gradv_;  // the band's non-surface particles only
   std::vector<std::uint8_t> valid_;     // gradv_ is corrected
+  std::vector<double> weight_;          // exchange: S_s on surface particles, S_j on the liquid beneath
+  std::vector<Vec3> before_;            // exchange: the velocities the changes are taken from
 };
 
 }  // namespace jetsph

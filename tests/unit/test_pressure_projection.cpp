@@ -197,9 +197,10 @@ TEST(PressureOperators, OneProjectionRemovesAnExpansionAndKeepsARotation) {
   EXPECT_LT((mean - U).norm(), 1e-9) << "a symmetric expansion does not move the block";
 }
 
-TEST(SurfaceVelocity, ExtendsALinearFieldToTheSurface) {
-  // A jittered lattice ball, R = 6 d0: a surface without edges or corners (there a neighbour's
-  // interior support is an eighth of a sphere and carries no correction).
+namespace {
+// A jittered lattice ball, R = 6 d0: a surface without edges or corners (there a neighbour's
+// interior support is an eighth of a sphere and carries no correction).
+State jittered_ball() {
   State ball = test::empty_state();
   std::mt19937 gen(7);
   std::uniform_real_distribution<double> u(-0.1, 0.1);
@@ -209,21 +210,70 @@ TEST(SurfaceVelocity, ExtendsALinearFieldToTheSurface) {
         const Vec3 x = ball.d0 * Vec3(i + u(gen), j + u(gen), k + u(gen));
         if (x.norm() < 6 * ball.d0) ball.fluid.add(x, Vec3::Zero(), ball.next_id++);
       }
-  Block b(std::move(ball));
-  auto& s = b.s;
+  return ball;
+}
+
+Vec3 linear_field(const Vec3& x) {
   Eigen::Matrix3d B;
   B << 0.0, 2.0, 1.0, -2.0, 0.5, 0.0, 0.3, 0.0, -0.5;
-  const Vec3 c(0.05, 0.0, -0.1);
+  return Vec3(0.05, 0.0, -0.1) + B * x;
+}
+}  // namespace
+
+TEST(SurfaceVelocity, ExtendsALinearFieldToTheSurface) {
+  Block b(jittered_ball());
+  auto& s = b.s;
   std::size_t surface = 0;
   for (std::size_t i = 0; i < s.fluid.size(); ++i) {
-    s.fluid.v[i] = s.fluid.surface[i] ? Vec3(9, 9, 9) : Vec3(c + B * s.fluid.x[i]);
+    s.fluid.v[i] = s.fluid.surface[i] ? Vec3(9, 9, 9) : linear_field(s.fluid.x[i]);
     surface += s.fluid.surface[i];
   }
   ASSERT_GT(surface, 300u);
-  SurfaceVelocity sv;
-  sv.extend(s, b.nb);
+  SurfaceVelocity sv(SurfaceVelocityForm::extension);
+  sv.apply(s, b.nb);
   for (std::size_t i = 0; i < s.fluid.size(); ++i)
-    EXPECT_LT((s.fluid.v[i] - (c + B * s.fluid.x[i])).norm(), 1e-9) << i << " surface " << int(s.fluid.surface[i]);
+    EXPECT_LT((s.fluid.v[i] - linear_field(s.fluid.x[i])).norm(), 1e-9) << i << " surface " << int(s.fluid.surface[i]);
+}
+
+// The exchange on the same ball (surface_velocity.hpp): a linear field everywhere is left as it is
+// (to round-off); a linear field beneath a surface whose velocities carry random deviations
+// delta_s: each deviation keeps its direction and shrinks by a factor in [1 - theta, 1) (the liquid
+// beneath is linear, so every target e_sj is the field at x_s), and the sum of the velocities, the
+// momentum, is unchanged to round-off (the liquid beneath takes what the surface loses). The pairs'
+// offsets are single precision: the factors within 1e-6.
+TEST(SurfaceVelocity, TheExchangeKeepsALinearFieldAndTheMomentumAndRelaxesTheSurface) {
+  Block b(jittered_ball());
+  auto& s = b.s;
+  auto& v = s.fluid.v;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) v[i] = linear_field(s.fluid.x[i]);
+  SurfaceVelocity sv(SurfaceVelocityForm::exchange);
+  sv.apply(s, b.nb);
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) EXPECT_LT((v[i] - linear_field(s.fluid.x[i])).norm(), 1e-9) << i;
+
+  std::mt19937 gen(3);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::vector<Vec3> delta(s.fluid.size(), Vec3::Zero());
+  Vec3 before = Vec3::Zero();
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    if (s.fluid.surface[i]) delta[i] = Vec3(noise(gen), noise(gen), noise(gen));
+    v[i] = linear_field(s.fluid.x[i]) + delta[i];
+    before += v[i];
+  }
+  sv.apply(s, b.nb);
+  Vec3 after = Vec3::Zero();
+  int relaxed = 0;
+  for (std::size_t i = 0; i < s.fluid.size(); ++i) {
+    after += v[i];
+    if (!s.fluid.surface[i]) continue;
+    const Vec3 left = v[i] - linear_field(s.fluid.x[i]);
+    const double factor = left.dot(delta[i]) / delta[i].squaredNorm();
+    EXPECT_LT((left - factor * delta[i]).norm(), 1e-6 * delta[i].norm()) << i << ": the deviation turned";
+    EXPECT_GE(factor, 1 - SurfaceVelocity::kExchange - 1e-6) << i;
+    EXPECT_LT(factor, 1.0) << i;
+    relaxed += factor < 1 - 0.5 * SurfaceVelocity::kExchange;
+  }
+  EXPECT_LT((after - before).norm(), 1e-12 * static_cast<double>(s.fluid.size())) << "momentum";
+  EXPECT_GT(relaxed, 100) << "most surface particles move a good part of the way";
 }
 
 TEST(TaylorShift, CarriesALinearFieldToTheShiftedPosition) {
@@ -435,11 +485,11 @@ TEST(SurfaceVelocity, ASurfaceParticleNextToAWallLosesOnlyItsMotionIntoTheWall) 
   // A 6 x 10 x 6 lattice block with a free top face, beside a fixed wall of three layers at x < 0 that
   // reaches three layers past the block in y and z (so that, for a particle at the middle of the
   // face, the walls in its support lie symmetrically in y and z: n = +x). A uniform velocity towards
-  // the wall, extended to the surface particles of the face's middle that have walls in their support,
+  // the wall, extended (or exchanged) to the surface particles of the face's middle that have walls in their support,
   // loses its x component (reference 0; single-precision pairs: within 1e-6; without the condition it
   // stays about -1); one away from the wall is not cut (x component above 0.9: the no-slip wall's
   // share of the liquid's velocity gradient changes it by up to 5 %, measured).
-  auto touching_x = [](const Vec3& u) {
+  auto touching_x = [](const Vec3& u, SurfaceVelocityForm form) {
     State s = test::empty_state();
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 10; ++j)
@@ -448,8 +498,8 @@ TEST(SurfaceVelocity, ASurfaceParticleNextToAWallLosesOnlyItsMotionIntoTheWall) 
       for (int j = -3; j < 13; ++j)
         for (int k = -3; k < 9; ++k) s.walls.add(s.d0 * Vec3(i + 0.5, j + 0.5, k + 0.5));
     Block b(std::move(s));
-    SurfaceVelocity sv;
-    sv.extend(b.s, b.nb);
+    SurfaceVelocity sv(form);
+    sv.apply(b.s, b.nb);
     std::vector<double> vx;
     const SupportPairs& P = b.nb.support();
     for (std::size_t i = 0; i < b.s.fluid.size(); ++i) {
@@ -459,10 +509,12 @@ TEST(SurfaceVelocity, ASurfaceParticleNextToAWallLosesOnlyItsMotionIntoTheWall) 
     }
     return vx;
   };
-  const std::vector<double> towards = touching_x(Vec3(-1, 0, 0)), away = touching_x(Vec3(1, 0, 0));
-  ASSERT_FALSE(towards.empty());
-  for (const double vx : towards) EXPECT_NEAR(vx, 0.0, 1e-6);
-  for (const double vx : away) EXPECT_GT(vx, 0.9);
+  for (const auto form : {SurfaceVelocityForm::extension, SurfaceVelocityForm::exchange}) {
+    const std::vector<double> towards = touching_x(Vec3(-1, 0, 0), form), away = touching_x(Vec3(1, 0, 0), form);
+    ASSERT_FALSE(towards.empty());
+    for (const double vx : towards) EXPECT_NEAR(vx, 0.0, 1e-6);
+    for (const double vx : away) EXPECT_GT(vx, 0.9);
+  }
 }
 
 // The viscous normal stress of the free surface (surface_viscous_stress.hpp) on a 10^3 lattice block
