@@ -7,9 +7,10 @@
 // that the noise of the curvature estimate pumps into the surface layers. Why it is needed: the
 // surface particles carry no density constraint (paper §2.3) and the near-surface rows resist only
 // compression, so without it the surface layer lifts off by random walk (measured, static water
-// drop R = 8 d0, 20 ms: volume +3 % without). The pressure method ties its surface layer by a
-// conservative exchange instead (surface_velocity.hpp) and runs without the filter: the fits move
-// momentum across a sheared layer (a body's sum is removed, not its distribution).
+// drop R = 8 d0, 20 ms: volume +3 % without). The fits move momentum across a sheared layer (a
+// body's sum is removed, not its distribution): the pressure method's surface exchange
+// (surface_velocity.hpp), which holds the surface layer itself and keeps the momentum, is meant
+// without the filter.
 // Why two parts: the filter acts every step, about once per particle-scale capillary time, far
 // faster than any resolved mode, so even the small curvature a resolved mode has inside one support
 // is damped hard by a linear fit. Measured, Rayleigh-Plateau column R = 6 d0, x = 0.697,

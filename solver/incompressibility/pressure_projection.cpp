@@ -34,11 +34,12 @@ std::vector<KeySpec> PressureProjection::schema() {
           {"incompressibility.surface_viscous_stress", Type::Boolean, Value{true}, Check{},
            "the free surface's boundary value P_L + 2 mu n.(grad v).n, the viscous normal stress of the dynamic "
            "condition (with [effects.viscosity]; true given without it is an error; false: P_L)"},
-          {"incompressibility.surface_velocity", Type::String, Value{std::string("exchange")},
-           one_of({"exchange", "extension"}),
-           "how surface particles, which have no divergence row, are tied to the liquid beneath them: exchange (their "
-           "own velocity relaxed towards the liquid's first-order extension by a pairwise exchange that keeps the "
-           "momentum) or extension (set to that extension, its momentum not paid)"},
+          {"incompressibility.surface_velocity", Type::String, Value{std::string("extension")},
+           one_of({"extension", "exchange"}),
+           "how surface particles, which have no divergence row, are tied to the liquid beneath them: extension (set "
+           "to the liquid's first-order extension, its momentum not paid) or exchange (their own velocity moved "
+           "towards it by a pairwise exchange that keeps the momentum; meant without the surface velocity filter: "
+           "effects.surface_tension.velocity_filter = 0 and velocity_filter_linear = 0)"},
           {"incompressibility.shifting", Type::Real, Value{1.0}, in_range(0.0, 10.0),
            "A of the particle shift towards an even arrangement, -A h U dt sum (...) grad W (delta+-SPH; 0: off)"}};
 }
@@ -58,18 +59,11 @@ std::vector<KeySpec> PressureProjection::schema() {
 // normal turns towards the nozzle's end face just below the lip and the Laplace pressure there reads
 // half of gamma / R (unit test TheLipOfANozzleKeepsTheAzimuthalCurvature); the gravity-free jet at
 // R = 5 d0 leaves the nozzle with a fifth to a seventh of the seed and half the axis wander (measured,
-// docs/validation.md). No surface velocity filter: the surface exchange (surface_velocity.hpp) holds
-// the surface layer to the liquid beneath and keeps the momentum; the filter's fits move momentum
-// across the band of a sheared layer (its sum over a body is removed, not its distribution): the
-// gravity-free Poiseuille jet at R = 3.75 d0 over 0.3 s changes its momentum speed by -28.5 % with the
-// filter's defaults and by -3.9 % without (the momentum theorem: -2.2 %), and every test of the
-// pressure method's drops, columns and jets passes without it (measured, docs/validation.md).
+// docs/validation.md).
 std::vector<std::pair<std::string, Value>> PressureProjection::effect_defaults() {
   return {{"effects.surface_tension.plane_pairs", Value{std::int64_t{1}}},
           {"effects.surface_tension.capillary_factor", Value{0.37}},
           {"effects.surface_tension.curvature_normals", Value{std::string("liquid")}},
-          {"effects.surface_tension.velocity_filter", Value{0.0}},
-          {"effects.surface_tension.velocity_filter_linear", Value{0.0}},
           {"effects.viscosity.form", Value{std::string("stress")}}};
 }
 
@@ -84,8 +78,8 @@ std::unique_ptr<PressureMethod> PressureProjection::make(const Scene& scene, con
   c.density_tolerance = scene.real("incompressibility.tolerance");
   c.max_corrections = static_cast<int>(scene.integer("incompressibility.max_iterations"));
   c.shifting = scene.real("incompressibility.shifting");
-  c.surface_velocity = scene.string("incompressibility.surface_velocity") == "extension" ? SurfaceVelocityForm::extension
-                                                                                          : SurfaceVelocityForm::exchange;
+  c.surface_velocity = scene.string("incompressibility.surface_velocity") == "exchange" ? SurfaceVelocityForm::exchange
+                                                                                         : SurfaceVelocityForm::extension;
   const bool viscous_stress = scene.boolean("incompressibility.surface_viscous_stress");
   c.surface_viscous_stress = viscous_stress && scene.has_effect("viscosity");
   if (viscous_stress && !c.surface_viscous_stress && scene.given("incompressibility.surface_viscous_stress"))

@@ -11,8 +11,9 @@
 //                    from the surface's mean value, kColdDepth deeper), to max |dt_flow D v| <=
 //                    divergence_tolerance, dt_flow the step of the flow's own limits (a rate: a step cut
 //                    by max_dt or an output time is not allowed more divergence per unit time)
-//   project          v = v* - G psi; surface particles tied to the liquid beneath them by a pairwise exchange
-//                    that keeps the momentum (surface_velocity.hpp)
+//   project          v = v* - G psi; surface particles take the liquid beneath them, extended to first
+//                    order (or, as an option, are moved towards it by a pairwise exchange that keeps the
+//                    momentum; surface_velocity.hpp)
 //   advect           x += dt v
 //   (emit, neighbours)
 //   drift_correction the particle shift towards an even arrangement (particle_shifting.hpp), then the
@@ -48,7 +49,7 @@ class PressureProjection final : public PressureMethod {
     int max_corrections = 100;
     double shifting = 0.0;               // particle_shifting.hpp's A
     bool surface_viscous_stress = false;  // P_L + 2 mu n.(grad v).n at the surface
-    SurfaceVelocityForm surface_velocity = SurfaceVelocityForm::exchange;
+    SurfaceVelocityForm surface_velocity = SurfaceVelocityForm::extension;
   };
   explicit PressureProjection(const Settings& settings);
   static std::vector<KeySpec> schema();

@@ -126,6 +126,49 @@ void SurfaceVelocity::exchange(State& s, const SupportPairs& P) {
     }
     f.v[i] += dv;
   }
+  smooth_threads(s, P);
+}
+
+// A surface particle t with no liquid beneath (no non-surface neighbour and no wall: a thread, a neck
+// about to pinch, a small drop) has no target; it and its free neighbours j move towards each
+// other's velocity instead, d_tj = theta W_tj (v_j - v_t) / max(T_t, T_j) (XSPH's average, Monaghan
+// 1989, in pairs: the momentum kept), T the particles' sums of W over such pairs. Without it the particles of a neck
+// run away on their own one-sided gradients (the quick study's 0.38 m/s jet at R = 3 d0: 7.3 m/s at
+// the pinch, measured).
+void SurfaceVelocity::smooth_threads(State& s, const SupportPairs& P) {
+  auto& f = s.fluid;
+  const std::size_t n = f.size();
+  is_thread_.assign(n, 0);
+#pragma omp parallel for schedule(static, kPairChunk)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!f.surface[i] || f.driven[i] || P.wall_end(i) > P.wall_begin(i)) continue;
+    bool beneath = false;
+    for (std::uint32_t k = P.begin(i); k < P.end(i) && !beneath; ++k) beneath = !f.surface[P.j(k)];
+    is_thread_[i] = !beneath;
+  }
+  auto pair = [&](std::uint32_t i, std::uint32_t j) { return !f.driven[j] && (is_thread_[i] || is_thread_[j]); };
+  thread_weight_.assign(n, 0.0);
+#pragma omp parallel for schedule(static, kPairChunk)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (f.driven[i]) continue;
+    double w = 0;
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k)
+      if (pair(static_cast<std::uint32_t>(i), P.j(k))) w += P.W(k);
+    thread_weight_[i] = w;
+  }
+  before_ = f.v;
+  const std::vector<Vec3>& v = before_;
+#pragma omp parallel for schedule(static, kPairChunk)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (thread_weight_[i] == 0) continue;
+    Vec3 dv = Vec3::Zero();
+    for (std::uint32_t k = P.begin(i); k < P.end(i); ++k) {
+      const std::uint32_t j = P.j(k);
+      if (pair(static_cast<std::uint32_t>(i), j))
+        dv += (kExchange * P.W(k) / std::max(thread_weight_[i], thread_weight_[j])) * (v[j] - v[i]);
+    }
+    f.v[i] += dv;
+  }
 }
 
 }  // namespace jetsph

@@ -11,6 +11,11 @@
 // translation, a rotation). Neighbours whose moment is too degenerate to correct are left out, and
 // the exchange leaves out driven liquid, whose velocity is prescribed. Two forms
 // (incompressibility.surface_velocity):
+//   extension  (the default) v_s = sum_j W_sj e_sj / sum_j W_sj: the liquid beneath imposed on the
+//              surface, its momentum not paid; where the velocity beneath is not linear across the
+//              surface layer (a Poiseuille profile leaving a nozzle) every step makes or removes
+//              momentum. A surface particle whose neighbours have no gradient takes their mean; one
+//              without non-surface neighbours keeps the velocity of its own pressure gradient.
 //   exchange   pairwise and conservative: for each surface particle s and such neighbour j,
 //                d_sj = a_sj (e_sj - v_s),  v_s += d_sj,  v_j -= d_sj,
 //                a_sj = theta W_sj / max(S_s, S_j),  theta = 0.5,
@@ -18,21 +23,20 @@
 //              particle moves more than theta of the way to its targets, every d from the velocities
 //              before; a pair's changes cancel, so the liquid's momentum sum m v is unchanged, and a
 //              linear field is left as it is. The surface particle keeps its own dynamics and is
-//              relaxed towards the liquid beneath, which pays for it: the shear layer that leaves a
-//              nozzle is accelerated by the core, as in the liquid, not by a source.
-//   extension  v_s = sum_j W_sj e_sj / sum_j W_sj: the liquid beneath imposed on the surface, its
-//              momentum not paid; where the velocity beneath is not linear across the surface layer
-//              (a Poiseuille profile leaving a nozzle) every step makes or removes momentum.
+//              relaxed towards the liquid beneath, which pays for it. A surface particle with no
+//              liquid beneath and no wall (a thread, a neck) exchanges with its neighbours towards
+//              their velocity instead (smooth_threads). Meant without the surface velocity filter,
+//              whose fits move momentum across a sheared layer.
 // Measured, gravity-free Poiseuille jet (studies/scenes/jet-free.toml, R = 3.75 d0, 0.3 s), the change
 // of the momentum speed along the column against the momentum theorem's (the surface tension's pull):
-// extension +8.7 % against -2.6 %, exchange -3.9 % against -2.2 %. theta = 0.9 is unstable on that
-// jet; theta = 0.5 keeps a surface particle within about two steps of the liquid beneath.
-// Both forms: a surface particle without such neighbours (a thread, a small drop) keeps the velocity
-// of its own pressure gradient (with extension, the mean of its non-surface neighbours where they
-// have no gradient). Next to a wall a surface particle then loses its velocity's component into the
-// wall, v_s -= min(0, (v_s - v_w) . n) n, n the direction from the walls in its support to the
-// particle (their kernel-weighted offsets): the no-penetration condition the divergence rows give the
-// liquid beneath, which a surface particle, having no row, would otherwise not see.
+// extension with the filter +8.9 % against -2.7 %; exchange with the filter -28.5 % against -0.05 %,
+// without it -3.9 % against -2.2 % (threads left alone; unstable at R = 3 d0, the quick study's
+// 0.38 m/s jet, at a neck). theta = 0.9 is unstable on that jet. Not the default: at R = 5 d0 its
+// column grows at a third of the linear rate and bends twice as much (docs/validation.md).
+// Both forms: next to a wall a surface particle then loses its velocity's component into the wall,
+// v_s -= min(0, (v_s - v_w) . n) n, n the direction from the walls in its support to the particle
+// (their kernel-weighted offsets): the no-penetration condition the divergence rows give the liquid
+// beneath, which a surface particle, having no row, would otherwise not see.
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
@@ -44,11 +48,11 @@
 
 namespace jetsph {
 
-enum class SurfaceVelocityForm { exchange, extension };
+enum class SurfaceVelocityForm { extension, exchange };
 
 class SurfaceVelocity {
  public:
-  explicit SurfaceVelocity(SurfaceVelocityForm form = SurfaceVelocityForm::exchange) : form_(form) {}
+  explicit SurfaceVelocity(SurfaceVelocityForm form = SurfaceVelocityForm::extension) : form_(form) {}
   void apply(State& s, const Neighbours& nb);
   static constexpr double kExchange = 0.5;  // theta
 
@@ -56,6 +60,7 @@ class SurfaceVelocity {
   void band_gradients(const State& s, const SupportPairs& P);
   void extend(State& s, const SupportPairs& P);
   void exchange(State& s, const SupportPairs& P);
+  void smooth_threads(State& s, const SupportPairs& P);
   bool pays(const FluidParticles& f, std::uint32_t j) const {
     return !f.surface[j] && !f.driven[j] && slot_[j] != kNone && valid_[slot_[j]];
   }
@@ -66,6 +71,8 @@ class SurfaceVelocity {
   std::vector<Eigen::Matrix3d> gradv_;  // the band's non-surface particles only
   std::vector<std::uint8_t> valid_;     // gradv_ is corrected
   std::vector<double> weight_;          // exchange: S_s on surface particles, S_j on the liquid beneath
+  std::vector<std::uint8_t> is_thread_;  // exchange: a surface particle without liquid beneath or walls
+  std::vector<double> thread_weight_;   // exchange: T of smooth_threads
   std::vector<Vec3> before_;            // exchange: the velocities the changes are taken from
 };
 

@@ -481,6 +481,38 @@ TEST(ParticleShift, MovesASurfaceParticleAlongTheNormalOnlyWhereItHasClosedOnANe
   EXPECT_GT(normal_shift(0.3), 1e-9) << "the closed pair is pushed apart along the normal";
 }
 
+// A thread two particles thick (2 x 2 x 20, every particle at the surface, none with liquid beneath):
+// the exchange moves its particles towards their neighbours' velocities in pairs, so random
+// velocities keep their sum (the momentum, to round-off) and lose part of their scatter about it.
+TEST(SurfaceVelocity, TheExchangeSmoothsAThreadAndKeepsItsMomentum) {
+  State thread = test::empty_state();
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 20; ++k) thread.fluid.add(thread.d0 * Vec3(i, j, k), Vec3::Zero(), thread.next_id++);
+  Block b(std::move(thread));
+  auto& f = b.s.fluid;
+  std::mt19937 gen(5);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  Vec3 before = Vec3::Zero();
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    ASSERT_TRUE(f.surface[i]) << i;
+    f.v[i] = Vec3(noise(gen), noise(gen), noise(gen));
+    before += f.v[i];
+  }
+  auto scatter = [&] {
+    const Vec3 mean = before / static_cast<double>(f.size());
+    double sum = 0;
+    for (const auto& v : f.v) sum += (v - mean).squaredNorm();
+    return sum;
+  };
+  const double scatter_before = scatter();
+  SurfaceVelocity(SurfaceVelocityForm::exchange).apply(b.s, b.nb);
+  Vec3 after = Vec3::Zero();
+  for (const auto& v : f.v) after += v;
+  EXPECT_LT((after - before).norm(), 1e-14 * static_cast<double>(f.size()));
+  EXPECT_LT(scatter(), 0.8 * scatter_before);
+}
+
 TEST(SurfaceVelocity, ASurfaceParticleNextToAWallLosesOnlyItsMotionIntoTheWall) {
   // A 6 x 10 x 6 lattice block with a free top face, beside a fixed wall of three layers at x < 0 that
   // reaches three layers past the block in y and z (so that, for a particle at the middle of the
