@@ -30,9 +30,10 @@
 // Measured, gravity-free Poiseuille jet (studies/scenes/jet-free.toml, R = 3.75 d0, 0.3 s), the change
 // of the momentum speed along the column against the momentum theorem's (the surface tension's pull):
 // extension with the filter +8.9 % against -2.7 %; exchange with the filter -28.5 % against -0.05 %,
-// without it -3.9 % against -2.2 % (threads left alone; unstable at R = 3 d0, the quick study's
-// 0.38 m/s jet, at a neck). theta = 0.9 is unstable on that jet. Not the default: at R = 5 d0 its
-// column grows at a third of the linear rate and bends twice as much (docs/validation.md).
+// without it -3.9 % against -2.2 % with the threads left alone (then unstable at R = 3 d0: the quick
+// study's 0.38 m/s jet ran away at a neck) and -5.0 % against -1.9 % with the threads' exchange.
+// theta = 0.9 is unstable on that jet. Not the default: at R = 5 d0 its column grows at a third of
+// the linear rate and bends twice as much, and the coarse jets break shorter (docs/validation.md).
 // Both forms: next to a wall a surface particle then loses its velocity's component into the wall,
 // v_s -= min(0, (v_s - v_w) . n) n, n the direction from the walls in its support to the particle
 // (their kernel-weighted offsets): the no-penetration condition the divergence rows give the liquid
